@@ -1,0 +1,1 @@
+"""Agents: tabular RL (chapter 2) and, later, thin glue over Stable-Baselines3."""

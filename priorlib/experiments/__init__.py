@@ -1,0 +1,37 @@
+"""The chapters' experiments, and the registry that ties each chapter to its notebook."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from priorlib.paths import REPO_ROOT
+
+
+@dataclass(frozen=True)
+class ChapterSpec:
+    """A chapter of the companion: its notebook and a per-profile notebook timeout in seconds."""
+
+    key: str
+    title: str
+    notebook: str
+    timeout_s: dict[str, int] = field(default_factory=lambda: {"smoke": 600, "default": 3600, "full": 86400})
+
+    @property
+    def notebook_path(self) -> Path:
+        """Absolute path of the chapter's notebook."""
+        return REPO_ROOT / self.notebook
+
+
+CHAPTERS: dict[str, ChapterSpec] = {
+    "ch02": ChapterSpec("ch02", "From MDPs to RL: grid-world, dynamic programming, tabular RL",
+                        "notebooks/ch02_mdp_tabular.ipynb",
+                        {"smoke": 300, "default": 900, "full": 7200}),
+}
+
+
+def chapter(key: str) -> ChapterSpec:
+    """The ChapterSpec called ``key``; ValueError lists the available chapters."""
+    if key not in CHAPTERS:
+        raise ValueError(f"unknown chapter {key!r}; available: {', '.join(CHAPTERS)} (or 'all')")
+    return CHAPTERS[key]

@@ -1,0 +1,29 @@
+"""Repository paths, resolved from the package location (never from the CWD)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+#: Repository root: ``PRIORLIB_ROOT`` if set, else the folder above the installed package.
+REPO_ROOT = Path(os.environ.get("PRIORLIB_ROOT", Path(__file__).resolve().parent.parent)).resolve()
+NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
+DATA_DIR = REPO_ROOT / "data"
+RESULTS_DIR = DATA_DIR / "results"
+EXECUTED_DIR = DATA_DIR / "executed"
+FIGURES_DIR = REPO_ROOT / "figures"
+
+#: The profile whose figures are the companion's published results (written to ``figures/chNN``).
+PUBLISHED_PROFILE = "default"
+
+
+def results_dir(chapter: str, profile: str) -> Path:
+    """Folder that holds a chapter's result JSON for one profile."""
+    return RESULTS_DIR / chapter / profile
+
+
+def figures_dir(chapter: str, profile: str) -> Path:
+    """Folder for a chapter's figures: ``figures/chNN`` for default, ``figures/<profile>/chNN`` otherwise."""
+    if profile == PUBLISHED_PROFILE:
+        return FIGURES_DIR / chapter
+    return FIGURES_DIR / profile / chapter

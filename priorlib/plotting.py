@@ -1,0 +1,71 @@
+"""The house plotting style, and figure saving without timestamp metadata."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+#: One colour per method name, so a method looks the same in every chapter.
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+
+STYLE = {
+    "figure.dpi": 100,
+    "savefig.dpi": 120,
+    "figure.figsize": (6.4, 4.0),
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.prop_cycle": matplotlib.cycler(color=PALETTE),
+    "font.size": 10,
+    "legend.frameon": False,
+    "svg.hashsalt": "priorlib",
+}
+
+
+def use_house_style() -> None:
+    """Apply the house matplotlib style globally."""
+    plt.rcParams.update(STYLE)
+
+
+def savefig(fig: plt.Figure, path: str | Path) -> Path:
+    """Save ``fig`` as PNG at ``path`` (folders created) with no timestamp or software metadata."""
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise ValueError(f"figure path {str(path)!r} must end in .png")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format="png", metadata={"Software": None}, bbox_inches="tight")
+    return path
+
+
+def mean_band(curves: np.ndarray, z: float = 1.96) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean and a normal-approximation confidence band (mean ± z·sem) over axis 0 (seeds)."""
+    curves = np.asarray(curves, dtype=float)
+    if curves.ndim != 2:
+        raise ValueError(f"curves must be 2-D (seeds, points), got shape {curves.shape}")
+    mean = curves.mean(axis=0)
+    sem = curves.std(axis=0, ddof=1) / np.sqrt(curves.shape[0]) if curves.shape[0] > 1 else np.zeros_like(mean)
+    return mean, mean - z * sem, mean + z * sem
+
+
+def smooth(y: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average along the last axis (window ≥ 1; the first points average what exists)."""
+    if window < 1:
+        raise ValueError(f"window must be >= 1, got {window}")
+    y = np.asarray(y, dtype=float)
+    c = np.cumsum(y, axis=-1)
+    out = np.empty_like(c)
+    out[..., :window] = c[..., :window] / np.arange(1, min(window, y.shape[-1]) + 1)
+    out[..., window:] = (c[..., window:] - c[..., :-window]) / window
+    return out
+
+
+def plot_band(ax: plt.Axes, x: np.ndarray, curves: np.ndarray, label: str, color: str | None = None) -> None:
+    """Plot the mean over seeds with its 95 % confidence band."""
+    mean, lo, hi = mean_band(curves)
+    (line,) = ax.plot(x, mean, label=label, color=color, lw=1.5)
+    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)

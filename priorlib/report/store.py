@@ -1,0 +1,172 @@
+"""The results store: one JSON (+ .npz curves) per experiment, written atomically, unit by unit.
+
+``data/results/<chapter>/<profile>/<experiment>.json`` holds the metrics of every finished unit
+(an (experiment, method, seed) triple, keyed by a string), an optional summary, and a
+``provenance`` record (git commit, package versions, parameters, seeds, wall times). Arrays
+(learning curves) live beside it in ``<experiment>.npz``. Both are replaced atomically after each
+unit, so an interrupted run loses nothing already finished, and a rerun skips finished units
+unless told to redo them. Everything outside ``provenance`` depends only on parameters and seeds.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import tempfile
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from priorlib.paths import results_dir
+from priorlib.profiles import PROFILE_NAMES
+from priorlib.report.provenance import provenance
+
+
+def _jsonable(x: Any) -> Any:
+    """Convert numpy scalars/arrays and tuples into plain JSON types; NaN/inf become None."""
+    if isinstance(x, Mapping):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: Path, obj: Any) -> None:
+    """Atomically write ``obj`` as sorted, indented JSON."""
+    atomic_write_bytes(path, (json.dumps(_jsonable(obj), indent=1, sort_keys=True) + "\n").encode())
+
+
+def read_json(path: Path) -> Any:
+    """Read a JSON file; FileNotFoundError names the path."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no results file at {path}")
+    return json.loads(path.read_text())
+
+
+class ExperimentRecord:
+    """One experiment's results file: finished units, their curves, a summary and provenance."""
+
+    def __init__(self, path: Path, name: str, chapter: str, profile: str, parameters: Mapping[str, Any],
+                 seeds: list[int], redo: bool = False):
+        self.path, self.npz_path = path, path.with_suffix(".npz")
+        self.name, self.chapter, self.profile = name, chapter, profile
+        self.parameters = _jsonable(dict(parameters))
+        self.seeds = [int(s) for s in seeds]
+        self.units: dict[str, dict[str, Any]] = {}
+        self.unit_wall_s: dict[str, float] = {}
+        self.summary: dict[str, Any] | None = None
+        self._curves: dict[str, np.ndarray] = {}
+        self.discarded_stale = False
+        if path.exists() and not redo:
+            self._load()
+
+    def _load(self) -> None:
+        old = read_json(self.path)
+        if old.get("provenance", {}).get("parameters") != self.parameters:
+            self.discarded_stale = True  # other parameters: the old units are not results of this run
+            return
+        self.units = old.get("units", {})
+        self.unit_wall_s = old["provenance"].get("unit_wall_time_s", {})
+        if self.npz_path.exists():
+            with np.load(self.npz_path) as z:
+                self._curves = {k: z[k] for k in z.files}
+
+    def done(self, key: str) -> bool:
+        """True when unit ``key`` has already finished."""
+        return key in self.units
+
+    def add(self, key: str, metrics: Mapping[str, Any], curves: Mapping[str, np.ndarray] | None = None,
+            wall_time_s: float = 0.0) -> None:
+        """Record a finished unit and write the files at once (curves first, then the JSON)."""
+        for cname, arr in (curves or {}).items():
+            self._curves[f"{key}::{cname}"] = np.asarray(arr)
+        if curves:
+            buf = io.BytesIO()
+            np.savez_compressed(buf, **self._curves)
+            atomic_write_bytes(self.npz_path, buf.getvalue())
+        self.units[key] = _jsonable(dict(metrics))
+        self.unit_wall_s[key] = round(float(wall_time_s), 4)
+        self._write()
+
+    def metrics(self, key: str) -> dict[str, Any]:
+        """Metrics of a finished unit; KeyError names a missing unit."""
+        if key not in self.units:
+            raise KeyError(f"unit {key!r} has not run in {self.path}")
+        return self.units[key]
+
+    def curve(self, key: str, name: str) -> np.ndarray:
+        """One stored curve of a unit."""
+        full = f"{key}::{name}"
+        if full not in self._curves:
+            raise KeyError(f"no curve {name!r} for unit {key!r} in {self.npz_path}")
+        return self._curves[full]
+
+    def finish(self, summary: Mapping[str, Any]) -> None:
+        """Store the experiment's summary (aggregates over units) and write."""
+        self.summary = _jsonable(dict(summary))
+        self._write()
+
+    def _write(self) -> None:
+        prov = provenance()
+        prov.update(parameters=self.parameters, seeds=self.seeds, unit_wall_time_s=self.unit_wall_s,
+                    wall_time_s=round(sum(self.unit_wall_s.values()), 4))
+        write_json(self.path, {
+            "experiment": self.name, "chapter": self.chapter, "profile": self.profile,
+            "units": self.units, "summary": self.summary, "provenance": prov,
+        })
+
+
+class ResultStore:
+    """The results of one chapter at one profile, under ``data/results/<chapter>/<profile>/``."""
+
+    def __init__(self, chapter: str, profile: str, root: Path | None = None, redo: bool = False):
+        if profile not in PROFILE_NAMES:
+            raise ValueError(f"unknown profile {profile!r}; allowed: {', '.join(PROFILE_NAMES)}")
+        self.chapter, self.profile, self.redo = chapter, profile, redo
+        self.dir = Path(root) / chapter / profile if root is not None else results_dir(chapter, profile)
+
+    def experiment(self, name: str, parameters: Mapping[str, Any], seeds: list[int]) -> ExperimentRecord:
+        """Open (or start) an experiment's record; finished units with the same parameters are kept."""
+        if not name or "/" in name:
+            raise ValueError(f"experiment name must be a plain file stem, got {name!r}")
+        return ExperimentRecord(self.dir / f"{name}.json", name, self.chapter, self.profile, parameters, seeds,
+                                redo=self.redo)
+
+    def run_units(self, record: ExperimentRecord, units: Mapping[str, Any], fn: Any, progress: Any = None) -> None:
+        """Run ``fn(spec) -> (metrics, curves)`` for each unfinished unit, recording each as it ends."""
+        for key, spec in units.items():
+            if not record.done(key):
+                t0 = time.perf_counter()
+                metrics, curves = fn(spec)
+                record.add(key, metrics, curves, time.perf_counter() - t0)
+            if progress is not None:
+                progress.update(1)
