@@ -9,6 +9,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from priorlib.mdp.finite import FiniteMDP
+from priorlib.mdp.kernels import optimality_sweep
 
 #: Two action values closer than this count as tied (an optimal action set may hold several actions).
 TIE_TOL = 1e-9
@@ -81,18 +82,24 @@ def policy_evaluation(
 def value_iteration(
     mdp: FiniteMDP, *, tol: float = 1e-10, max_sweeps: int = 1_000_000, V0: np.ndarray | None = None
 ) -> DPResult:
-    """Value iteration until the sup-norm change of V (the Bellman residual) falls below ``tol``."""
+    """Value iteration until the sup-norm change of V (the Bellman residual) falls below ``tol``.
+
+    Each sweep is one compiled pass over a state-major CSR copy of P (``priorlib.mdp.kernels``).
+    """
     if tol <= 0:
         raise ValueError(f"tol must be > 0, got {tol}")
     V = np.zeros(mdp.n_states) if V0 is None else np.asarray(V0, dtype=float).copy()
+    if V.shape != (mdp.n_states,):
+        raise ValueError(f"V0 must have shape ({mdp.n_states},), got {V.shape}")
+    csr, reward = mdp.state_major()
+    indptr, indices, data = csr.indptr, csr.indices, csr.data
+    V_new = np.empty_like(V)
     for sweep in range(1, max_sweeps + 1):
-        Q = mdp.backup(V)
-        V_new = Q.max(axis=1)
-        delta = float(np.max(np.abs(V_new - V)))
-        V = V_new
+        delta = optimality_sweep(indptr, indices, data, reward, float(mdp.gamma), mdp.n_actions, V, V_new)
+        V, V_new = V_new, V
         if delta < tol:
             Q = mdp.backup(V)
-            return DPResult(V, Q, greedy_policy(Q), sweep, bellman_residual(mdp, V))
+            return DPResult(V.copy(), Q, greedy_policy(Q), sweep, bellman_residual(mdp, V))
     raise RuntimeError(f"value iteration did not converge to tol={tol} in {max_sweeps} sweeps (last change {delta:.3g})")
 
 

@@ -142,6 +142,19 @@ class FiniteMDP:
             return self.stack[[i], :].toarray().ravel()
         return self.stack[i]
 
+    def state_major(self) -> tuple[sp.csr_array, np.ndarray]:
+        """P as a CSR with row ``s * A + a`` = P[a, s, :], and R flattened the same way (cached)."""
+        cached = self.__dict__.get("_state_major")
+        if cached is None:
+            S, A = self.n_states, self.n_actions
+            stack = self.stack if self.sparse else sp.csr_array(self.stack)
+            order = (np.arange(S)[:, None] + S * np.arange(A)[None, :]).ravel()  # row s*A + a <- a*S + s
+            csr = sp.csr_array(stack[order])
+            csr.sort_indices()
+            cached = (csr, np.ascontiguousarray(self.reward.ravel()))
+            object.__setattr__(self, "_state_major", cached)
+        return cached
+
     def dense_P(self) -> np.ndarray:
         """P as a dense (A, S, S) array."""
         full = self.stack.toarray() if self.sparse else self.stack
