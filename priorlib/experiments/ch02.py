@@ -218,6 +218,15 @@ def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) ->
     return {"summary": summary, "record": rec}
 
 
+def optimal_expected_return(prof: Ch02Profile) -> float:
+    """Expected undiscounted episode return of π* from the uniform start distribution (DP; a curve reference)."""
+    grid = grid_for(prof)
+    mdp = grid.to_mdp()
+    pi_star = value_iteration(mdp).policy
+    episodic = FiniteMDP(mdp.dense_P(), mdp.reward, 1.0, terminal=mdp.terminal)  # expected R gives the same mean
+    return float(policy_evaluation(episodic, pi_star)[~mdp.terminal].mean())
+
+
 def uniform_policy(mdp: FiniteMDP) -> np.ndarray:
     """The uniformly random policy, the one whose V^π MC and TD(0) estimate."""
     return np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)

@@ -9,10 +9,12 @@ import numpy as np
 
 from priorlib.mdp import GridWorld
 from priorlib.mdp.gridworld import MOVES
-from priorlib.plotting import plot_band, savefig, smooth, use_house_style
+from priorlib.plotting import PALETTE, plot_band, savefig, smooth, use_house_style
 
 LABELS = {"mc_control": "MC control", "sarsa": "SARSA", "q_learning": "Q-learning", "reinforce": "REINFORCE",
           "actor_critic": "actor-critic", "mc_prediction": "MC prediction", "td0": "TD(0)"}
+#: One colour per method, the same in every chapter-2 figure.
+COLORS = {m: PALETTE[i] for i, m in enumerate(LABELS)}
 
 
 def fig2_3_optimal_value_policy(grid: GridWorld, V: np.ndarray, optimal_actions: np.ndarray, path: Path) -> plt.Figure:
@@ -58,17 +60,23 @@ def fig2_3_optimal_value_policy(grid: GridWorld, V: np.ndarray, optimal_actions:
 
 
 def learning_curves(curves: dict[str, np.ndarray], ylabel: str, title: str, path: Path, window: int = 1,
-                    reference: float | None = None, reference_label: str = "", logy: bool = False) -> plt.Figure:
+                    reference: float | None = None, reference_label: str = "", logy: bool = False,
+                    logx: bool = False, ylim: tuple[float, float] | None = None) -> plt.Figure:
     """Mean and 95 % band over seeds of per-episode curves, one line per method (trailing ``window`` average)."""
     use_house_style()
     fig, ax = plt.subplots()
     for method, c in curves.items():
         y = smooth(c, window) if window > 1 else c
-        plot_band(ax, np.arange(1, y.shape[1] + 1), y, f"{LABELS.get(method, method)} ({c.shape[0]} seeds)")
+        plot_band(ax, np.arange(1, y.shape[1] + 1), y, f"{LABELS.get(method, method)} ({c.shape[0]} seeds)",
+                  color=COLORS.get(method))
     if reference is not None:
         ax.axhline(reference, color="0.3", ls="--", lw=1, label=reference_label)
     if logy:
         ax.set_yscale("log")
+    if logx:
+        ax.set_xscale("log")
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     ax.set_xlabel("episode")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
