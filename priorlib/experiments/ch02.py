@@ -108,9 +108,6 @@ PREDICTION_METHODS: dict[str, tuple[Callable[..., TabularResult], dict[str, Any]
     "mc_prediction": (mc_prediction, {"alpha": StepSize(1.0, 1.0)}),
     "td0": (td0_prediction, {"alpha": StepSize(0.5, 0.7)}),
 }
-LABELS = {"mc_control": "MC control (every-visit)", "sarsa": "SARSA", "q_learning": "Q-learning",
-          "reinforce": "REINFORCE", "actor_critic": "actor-critic", "mc_prediction": "MC prediction (every-visit)",
-          "td0": "TD(0)"}
 
 
 def _describe(settings: dict[str, Any]) -> dict[str, Any]:
@@ -172,6 +169,16 @@ def _v_error(V_true: np.ndarray, nonterminal: np.ndarray) -> Callable[[np.ndarra
     return lambda V: float(np.sqrt(np.mean((V - V_true)[nonterminal] ** 2)))
 
 
+def _method_experiment(store: ResultStore, name: str, methods: dict[str, Any], prof: Ch02Profile, episodes: int,
+                       **extra: Any) -> tuple[Any, dict[str, tuple[str, int]]]:
+    """Open an experiment over (method, seed) units; its parameters hold the budget, grid and method settings."""
+    params = {"profile_budget": {"episodes": episodes, "max_steps": prof.max_steps},
+              "grid": {"success_prob": prof.success_prob, "gamma": prof.gamma}, **extra,
+              "methods": {m: _describe(kw) for m, (_, kw) in methods.items()}}
+    rec = store.experiment(name, params, seeds=list(prof.seeds))
+    return rec, {f"{m}/seed{s}": (m, s) for m in methods for s in prof.seeds}
+
+
 def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) -> dict[str, Any]:
     """Train every control method for every seed; store curves and whether the greedy policy is optimal."""
     grid = grid_for(prof)
@@ -179,11 +186,7 @@ def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) ->
     sol = solve_dp(mdp)
     nonterminal = ~mdp.terminal
     states = np.flatnonzero(nonterminal)
-    params = {"profile_budget": {"episodes": prof.control_episodes, "max_steps": prof.max_steps},
-              "grid": {"success_prob": prof.success_prob, "gamma": prof.gamma},
-              "methods": {m: _describe(kw) for m, (_, kw) in CONTROL_METHODS.items()}}
-    rec = store.experiment("control", params, seeds=list(prof.seeds))
-    units = {f"{m}/seed{s}": (m, s) for m in CONTROL_METHODS for s in prof.seeds}
+    rec, units = _method_experiment(store, "control", CONTROL_METHODS, prof, prof.control_episodes)
 
     def unit(spec: tuple[str, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         method, seed = spec
@@ -239,11 +242,8 @@ def run_prediction(store: ResultStore, prof: Ch02Profile, progress: bool = True)
     pi = uniform_policy(mdp)
     V_true = policy_evaluation(mdp, pi)
     nonterminal = ~mdp.terminal
-    params = {"profile_budget": {"episodes": prof.prediction_episodes, "max_steps": prof.max_steps},
-              "grid": {"success_prob": prof.success_prob, "gamma": prof.gamma}, "policy": "uniform random",
-              "methods": {m: _describe(kw) for m, (_, kw) in PREDICTION_METHODS.items()}}
-    rec = store.experiment("prediction", params, seeds=list(prof.seeds))
-    units = {f"{m}/seed{s}": (m, s) for m in PREDICTION_METHODS for s in prof.seeds}
+    rec, units = _method_experiment(store, "prediction", PREDICTION_METHODS, prof, prof.prediction_episodes,
+                                    policy="uniform random")
 
     def unit(spec: tuple[str, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         method, seed = spec

@@ -60,8 +60,8 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 
 
 def write_json(path: Path, obj: Any) -> None:
-    """Atomically write ``obj`` as sorted, indented JSON."""
-    atomic_write_bytes(path, (json.dumps(_jsonable(obj), indent=1, sort_keys=True) + "\n").encode())
+    """Atomically write ``obj`` as indented JSON (keys in insertion order, which the code fixes)."""
+    atomic_write_bytes(path, (json.dumps(_jsonable(obj), indent=1) + "\n").encode())
 
 
 def read_json(path: Path) -> Any:

@@ -51,3 +51,12 @@ def test_bad_policy_is_named():
     mdp = random_mdp(3, 2, 0.9, np.random.default_rng(0))
     with pytest.raises(ValueError, match="integer actions in \\[0, 2\\)"):
         policy_evaluation(mdp, np.array([0, 1, 5]))
+
+
+def test_sparse_policy_evaluation_matches_dense():
+    from priorlib.mdp import GridWorld
+    g = GridWorld(5, 4, target=(4, 3), obstacles=frozenset({(2, 1)}), failure="slip")
+    pi = np.full((g.n_states, 4), 0.25)
+    dense, sparse = g.to_mdp(sparse=False), g.to_mdp(sparse=True)
+    np.testing.assert_allclose(policy_evaluation(sparse, pi), policy_evaluation(dense, pi), atol=1e-10)
+    np.testing.assert_allclose(policy_iteration(sparse).V, value_iteration(dense, tol=1e-12).V, atol=1e-8)
