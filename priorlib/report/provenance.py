@@ -18,13 +18,14 @@ TRACKED_PACKAGES = (
 
 
 def git_commit() -> dict[str, object]:
-    """The repository's HEAD commit and whether the work tree had uncommitted changes."""
+    """The repository's HEAD commit and whether code differed from it (changes under data/ and figures/,
+    the outputs of runs, do not count)."""
     def git(*args: str) -> str:
         return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True, timeout=10).stdout.strip()
 
     try:
         commit = git("rev-parse", "HEAD") or "unknown"
-        dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
+        dirty = bool(git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!data", ":!figures"))
     except (OSError, subprocess.SubprocessError):
         commit, dirty = "unknown", False
     return {"commit": commit, "dirty": dirty}

@@ -77,3 +77,20 @@ def test_claims_and_report(tmp_path):
     text = build_report("default", figures_dir=figs, results_dir=tmp_path / "results").read_text()
     assert "| `x.1` | 10 kB | 10.2 kB | ✅ reproduced |" in text
     assert "![fig1.1_thing](chX/fig1.1_thing.png)" in text
+
+
+def test_provenance_ignores_run_outputs_when_judging_dirty(tmp_path, monkeypatch):
+    import subprocess
+
+    from priorlib.report import provenance as prov
+    repo = tmp_path / "repo"
+    (repo / "data").mkdir(parents=True)
+    (repo / "code.py").write_text("x = 1\n")
+    (repo / "data" / "r.json").write_text("{}\n")
+    for cmd in (["init", "-q"], ["add", "-A"], ["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c"]):
+        subprocess.run(["git", *cmd], cwd=repo, check=True)
+    monkeypatch.setattr(prov, "REPO_ROOT", repo)
+    (repo / "data" / "r.json").write_text('{"new": 1}\n')
+    assert prov.git_commit()["dirty"] is False
+    (repo / "code.py").write_text("x = 2\n")
+    assert prov.git_commit()["dirty"] is True
