@@ -80,9 +80,10 @@ def test_claims_and_report(tmp_path):
 
 
 def test_provenance_ignores_run_outputs_when_judging_dirty(tmp_path, monkeypatch):
+    import importlib
     import subprocess
 
-    from priorlib.report import provenance as prov
+    prov = importlib.import_module("priorlib.report.provenance")  # the module, not the re-exported function
     repo = tmp_path / "repo"
     (repo / "data").mkdir(parents=True)
     (repo / "code.py").write_text("x = 1\n")
