@@ -2,7 +2,8 @@
 
 ``data/results/<chapter>/<profile>/<experiment>.json`` holds the metrics of every finished unit
 (an (experiment, method, seed) triple, keyed by a string), an optional summary, and a
-``provenance`` record (git commit, package versions, parameters, seeds, wall times). Arrays
+``provenance`` record (git commit of the write and of each unit's computation, package versions,
+parameters, seeds, wall times). Arrays
 (learning curves) live beside it in ``<experiment>.npz``. Both are replaced atomically after each
 unit, so an interrupted run loses nothing already finished, and a rerun skips finished units
 unless told to redo them. Everything outside ``provenance`` depends only on parameters and seeds.
@@ -24,7 +25,7 @@ import numpy as np
 
 from priorlib.paths import results_dir
 from priorlib.profiles import PROFILE_NAMES
-from priorlib.report.provenance import provenance
+from priorlib.report.provenance import git_commit, provenance
 
 
 def _jsonable(x: Any) -> Any:
@@ -83,6 +84,7 @@ class ExperimentRecord:
         self.seeds = [int(s) for s in seeds]
         self.units: dict[str, dict[str, Any]] = {}
         self.unit_wall_s: dict[str, float] = {}
+        self.unit_commit: dict[str, str] = {}
         self.summary: dict[str, Any] | None = None
         self._curves: dict[str, np.ndarray] = {}
         self.discarded_stale = False
@@ -96,6 +98,7 @@ class ExperimentRecord:
             return
         self.units = old.get("units", {})
         self.unit_wall_s = old["provenance"].get("unit_wall_time_s", {})
+        self.unit_commit = old["provenance"].get("unit_commit", {})
         if self.npz_path.exists():
             with np.load(self.npz_path) as z:
                 self._curves = {k: z[k] for k in z.files}
@@ -115,6 +118,7 @@ class ExperimentRecord:
             atomic_write_bytes(self.npz_path, buf.getvalue())
         self.units[key] = _jsonable(dict(metrics))
         self.unit_wall_s[key] = round(float(wall_time_s), 4)
+        self.unit_commit[key] = str(git_commit()["commit"])
         self._write()
 
     def metrics(self, key: str) -> dict[str, Any]:
@@ -138,7 +142,7 @@ class ExperimentRecord:
     def _write(self) -> None:
         prov = provenance()
         prov.update(parameters=self.parameters, seeds=self.seeds, unit_wall_time_s=self.unit_wall_s,
-                    wall_time_s=round(sum(self.unit_wall_s.values()), 4))
+                    unit_commit=self.unit_commit, wall_time_s=round(sum(self.unit_wall_s.values()), 4))
         write_json(self.path, {
             "experiment": self.name, "chapter": self.chapter, "profile": self.profile,
             "units": self.units, "summary": self.summary, "provenance": prov,

@@ -26,6 +26,7 @@ def test_units_are_written_at_once_and_skipped_on_rerun(tmp_path):
     rec2 = store.experiment("exp", {"a": 1}, seeds=[0, 1])
     store.run_units(rec2, {"s0": 0, "s1": 1}, fn)
     assert calls == [0, 1, 1]
+    assert set(json.loads((tmp_path / "chX/smoke/exp.json").read_text())["provenance"]["unit_commit"]) == {"s0", "s1"}
     np.testing.assert_array_equal(rec2.curve("s0", "curve"), np.zeros(4))
     assert set(rec2.units) == {"s0", "s1"}
     assert not list((tmp_path / "chX/smoke").glob("*.tmp"))
