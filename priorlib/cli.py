@@ -22,13 +22,18 @@ class UsageError(Exception):
 
 
 def notebook_parameters(spec: ChapterSpec) -> dict[str, dict[str, Any]]:
-    """The parameters declared in a chapter notebook's ``parameters`` cell (name → papermill's description)."""
+    """The ``-p`` parameters of a chapter notebook's ``parameters`` cell (name → papermill's description).
+
+    ``profile`` is declared there too but is set with ``--profile``.
+    """
     import papermill
 
     path = spec.notebook_path
     if not path.exists():
         raise UsageError(f"notebook of {spec.key} is missing: {path}")
-    return dict(papermill.inspect_notebook(str(path)))
+    declared = dict(papermill.inspect_notebook(str(path)))
+    declared.pop("profile", None)  # set with --profile
+    return declared
 
 
 def parse_value(text: str) -> Any:
@@ -98,10 +103,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_list(args: argparse.Namespace) -> int:
     for spec in CHAPTERS.values():
-        print(f"{spec.key}  {spec.title}\n    notebook: {spec.notebook}")
+        print(f"{spec.key}  {spec.title}\n    notebook: {spec.notebook}\n    --profile {{{','.join(PROFILE_NAMES)}}}")
         for name, p in notebook_parameters(spec).items():
             print(f"    -p {name:<22} default {p['default']:<12} {p.get('help', '')}".rstrip())
-    print(f"profiles: {', '.join(PROFILE_NAMES)}")
     return 0
 
 

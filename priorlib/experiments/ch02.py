@@ -65,10 +65,13 @@ class Ch02Profile:
     gamma: float = 0.9
 
     def __post_init__(self) -> None:
-        if not self.seeds:
-            raise ValueError("seeds must hold at least one seed")
+        if not self.seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in self.seeds):
+            raise ValueError(f"seeds must be a non-empty list of integers, got {self.seeds!r}")
         for name in ("control_episodes", "prediction_episodes", "max_steps"):
-            if getattr(self, name) < 1:
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool):
+                raise ValueError(f"{name} must be an integer, got {value!r}")
+            if value < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 < self.success_prob <= 1.0:
             raise ValueError(f"success_prob must lie in (0, 1], got {self.success_prob}")
@@ -88,7 +91,9 @@ def make_profile(profile: str, seeds: list[int] | None = None, control_episodes:
                  gamma: float | None = None) -> Ch02Profile:
     """The named profile with the notebook's overrides applied (None keeps the profile's value)."""
     base = select_profile(PROFILES, profile)
-    return override(base, seeds=None if seeds is None else tuple(int(s) for s in seeds),
+    if seeds is not None and not isinstance(seeds, (list, tuple)):
+        raise ValueError(f"seeds must be a list of integers such as [0, 1, 2], got {seeds!r}")
+    return override(base, seeds=None if seeds is None else tuple(seeds),
                     control_episodes=control_episodes, prediction_episodes=prediction_episodes,
                     success_prob=success_prob, gamma=gamma)
 
