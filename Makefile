@@ -10,7 +10,6 @@ STAMP  := $(VENV)/.installed
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade "pip>=23"
 	$(PY) -m pip install --quiet -r environment.lock
 	$(PY) -m pip install --quiet -e . --no-deps
 	touch $(STAMP)
