@@ -17,7 +17,7 @@ from priorlib.mdp.gridworld import GridWorld
 
 
 @numba.njit(cache=True)
-def _arrival_values(free_pad, V, U, ty, tx, step_r, target_r, gamma):
+def _arrival_values(V, U, ty, tx, step_r, target_r, gamma):
     """U[y+1, x+1] = step_r + γ V[y, x] for free cells, target_r at the target (padded by one cell)."""
     H, W = V.shape
     for y in range(H):
@@ -26,22 +26,26 @@ def _arrival_values(free_pad, V, U, ty, tx, step_r, target_r, gamma):
     U[ty + 1, tx + 1] = target_r
 
 
+@numba.njit(cache=True, inline="always")
+def _outcomes(free_pad, U, y, x):
+    """Arrival values of moving up, down, left, right from free cell (y, x) (blocked moves stay), and of staying."""
+    stay = U[y + 1, x + 1]
+    return (U[y, x + 1] if free_pad[y, x + 1] else stay, U[y + 2, x + 1] if free_pad[y + 2, x + 1] else stay,
+            U[y + 1, x] if free_pad[y + 1, x] else stay, U[y + 1, x + 2] if free_pad[y + 1, x + 2] else stay, stay)
+
+
 @numba.njit(cache=True)
 def grid_sweep(free_pad, V, V_out, U, ty, tx, p, q, slip, step_r, target_r, gamma):
     """One Bellman-optimality sweep over the grid; returns max |V_out − V| over free cells."""
     H, W = V.shape
-    _arrival_values(free_pad, V, U, ty, tx, step_r, target_r, gamma)
+    _arrival_values(V, U, ty, tx, step_r, target_r, gamma)
     delta = 0.0
     for y in range(H):
         for x in range(W):
             if not free_pad[y + 1, x + 1] or (y == ty and x == tx):
                 V_out[y, x] = 0.0
                 continue
-            stay = U[y + 1, x + 1]
-            w0 = U[y, x + 1] if free_pad[y, x + 1] else stay          # up
-            w1 = U[y + 2, x + 1] if free_pad[y + 2, x + 1] else stay  # down
-            w2 = U[y + 1, x] if free_pad[y + 1, x] else stay          # left
-            w3 = U[y + 1, x + 2] if free_pad[y + 1, x + 2] else stay  # right
+            w0, w1, w2, w3, stay = _outcomes(free_pad, U, y, x)
             if slip:
                 c = q / 3.0
                 total = w0 + w1 + w2 + w3
@@ -60,16 +64,15 @@ def grid_sweep(free_pad, V, V_out, U, ty, tx, p, q, slip, step_r, target_r, gamm
 def grid_q(free_pad, V, Q, U, ty, tx, p, q, slip, step_r, target_r, gamma):
     """Q[y, x, a] (actions up, down, left, right) of every free cell; 0 on the target and obstacles."""
     H, W = V.shape
-    _arrival_values(free_pad, V, U, ty, tx, step_r, target_r, gamma)
+    _arrival_values(V, U, ty, tx, step_r, target_r, gamma)
     for y in range(H):
         for x in range(W):
             Q[y, x, :] = 0.0
             if not free_pad[y + 1, x + 1] or (y == ty and x == tx):
                 continue
-            stay = U[y + 1, x + 1]
-            w = (U[y, x + 1] if free_pad[y, x + 1] else stay, U[y + 2, x + 1] if free_pad[y + 2, x + 1] else stay,
-                 U[y + 1, x] if free_pad[y + 1, x] else stay, U[y + 1, x + 2] if free_pad[y + 1, x + 2] else stay)
-            total = w[0] + w[1] + w[2] + w[3]
+            w0, w1, w2, w3, stay = _outcomes(free_pad, U, y, x)
+            w = (w0, w1, w2, w3)
+            total = w0 + w1 + w2 + w3
             for a in range(4):
                 Q[y, x, a] = p * w[a] + ((q / 3.0) * (total - w[a]) if slip else q * stay)
 
