@@ -34,23 +34,13 @@ def best_of(fn, repeats: int = 3) -> float:
     return min(times)
 
 
-def priorlib_sweeps(mdp, n: int) -> float:
-    """Sweeps/s of priorlib's value_iteration run for exactly ``n`` sweeps."""
+def priorlib_sweeps(solve, problem, n: int) -> float:
+    """Sweeps/s of a priorlib solver (``value_iteration`` or ``grid_value_iteration``) run for exactly ``n`` sweeps."""
     def run():
         try:
-            value_iteration(mdp, tol=1e-300, max_sweeps=n)
+            solve(problem, tol=1e-300, max_sweeps=n)
         except RuntimeError:
             pass  # ran its n sweeps without reaching the (unreachable) tolerance
-    return n / best_of(run)
-
-
-def grid_stencil_sweeps(grid, n: int) -> float:
-    """Sweeps/s of priorlib's grid-world stencil value iteration run for exactly ``n`` sweeps."""
-    def run():
-        try:
-            grid_value_iteration(grid, tol=1e-300, max_sweeps=n)
-        except RuntimeError:
-            pass
     return n / best_of(run)
 
 
@@ -127,8 +117,8 @@ def main() -> None:
     for size, n in SWEEPS.items():
         grid = open_gridworld(size)
         mdp = grid.to_mdp(sparse=True)
-        ours = priorlib_sweeps(mdp, n)
-        stencil = grid_stencil_sweeps(grid, n)
+        ours = priorlib_sweeps(value_iteration, mdp, n)
+        stencil = priorlib_sweeps(grid_value_iteration, grid, n)
         row: dict[str, object] = {"states": mdp.n_states, "sweeps_timed": n, "priorlib_csr": round(ours, 1),
                                   "priorlib_grid_stencil": round(stencil, 1)}
         if baseline.startswith("pymdptoolbox"):
