@@ -18,6 +18,7 @@ import os
 import tempfile
 import time
 from collections.abc import Mapping
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ import numpy as np
 
 from priorlib.paths import results_dir
 from priorlib.profiles import PROFILE_NAMES
-from priorlib.report.provenance import git_commit, provenance
+from priorlib.report.provenance import provenance
 
 
 def _jsonable(x: Any) -> Any:
@@ -88,6 +89,7 @@ class ExperimentRecord:
         self.summary: dict[str, Any] | None = None
         self._curves: dict[str, np.ndarray] = {}
         self.discarded_stale = False
+        self._provenance = provenance()  # git and package look-ups once per run, not once per unit
         if path.exists() and not redo:
             self._load()
 
@@ -118,7 +120,7 @@ class ExperimentRecord:
             atomic_write_bytes(self.npz_path, buf.getvalue())
         self.units[key] = _jsonable(dict(metrics))
         self.unit_wall_s[key] = round(float(wall_time_s), 4)
-        self.unit_commit[key] = str(git_commit()["commit"])
+        self.unit_commit[key] = str(self._provenance["git"]["commit"])
         self._write()
 
     def metrics(self, key: str) -> dict[str, Any]:
@@ -140,7 +142,7 @@ class ExperimentRecord:
         self._write()
 
     def _write(self) -> None:
-        prov = provenance()
+        prov = dict(self._provenance, written_at=datetime.now(timezone.utc).isoformat(timespec="seconds"))
         prov.update(parameters=self.parameters, seeds=self.seeds, unit_wall_time_s=self.unit_wall_s,
                     unit_commit=self.unit_commit, wall_time_s=round(sum(self.unit_wall_s.values()), 4))
         write_json(self.path, {
