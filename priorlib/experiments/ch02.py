@@ -313,13 +313,12 @@ V_TOL = 0.5
 
 def claim_grid(grid: GridWorld, prof: Ch02Profile) -> Claim:
     """2.grid: the MDP we built has the thesis's structure (checked on the built arrays)."""
-    mdp = grid.to_mdp()
+    mdp = grid.to_mdp(sparse=False)
     P = mdp.dense_P()
+    r_dense = mdp.transition_reward.reshape(P.shape)  # per-transition r(s, a, s'), dense for a dense MDP
     t = grid.state_of(grid.target)
     s00 = grid.state_of((0, 0))  # move-right from (0, 0) reaches the target
     right = ACTIONS.index("right")
-    r_in = mdp.transition_reward
-    r_dense = r_in.toarray().reshape(P.shape) if hasattr(r_in, "toarray") else np.asarray(r_in).reshape(P.shape)
     checks = {
         "3x3 grid, one obstacle": (grid.width, grid.height, len(grid.obstacles)) == (3, 3, 1),
         "8 free cells = 8 states": mdp.n_states == 8,
