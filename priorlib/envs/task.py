@@ -59,6 +59,7 @@ class NavConfig:
     reward: Any = "distance_difference"
     max_steps: int = 400
     d_min: float = 0.3
+    target_terminates: bool = True          # False: reaching the target neither pays nor ends (exploration)
     min_target_distance: float = 1.0
     start_clearance: float = 0.1            # extra clearance beyond the footprint radius when sampling starts
     map_starts: bool = False                # sample starts / targets from the map's fixed sets when it has them
@@ -294,7 +295,7 @@ class NavTask:
         self.steps += 1
         self.prev_action = cmd
         d = np.hypot(*(after[:, :2] - self.target).T)
-        reached = (d <= self.cfg.d_min) & ~crashed
+        reached = (d <= self.cfg.d_min) & ~crashed & self.cfg.target_terminates
         timeout = (self.steps >= self.cfg.max_steps) & ~reached & ~crashed
         self.last_scan = self.world.scan(self.lidar_cfg, rng) if self._need_lidar else None
         min_range = self.last_scan.min(axis=1) if self.last_scan is not None else np.full(self.n, np.inf)

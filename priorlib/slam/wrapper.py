@@ -1,0 +1,123 @@
+"""Run SLAM inside any navigation-world env: the map, pose estimate, entropy and completeness for rewards and observations.
+
+Every step feeds the env's noisy odometry pose (``info["odom_pose"]``) and LiDAR scan to a
+:class:`~priorlib.slam.mapper.Mapper`. ``info["slam"]`` then carries the pose estimate, the map's
+binary entropy, the Eq. 8.13 sum and the completeness ζ. Optional observation keys (Eq. 9.1):
+``slam_pose`` (the estimate), ``map_left`` (1 − ζ) and ``steps_left`` (fraction of the episode's
+steps left). An optional map reward is added to the env's reward on non-terminal steps:
+
+* ``entropy_reduction``: H_{t−1} − H_t in nats (the information-gain reward of Eq. 9.6, signed so
+  that reducing the map's uncertainty pays);
+* ``completeness_gain``: ζ_t − ζ_{t−1} (the oracle reward of Eq. 9.5);
+* ``entropy_8_13``: the Eq. 8.13 sum itself (≤ 0; Eq. 8.14 weights it with −λ_H).
+
+With ``complete_at`` = C, an episode ends once ζ ≥ C, paying ``r_complete`` (Eqs 9.2, 9.4–9.6).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from priorlib.slam.mapper import Mapper, SlamConfig
+
+MAP_REWARDS = ("none", "entropy_reduction", "completeness_gain", "entropy_8_13")
+SLAM_OBS_KEYS = ("slam_pose", "map_left", "steps_left")
+
+
+class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """SLAM (``slam``: a :class:`SlamConfig` or its keywords) inside a :class:`~priorlib.envs.NavigationEnv`."""
+
+    def __init__(self, env: gym.Env, slam: SlamConfig | dict[str, Any] | None = None,
+                 obs_keys: tuple[str, ...] = (), map_reward: str = "none", map_weight: float = 1.0,
+                 complete_at: float | None = None, r_complete: float = 100.0, seed: int = 0):
+        gym.utils.RecordConstructorArgs.__init__(self, slam=slam, obs_keys=obs_keys, map_reward=map_reward,
+                                                 map_weight=map_weight, complete_at=complete_at,
+                                                 r_complete=r_complete, seed=seed)
+        gym.Wrapper.__init__(self, env)
+        base = env.unwrapped
+        if not hasattr(base, "task") or not hasattr(base.task, "lidar_cfg"):
+            raise ValueError("SlamWrapper needs a navigation-world env (priorlib.envs.NavigationEnv)")
+        if not isinstance(env.observation_space, spaces.Dict):
+            raise ValueError("SlamWrapper needs the env's Dict observations (wrap it before SelectObs / FlattenObs)")
+        self.slam_cfg = slam if isinstance(slam, SlamConfig) else SlamConfig.from_kwargs(**(slam or {}))
+        bad = [k for k in obs_keys if k not in SLAM_OBS_KEYS]
+        if bad:
+            raise ValueError(f"unknown SLAM observation key(s) {bad}; available: {', '.join(SLAM_OBS_KEYS)}")
+        if map_reward not in MAP_REWARDS:
+            raise ValueError(f"unknown map_reward {map_reward!r}; available: {', '.join(MAP_REWARDS)}")
+        if complete_at is not None and not 0 < complete_at <= 1:
+            raise ValueError(f"complete_at must be in (0, 1], got {complete_at}")
+        self.obs_keys, self.map_reward, self.map_weight = tuple(obs_keys), map_reward, float(map_weight)
+        self.complete_at, self.r_complete = complete_at, float(r_complete)
+        self.seed = int(seed)
+        lidar = base.task.lidar_cfg
+        self.mapper = Mapper(self.slam_cfg, base.task.spec, lidar.angles, lidar.max_range, seed)
+        w, h = base.task.spec.size
+        extra = {
+            "slam_pose": spaces.Box(np.array([-w, -h, -np.pi], np.float32), np.array([2 * w, 2 * h, np.pi], np.float32),
+                                    dtype=np.float32),
+            "map_left": spaces.Box(0.0, 1.0, (1,), np.float32),
+            "steps_left": spaces.Box(0.0, 1.0, (1,), np.float32),
+        }
+        self.observation_space = spaces.Dict({**env.observation_space.spaces, **{k: extra[k] for k in self.obs_keys}})
+        self._prev = (0.0, 0.0)
+
+    # ---- helpers --------------------------------------------------------------------------------
+    def _scan(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        base = self.env.unwrapped
+        if "lidar" in obs:
+            return np.asarray(obs["lidar"], dtype=float)
+        return base.task.world.scan(base.task.lidar_cfg, base.np_random)[0]
+
+    def _augment(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        out = dict(obs)
+        base = self.env.unwrapped
+        if "slam_pose" in self.obs_keys:
+            out["slam_pose"] = self.mapper.pose.astype(np.float32)
+        if "map_left" in self.obs_keys:
+            out["map_left"] = np.array([1.0 - self.mapper.completeness], np.float32)
+        if "steps_left" in self.obs_keys:
+            left = 1.0 - base.task.steps[0] / base.cfg.max_steps
+            out["steps_left"] = np.array([max(0.0, left)], np.float32)
+        return out
+
+    def slam_info(self) -> dict[str, Any]:
+        """What the mapper knows now."""
+        m = self.mapper
+        return {"pose": m.pose, "entropy": m.entropy, "entropy_8_13": m.entropy_8_13,
+                "completeness": m.completeness, "updated": m.updated}
+
+    # ---- gym API --------------------------------------------------------------------------------
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        if kwargs.get("seed") is not None:      # a seeded reset fixes the filter's noise too
+            self.mapper.reseed([int(kwargs["seed"]), self.seed])
+        base = self.env.unwrapped
+        self.mapper.reset(base.pose, self._scan(obs), odom_pose=base.task.odom_pose[0])
+        self._prev = (self.mapper.entropy, self.mapper.completeness)
+        info = dict(info, slam=self.slam_info())
+        return self._augment(obs), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        base = self.env.unwrapped
+        self.mapper.step(info["odom_pose"], self._scan(obs), true_pose=base.pose)
+        ent, zeta = self.mapper.entropy, self.mapper.completeness
+        if not terminated:
+            if self.map_reward == "entropy_reduction":
+                reward += self.map_weight * (self._prev[0] - ent)
+            elif self.map_reward == "completeness_gain":
+                reward += self.map_weight * (zeta - self._prev[1])
+            elif self.map_reward == "entropy_8_13":
+                reward += self.map_weight * self.mapper.entropy_8_13
+            if self.complete_at is not None and zeta >= self.complete_at:
+                terminated, truncated = True, False
+                reward = self.r_complete
+                info["outcome"] = "map_completed"
+        self._prev = (ent, zeta)
+        info["slam"] = self.slam_info()
+        return self._augment(obs), float(reward), terminated, truncated, info
