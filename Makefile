@@ -33,6 +33,7 @@ benchmarks: $(STAMP)
 	$(PY) benchmarks/value_iteration.py
 	$(PY) benchmarks/nav_world.py
 	$(PY) benchmarks/pirate.py
+	$(PY) benchmarks/slam.py
 
 clean-venv:
 	rm -rf $(VENV)

@@ -173,3 +173,75 @@ def procedural_figure(path: Path, count: int) -> plt.Figure:
     fig.suptitle("Procedural maps for generalisation tests (seeded)", fontsize=9)
     savefig(fig, path)
     return fig
+
+
+def _draw_classes(ax, classes: np.ndarray, origin: np.ndarray, resolution: float = 0.05) -> None:
+    """An occupancy class raster: unknown grey, free white, occupied black."""
+    from matplotlib.colors import ListedColormap
+
+    ny, nx = classes.shape
+    extent = (origin[0], origin[0] + nx * resolution, origin[1], origin[1] + ny * resolution)
+    ax.imshow(classes, origin="lower", extent=extent, cmap=ListedColormap(["#b8b8b8", "white", "black"]),
+              vmin=-1, vmax=1, interpolation="nearest", zorder=0)
+
+
+def slam_figure(path: Path, rec, key: str, map_name: str) -> plt.Figure:
+    """One logged drive: the dead-reckoning map, the RBPF map with its particles, and true / estimated paths."""
+    use_house_style()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.9))
+    origin = rec.curve(key, "origin")
+    true, est, odom = rec.curve(key, "true"), rec.curve(key, "estimate"), rec.curve(key, "odom")
+    m = rec.metrics(key)
+    spec = load_map(map_name)
+    for ax, mode, title in ((axes[0], "odometry", "map from dead reckoning"), (axes[1], "rbpf", "RBPF SLAM map")):
+        _draw_classes(ax, rec.curve(key, f"classes_{mode}"), origin)
+        ax.set_title(f"{title}: cell accuracy {m[f'cell_accuracy_{mode}']:.3f}", fontsize=8)
+    parts = rec.curve(key, "particles")
+    axes[1].plot(parts[:, 0], parts[:, 1], ".", color=PALETTE[1], ms=3, label="particles (end)")
+    axes[1].legend(fontsize=7, loc="upper right")
+    draw_map(axes[2], spec, starts=False, targets=False, wall_width=1.2)
+    axes[2].plot(true[:, 0], true[:, 1], "-", color="black", lw=1.0, label="true")
+    axes[2].plot(est[:, 0], est[:, 1], "-", color=PALETTE[0], lw=0.9, label=f"RBPF (ATE {m['ate_rbpf_m']:.3f} m)")
+    axes[2].plot(odom[:, 0], odom[:, 1], "--", color=PALETTE[3], lw=0.9,
+                 label=f"dead reckoning (ATE {m['ate_odometry_m']:.3f} m)")
+    axes[2].legend(fontsize=7, loc="upper right")
+    axes[2].set_title(f"{m['drive_m']:.0f} m drive through random goals", fontsize=8)
+    w, h = spec.size
+    for ax in axes:
+        ax.set_xlim(-0.3, w + 0.3)
+        ax.set_ylim(-0.3, h + 0.3)
+        ax.set_aspect("equal")
+        ax.grid(False)
+    fig.suptitle(f"{map_name}: RBPF SLAM (gmapping-style) against dead reckoning on the same log", fontsize=9)
+    savefig(fig, path)
+    return fig
+
+
+def exploration_figure(path: Path, rec) -> plt.Figure:
+    """Frontier exploration: the final RBPF map and the path of each run, and completeness against steps."""
+    use_house_style()
+    keys = list(rec.units)
+    fig, axes = plt.subplots(1, len(keys) + 1, figsize=(3.8 * (len(keys) + 1), 3.6), squeeze=False)
+    for k, (ax, key) in enumerate(zip(axes[0], keys)):
+        m = rec.metrics(key)
+        spec = load_map(key.split("/")[0])
+        _draw_classes(ax, rec.curve(key, "classes"), rec.curve(key, "origin"))
+        true = rec.curve(key, "true")
+        ax.plot(true[:, 0], true[:, 1], "-", color=PALETTE[k % len(PALETTE)], lw=0.8)
+        ax.plot(*true[0, :2], "o", color="#1a9641", ms=5)
+        ax.set_title(f"{key}: {100 * m['completeness']:.1f} % in {m['path_m']:.0f} m", fontsize=8)
+        w, h = spec.size
+        ax.set_xlim(-0.3, w + 0.3)
+        ax.set_ylim(-0.3, h + 0.3)
+        ax.set_aspect("equal")
+        ax.grid(False)
+    ax = axes[0][-1]
+    for k, key in enumerate(keys):
+        c = rec.curve(key, "completeness")
+        ax.plot(np.arange(len(c)) / 10.0, 100 * c, color=PALETTE[k % len(PALETTE)], label=key)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("map completeness ζ (%)")
+    ax.legend(fontsize=7)
+    fig.suptitle("Frontier exploration (explore_lite semantics, move_base with DWA, RBPF SLAM)", fontsize=9)
+    savefig(fig, path)
+    return fig

@@ -9,7 +9,9 @@ around each beam endpoint); the scan's log-likelihood at the refined pose is add
 particle's log-weight; the weights are normalised with gmapping's gain ``1 / (ogain · N)``; when
 ``Neff = 1 / Σ w̃²`` falls below ``resample_threshold · N`` the particles (and their maps) are
 resampled systematically; finally every particle registers the scan into its map. The best
-particle is the one with the largest accumulated log-likelihood (gmapping's ``weightSum``).
+particle is the one with the largest accumulated log-likelihood (gmapping's ``weightSum``); the
+reported pose is its pose at the last update moved on by the raw odometry since, as gmapping's
+map→odom transform does.
 
 Odometry noise follows the ROS gmapping parameter documentation: srr translation error from
 translation, srt translation error from rotation, str rotation error from translation, stt rotation
@@ -213,6 +215,7 @@ class RBPF:
         self._lin = 0.0
         self._ang = 0.0
         self._lik = np.zeros(n)
+        self._anchor, self._anchor_odom = np.zeros(3), np.zeros(3)
 
     @property
     def best(self) -> int:
@@ -221,8 +224,9 @@ class RBPF:
 
     @property
     def pose(self) -> np.ndarray:
-        """The best particle's pose."""
-        return self.poses[self.best].copy()
+        """The pose estimate as gmapping publishes it: the best particle's pose at the last update, moved on
+        by the raw odometry since (map→odom from the filter, odom→base from the wheels)."""
+        return compose(self._anchor[None], relative_motion(self._anchor_odom, self.odom)[None])[0]
 
     def reset(self, pose: np.ndarray, ranges: np.ndarray, odom_pose: np.ndarray | None = None) -> None:
         """Start at ``pose`` with empty maps and register the first scan there (gmapping's first reading)."""
@@ -237,6 +241,7 @@ class RBPF:
         self.updates = self.resamples = 0
         self._lin = self._ang = 0.0
         self._register(r)
+        self._anchor, self._anchor_odom = self.poses[0].copy(), self.odom.copy()
 
     def _register(self, r: np.ndarray) -> None:
         self.grid.integrate_all(self.poses, r, self.angles, self.max_range, self.usable_range)
@@ -296,3 +301,4 @@ class RBPF:
             self.resamples += 1
         self.updates += 1
         self._register(r)
+        self._anchor, self._anchor_odom = self.poses[self.best].copy(), self.odom.copy()

@@ -29,3 +29,23 @@ def test_twin_drive_stays_close_to_the_2d_world_over_a_short_drive():
     assert metrics["final_gap_m"] < 0.05
     assert metrics["lidar_rmse_median_m"] < 0.01
     assert curves["path_2d"].shape == curves["path_twin"].shape == (21, 3)
+
+
+def test_slam_drive_and_exploration_are_recorded_and_tabulated(tmp_path):
+    from priorlib.experiments import worlds_slam
+
+    store = ResultStore("worlds", "smoke", root=tmp_path)
+    rec = worlds_slam.run_slam(store, ("square",), (0,), steps=80, particles=4)
+    m = rec.metrics("square/seed0")
+    assert m["updates"] > 0 and m["ate_rbpf_m"] > 0 and m["ate_ratio"] == m["ate_rbpf_m"] / m["ate_odometry_m"]
+    assert rec.curve("square/seed0", "estimate").shape == (81, 3)
+    assert "square/seed0" in worlds_slam.slam_table(rec)
+    ex = worlds_slam.run_exploration(store, ("square",), starts=4, steps=300, particles=4)
+    assert list(ex.units) == ["square/start0"]          # square has one fixed start
+    assert ex.metrics("square/start0")["outcome"] == "complete"
+    assert "complete" in worlds_slam.exploration_table(ex)
+
+
+def test_slam_profiles_validate_their_fields():
+    with pytest.raises(ValueError, match="particles"):
+        worlds.WorldsProfile("x", seeds=(0,), twin_steps=5, particles=0)
