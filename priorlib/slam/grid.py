@@ -59,13 +59,15 @@ def _cell_terms(h, v, thr):
 
 
 @numba.njit(cache=True)
-def integrate_scan(hits, visits, accx, accy, stats, free_mask, thr, k, ox, oy, res, px, py, pth, angles, ranges,
-                   max_range, usable_range):
+def integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, thr, k, ox, oy, res, px, py,
+                   pth, angles, ranges, max_range, usable_range):
     """Register one scan taken at (px, py, pth) into map k: every cell on a beam's Bresenham line before its
     endpoint gains a visit; the endpoint cell gains a visit and a hit (and the endpoint in its accumulator)
     unless the beam reached ``max_range`` (no return) — such beams, and beams longer than ``usable_range``,
     only mark free cells up to ``usable_range``. Cells off the grid are skipped. ``stats[k]`` (entropy,
-    Eq. 8.13 sum, known cells of ``free_mask``) is kept up to date cell by cell."""
+    Eq. 8.13 sum, known cells of ``free_mask``), the scan matcher's cell ``state`` (bit 0: an obstacle,
+    hits > fullness · visits; bit 1: not free, visited and hits >= fullness · visits) and the mean
+    endpoint ``mean`` of each hit cell are kept up to date cell by cell."""
     ny = hits.shape[1]
     nx = hits.shape[2]
     x0 = int(np.floor((px - ox) / res))
@@ -95,11 +97,21 @@ def integrate_scan(hits, visits, accx, accy, stats, free_mask, thr, k, ox, oy, r
                 v0 = visits[k, cy, cx]
                 e0, t0, n0 = _cell_terms(h0, v0, thr)
                 visits[k, cy, cx] = v0 + 1
+                h1 = h0
                 if last and hit:
-                    hits[k, cy, cx] = h0 + 1
+                    h1 = h0 + 1
+                    hits[k, cy, cx] = h1
                     accx[k, cy, cx] += ex
                     accy[k, cy, cx] += ey
-                e1, t1, n1 = _cell_terms(hits[k, cy, cx], v0 + 1, thr)
+                    mean[k, cy, cx, 0] = accx[k, cy, cx] / h1
+                    mean[k, cy, cx, 1] = accy[k, cy, cx] / h1
+                st = 0
+                if h1 > fullness * (v0 + 1):
+                    st |= 1
+                if h1 >= fullness * (v0 + 1):
+                    st |= 2
+                state[k, cy, cx] = st
+                e1, t1, n1 = _cell_terms(h1, v0 + 1, thr)
                 stats[k, 0] += e1 - e0
                 stats[k, 1] += t1 - t0
                 if free_mask[cy, cx]:
@@ -116,12 +128,12 @@ def integrate_scan(hits, visits, accx, accy, stats, free_mask, thr, k, ox, oy, r
 
 
 @numba.njit(cache=True)
-def integrate_particles(hits, visits, accx, accy, stats, free_mask, thr, ox, oy, res, poses, angles, ranges,
-                        max_range, usable_range):
+def integrate_particles(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, thr, ox, oy, res, poses,
+                        angles, ranges, max_range, usable_range):
     """:func:`integrate_scan` of one scan into every map k at poses[k]."""
     for k in range(poses.shape[0]):
-        integrate_scan(hits, visits, accx, accy, stats, free_mask, thr, k, ox, oy, res, poses[k, 0], poses[k, 1],
-                       poses[k, 2], angles, ranges, max_range, usable_range)
+        integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, thr, k, ox, oy, res,
+                       poses[k, 0], poses[k, 1], poses[k, 2], angles, ranges, max_range, usable_range)
 
 
 @dataclass
@@ -133,6 +145,7 @@ class OccupancyGrid:
     shape: tuple[int, int]          # (ny, nx)
     particles: int = 1
     occupancy_threshold: float = 0.65
+    match_fullness: float = 0.1     # gmapping ScanMatcher fullnessThreshold, for the matcher's cell state
 
     def __post_init__(self):
         if not self.resolution > 0:
@@ -148,6 +161,8 @@ class OccupancyGrid:
         self.visits = np.zeros((p, ny, nx), dtype=np.int32)
         self.accx = np.zeros((p, ny, nx), dtype=np.float64)
         self.accy = np.zeros((p, ny, nx), dtype=np.float64)
+        self.state = np.zeros((p, ny, nx), dtype=np.int8)          # scan-matcher flags (see integrate_scan)
+        self.mean = np.zeros((p, ny, nx, 2), dtype=np.float64)     # mean endpoint of each hit cell
         self.free_mask = np.zeros((ny, nx), dtype=np.bool_)   # cells counted by :attr:`known_free`
         self.stats = np.zeros((p, 3))                          # entropy, Eq. 8.13 sum, known cells of free_mask
         self.stats[:, 0] = self.cells * LN2
@@ -156,7 +171,8 @@ class OccupancyGrid:
     # ---- construction ---------------------------------------------------------------------------
     @classmethod
     def for_map(cls, spec: MapSpec, resolution: float = 0.05, margin: float = 0.5, particles: int = 1,
-                occupancy_threshold: float = 0.65, sensor_range: float | None = None) -> OccupancyGrid:
+                occupancy_threshold: float = 0.65, sensor_range: float | None = None,
+                match_fullness: float = 0.1) -> OccupancyGrid:
         """A grid covering ``spec`` plus ``margin`` on every side (origin on a cell corner of the map's raster);
         ValueError if the grid is smaller than ``sensor_range`` along both axes."""
         if not resolution > 0:
@@ -166,7 +182,8 @@ class OccupancyGrid:
         m = int(np.ceil(margin / resolution))
         nx = int(np.ceil(spec.size[0] / resolution)) + 2 * m
         ny = int(np.ceil(spec.size[1] / resolution)) + 2 * m
-        grid = cls((-m * resolution, -m * resolution), resolution, (ny, nx), particles, occupancy_threshold)
+        grid = cls((-m * resolution, -m * resolution), resolution, (ny, nx), particles, occupancy_threshold,
+                   match_fullness)
         if sensor_range is not None:
             grid.check_sensor_range(sensor_range)
         return grid
@@ -191,7 +208,7 @@ class OccupancyGrid:
 
     def clear(self) -> None:
         """Forget everything (every cell unknown)."""
-        for a in (self.hits, self.visits, self.accx, self.accy):
+        for a in (self.hits, self.visits, self.accx, self.accy, self.state, self.mean):
             a[...] = 0
         self.stats[:, 0] = self.cells * LN2
         self.stats[:, 1] = -0.5 * LN2 * self.cells
@@ -204,6 +221,8 @@ class OccupancyGrid:
         self.visits = self.visits[idx]
         self.accx = self.accx[idx]
         self.accy = self.accy[idx]
+        self.state = self.state[idx]
+        self.mean = self.mean[idx]
         self.stats = self.stats[idx]
 
     # ---- coordinates ----------------------------------------------------------------------------
@@ -233,7 +252,8 @@ class OccupancyGrid:
         if not 0 <= particle < self.particles:
             raise ValueError(f"particle must be in [0, {self.particles}), got {particle}")
         usable = max_range if usable_range is None else float(usable_range)
-        integrate_scan(self.hits, self.visits, self.accx, self.accy, self.stats, self.free_mask,
+        integrate_scan(self.hits, self.visits, self.accx, self.accy, self.state, self.mean, self.match_fullness,
+                       self.stats, self.free_mask,
                        self.occupancy_threshold, int(particle), self.origin[0], self.origin[1],
                        self.resolution, pose[0], pose[1], pose[2], a, r, float(max_range), usable)
 
@@ -252,7 +272,8 @@ class OccupancyGrid:
         if poses.shape != (self.particles, 3):
             raise ValueError(f"poses must have shape ({self.particles}, 3), got {poses.shape}")
         usable = max_range if usable_range is None else float(usable_range)
-        integrate_particles(self.hits, self.visits, self.accx, self.accy, self.stats, self.free_mask,
+        integrate_particles(self.hits, self.visits, self.accx, self.accy, self.state, self.mean,
+                            self.match_fullness, self.stats, self.free_mask,
                             self.occupancy_threshold, self.origin[0], self.origin[1], self.resolution, poses, a, r,
                             float(max_range), usable)
 

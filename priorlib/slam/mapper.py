@@ -66,7 +66,7 @@ class Mapper:
         # like gmapping's growing map, the grid is never smaller than the sensor's range
         margin = max(cfg.margin, (self.max_range - min(spec.size)) / 2)
         self.grid = OccupancyGrid.for_map(spec, cfg.resolution, margin, particles, cfg.occupancy_threshold,
-                                          sensor_range=self.max_range)
+                                          sensor_range=self.max_range, match_fullness=cfg.rbpf.fullness)
         self.truth = ground_truth(spec, self.grid)
         self.grid.set_truth(self.truth)
         self.n_free = int(self.grid.free_mask.sum())

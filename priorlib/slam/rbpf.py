@@ -89,11 +89,11 @@ def compose(poses: np.ndarray, delta: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _score(hits, visits, accx, accy, k, ox, oy, res, x, y, th, hxl, hyl, fxl, fyl, sigma, lsigma, kernel, fullness):
+def _score(state, mean, k, ox, oy, res, x, y, th, hxl, hyl, fxl, fyl, sigma, lsigma, kernel):
     """gmapping's likelihoodAndScore for map k at pose (x, y, th), from the returned beams' endpoints (hxl, hyl)
     and free points one cell diagonal short of them (fxl, fyl) in the robot frame: (score, log-likelihood)."""
-    ny = hits.shape[1]
-    nx = hits.shape[2]
+    ny = state.shape[1]
+    nx = state.shape[2]
     s = 0.0
     lik = 0.0
     no_hit = -0.5 / lsigma
@@ -118,14 +118,10 @@ def _score(hits, visits, accx, accy, k, ox, oy, res, x, y, th, hxl, hyl, fxl, fy
                 fx = cx + ofx
                 if cx < 0 or cx >= nx or fx < 0 or fx >= nx:
                     continue
-                h = hits[k, cy, cx]
-                if h == 0 or h <= fullness * visits[k, cy, cx]:
-                    continue
-                vf = visits[k, fy, fx]
-                if vf > 0 and hits[k, fy, fx] >= fullness * vf:
-                    continue
-                mx = accx[k, cy, cx] / h - hx
-                my = accy[k, cy, cx] / h - hy
+                if (state[k, cy, cx] & 1) == 0 or (state[k, fy, fx] & 2) != 0:
+                    continue       # not an obstacle, or the cell in front of it is not free
+                mx = mean[k, cy, cx, 0] - hx
+                my = mean[k, cy, cx, 1] - hy
                 d2 = mx * mx + my * my
                 if d2 < best:
                     best = d2
@@ -138,15 +134,14 @@ def _score(hits, visits, accx, accy, k, ox, oy, res, x, y, th, hxl, hyl, fxl, fy
 
 
 @numba.njit(cache=True)
-def match_particles(hits, visits, accx, accy, ox, oy, res, poses, hxl, hyl, fxl, fyl, sigma, lsigma, kernel, fullness,
-                    lstep, astep, iterations, min_score, moves, out_lik):
+def match_particles(state, mean, ox, oy, res, poses, hxl, hyl, fxl, fyl, sigma, lsigma, kernel, lstep, astep,
+                    iterations, min_score, moves, out_lik):
     """Refine every particle's pose in place by gmapping's hill climb; out_lik[k] is the scan's log-likelihood."""
     for k in range(poses.shape[0]):
         x = poses[k, 0]
         y = poses[k, 1]
         th = poses[k, 2]
-        cur, _ = _score(hits, visits, accx, accy, k, ox, oy, res, x, y, th, hxl, hyl, fxl, fyl, sigma, lsigma,
-                        kernel, fullness)
+        cur, _ = _score(state, mean, k, ox, oy, res, x, y, th, hxl, hyl, fxl, fyl, sigma, lsigma, kernel)
         ld = lstep
         ad = astep
         refinement = 0
@@ -163,8 +158,7 @@ def match_particles(hits, visits, accx, accy, ox, oy, res, poses, hxl, hyl, fxl,
                 lx = cx + moves[m, 0] * ld
                 ly = cy + moves[m, 1] * ld
                 lth = cth + moves[m, 2] * ad
-                sc, _ = _score(hits, visits, accx, accy, k, ox, oy, res, lx, ly, lth, hxl, hyl, fxl, fyl, sigma,
-                               lsigma, kernel, fullness)
+                sc, _ = _score(state, mean, k, ox, oy, res, lx, ly, lth, hxl, hyl, fxl, fyl, sigma, lsigma, kernel)
                 if sc > cur:
                     cur = sc
                     bx, by, bth = lx, ly, lth
@@ -174,8 +168,8 @@ def match_particles(hits, visits, accx, accy, ox, oy, res, poses, hxl, hyl, fxl,
             poses[k, 0] = bx
             poses[k, 1] = by
             poses[k, 2] = (bth + np.pi) % (2.0 * np.pi) - np.pi
-        _, lik = _score(hits, visits, accx, accy, k, ox, oy, res, poses[k, 0], poses[k, 1], poses[k, 2], hxl, hyl,
-                        fxl, fyl, sigma, lsigma, kernel, fullness)
+        _, lik = _score(state, mean, k, ox, oy, res, poses[k, 0], poses[k, 1], poses[k, 2], hxl, hyl, fxl, fyl,
+                        sigma, lsigma, kernel)
         out_lik[k] = lik
 
 
@@ -195,6 +189,8 @@ class RBPF:
                  usable_range: float | None = None, seed: int | np.random.Generator = 0):
         if grid.particles != cfg.particles:
             raise ValueError(f"grid holds {grid.particles} maps but the RBPF has {cfg.particles} particles")
+        if grid.match_fullness != cfg.fullness:
+            raise ValueError(f"grid match_fullness {grid.match_fullness} differs from the RBPF's fullness {cfg.fullness}")
         self.cfg, self.grid = cfg, grid
         self.angles = np.ascontiguousarray(angles, dtype=float)
         if not max_range > 0:
@@ -282,8 +278,8 @@ class RBPF:
         use &= (r < self.max_range - 1e-6) & (r <= self.usable_range)    # beams that returned
         ca, sa, rr = np.cos(self.angles[use]), np.sin(self.angles[use]), r[use]
         free = rr - g.resolution * np.sqrt(2.0)                           # gmapping's freeDelta
-        match_particles(g.hits, g.visits, g.accx, g.accy, g.origin[0], g.origin[1], g.resolution, self.poses,
-                        rr * ca, rr * sa, free * ca, free * sa, c.sigma, c.lsigma, c.kernel_size, c.fullness,
+        match_particles(g.state, g.mean, g.origin[0], g.origin[1], g.resolution, self.poses,
+                        rr * ca, rr * sa, free * ca, free * sa, c.sigma, c.lsigma, c.kernel_size,
                         c.lstep, c.astep, c.iterations, c.min_score, MOVES, self._lik)
         self.log_w += self._lik
         self.weight_sum += self._lik

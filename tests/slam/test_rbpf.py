@@ -44,7 +44,6 @@ def test_rbpf_recovers_the_true_pose_on_a_noiseless_drive():
     assert np.hypot(*(r["estimate"][-1, :2] - log["true"][-1, :2])) < 0.03
 
 
-@pytest.mark.slow
 def test_rbpf_beats_dead_reckoning_with_noisy_odometry():
     env, log = drive("ch8_env1", 1200, odometry_noise=(0.1, 0.05, 0.05, 0.1))
     dr = ate_rmse(log["true"], log["odom"])
