@@ -20,33 +20,26 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import priorlib.envs  # noqa: F401  (registers the ids)
+from priorlib.experiments.worlds_slam import make_env, slam_config
 from priorlib.planning.frontier import explore
 from priorlib.planning.tour import tour
 from priorlib.slam import Mapper, SlamConfig
 from priorlib.slam.evaluation import replay
 
-DRIVE_MAPS = {"ch8_env1": 3.0, "ch9_env1": 10.0, "ch9_env2": 10.0, "ch9_env3": 10.0}
+DRIVE_MAPS = ("ch8_env1", "ch9_env1", "ch9_env2", "ch9_env3")   # LiDAR 3 m in ch8, 10 m in ch9
 APARTMENTS = ("ch9_env1", "ch9_env2", "ch9_env3")
 TOUR_STEPS = 2000
 EXPLORE_STEPS = 8000
 GOALS = {"ate_ratio_max": 0.5, "updates_per_s_min": 40.0, "frontier_completeness_min": 0.95}
 
 
-def make_env(map_name: str, max_range: float) -> gym.Env:
-    """The drive's env: Husarion, 100-beam LiDAR, no target termination."""
-    return gym.make("priorlib/NavContinuous-v0", map=map_name, robot="husarion", max_steps=10 ** 7,
-                    target_terminates=False, lidar_beams=100, lidar_max_range=max_range, lidar_noise=0.01,
-                    obs_keys=("lidar", "pose"))
-
-
-def drive_figures(map_name: str, max_range: float, seed: int = 0) -> dict:
+def drive_figures(map_name: str, seed: int = 0) -> dict:
     """ATE of RBPF and dead reckoning on one logged drive, map accuracy and update rate."""
-    env = make_env(map_name, max_range)
+    env = make_env(map_name)
     log = tour(env, TOUR_STEPS, seed=seed)
     base = env.unwrapped
-    mapper = Mapper(SlamConfig(occupancy_threshold=0.65 if map_name.startswith("ch8") else 0.60),
-                    base.task.spec, base.task.lidar_cfg.angles, max_range, seed=seed)
+    lidar = base.task.lidar_cfg
+    mapper = Mapper(slam_config(map_name, "rbpf", 30), base.task.spec, lidar.angles, lidar.max_range, seed=seed)
     r = replay(log, mapper)
     dist = float(np.hypot(*np.diff(log["true"][:, :2], axis=0).T).sum())
     return {"drive_m": round(dist, 1), "steps": TOUR_STEPS, "ate_rbpf": round(r["ate"], 4),
@@ -61,11 +54,12 @@ def drive_figures(map_name: str, max_range: float, seed: int = 0) -> dict:
 
 def exploration_figures(map_name: str) -> dict:
     """Frontier exploration from each of the apartment's fixed starts."""
-    env = make_env(map_name, 10.0)
+    env = make_env(map_name)
     base = env.unwrapped
+    lidar = base.task.lidar_cfg
     runs = []
     for k, start in enumerate(base.task.spec.starts):
-        mapper = Mapper(SlamConfig(occupancy_threshold=0.60), base.task.spec, base.task.lidar_cfg.angles, 10.0, seed=k)
+        mapper = Mapper(slam_config(map_name, "rbpf", 30), base.task.spec, lidar.angles, lidar.max_range, seed=k)
         t0 = time.perf_counter()
         log = explore(env, mapper, max_steps=EXPLORE_STEPS, seed=k, start=start)
         runs.append({"start": k, "outcome": log["outcome"], "completeness": round(log["completeness"], 4),
@@ -78,7 +72,7 @@ def exploration_figures(map_name: str) -> dict:
 
 def warm_up() -> None:
     """Compile the numba kernels before anything is timed."""
-    env = make_env("square", 3.0)
+    env = make_env("square")
     log = tour(env, 80, seed=0)
     base = env.unwrapped
     replay(log, Mapper(SlamConfig(), base.task.spec, base.task.lidar_cfg.angles, 3.0))
@@ -87,7 +81,7 @@ def warm_up() -> None:
 def main() -> None:
     warm_up()
     t0 = time.perf_counter()
-    drives = {m: drive_figures(m, rng) for m, rng in DRIVE_MAPS.items()}
+    drives = {m: drive_figures(m) for m in DRIVE_MAPS}
     frontier = {m: exploration_figures(m) for m in APARTMENTS}
     out = {
         "benchmark": "slam", "particles": 30, "lidar_beams": 100, "robot": "husarion",
