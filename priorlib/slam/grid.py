@@ -351,19 +351,19 @@ def completeness(grid: OccupancyGrid, truth: np.ndarray, particle: int = 0) -> f
 
 
 def cell_accuracy(grid: OccupancyGrid, truth: np.ndarray, particle: int = 0, tolerance: int = 1) -> dict[str, float]:
-    """Agreement of known cells with the ground truth: free-cell accuracy, occupied-cell precision (a mapped
-    obstacle within ``tolerance`` cells of a true one) and overall accuracy over known, on-map cells."""
+    """Agreement of the known cells with the ground truth, off-map cells included (a cell behind a wall mapped
+    free is an error): free-cell accuracy (truly free), occupied-cell precision (a mapped obstacle within
+    ``tolerance`` cells of a true one) and overall accuracy, where a free cell within ``tolerance`` of a wall
+    also counts as right (raster walls are one cell thick, on one side of the true wall line)."""
     from scipy.ndimage import binary_dilation
 
     cls = grid.classes(particle)
-    on_map = truth != OUTSIDE
     true_occ = truth == OCCUPIED
     near_occ = binary_dilation(true_occ, iterations=tolerance) if tolerance > 0 else true_occ
-    known_free = (cls == FREE) & on_map
-    known_occ = (cls == OCCUPIED) & on_map
+    known_free = cls == FREE
+    known_occ = cls == OCCUPIED
     free_ok = known_free & (truth == FREE)
     occ_ok = known_occ & near_occ
-    # a known free cell within tolerance of a wall is not counted wrong (walls are one raster line thick)
     free_ok_tol = known_free & ((truth == FREE) | near_occ)
     n_known = int(known_free.sum() + known_occ.sum())
     return {
