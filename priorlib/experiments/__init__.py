@@ -29,6 +29,8 @@ CHAPTERS: dict[str, ChapterSpec] = {
     "ch02": ChapterSpec("ch02", "From MDPs to RL: grid-world, dynamic programming, tabular RL",
                         "notebooks/ch02_mdp_tabular.ipynb",
                         {"smoke": 300, "default": 900, "full": 7200}),
+    "ch03": ChapterSpec("ch03", "Deep RL on Stable-Baselines3 and state representation learning",
+                        "notebooks/ch03_deep_rl_srl.ipynb", {"smoke": 600, "default": 3600, "full": 86400}),
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
                         "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 2700, "full": 172800}),
 }

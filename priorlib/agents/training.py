@@ -1,0 +1,131 @@
+"""Training and evaluating SB3 agents: per-episode logging, schedules, learning curves and fixed evaluation sets.
+
+:class:`EpisodeLogger` records every finished training episode — return, length and outcome (the
+navigation world's ``info["outcome"]``: reached / crashed / timeout; otherwise terminated /
+truncated). :class:`EveryKEpisodes` calls a function every K episodes (chapter 4 updates its
+State-Net this way). :func:`window_curves` turns the log into per-window means and outcome ratios.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+
+OUTCOME_CODES = {"reached": 0, "crashed": 1, "timeout": 2, "terminated": 3, "truncated": 4, "map_completed": 5}
+
+
+class EpisodeLogger(BaseCallback):
+    """Returns, lengths, outcomes and the timestep at which each training episode ended (all sub-envs)."""
+
+    def __init__(self):
+        super().__init__()
+        self.returns: list[float] = []
+        self.lengths: list[int] = []
+        self.outcomes: list[str] = []
+        self.end_steps: list[int] = []
+        self._ret: np.ndarray | None = None
+        self._len: np.ndarray | None = None
+
+    def _on_training_start(self) -> None:
+        n = self.training_env.num_envs
+        self._ret, self._len = np.zeros(n), np.zeros(n, dtype=np.int64)
+
+    def _on_step(self) -> bool:
+        rewards, dones, infos = self.locals["rewards"], self.locals["dones"], self.locals["infos"]
+        self._ret += rewards
+        self._len += 1
+        for i in np.flatnonzero(dones):
+            info = infos[i]
+            outcome = info.get("outcome") or ("truncated" if info.get("TimeLimit.truncated") else "terminated")
+            self.returns.append(float(self._ret[i]))
+            self.lengths.append(int(self._len[i]))
+            self.outcomes.append(outcome)
+            self.end_steps.append(int(self.num_timesteps))
+            self._ret[i], self._len[i] = 0.0, 0
+        return True
+
+    @property
+    def episodes(self) -> int:
+        return len(self.returns)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The log as arrays (outcomes as the integer codes of :data:`OUTCOME_CODES`)."""
+        return {"returns": np.asarray(self.returns, dtype=np.float64), "lengths": np.asarray(self.lengths),
+                "outcomes": np.asarray([OUTCOME_CODES[o] for o in self.outcomes], dtype=np.int64),
+                "end_steps": np.asarray(self.end_steps)}
+
+
+class EveryKEpisodes(BaseCallback):
+    """Call ``fn(model, episode)`` each time another ``k`` training episodes have finished."""
+
+    def __init__(self, logger: EpisodeLogger, k: int, fn: Callable[[Any, int], None]):
+        super().__init__()
+        if k < 1:
+            raise ValueError(f"k must be >= 1, got {k}")
+        self.episode_log, self.k, self.fn = logger, k, fn
+        self._next = k
+        self.calls: list[int] = []
+
+    def _on_step(self) -> bool:
+        while self.episode_log.episodes >= self._next:
+            self.fn(self.model, self._next)
+            self.calls.append(self._next)
+            self._next += self.k
+        return True
+
+
+def train(model: Any, timesteps: int, callbacks: list[BaseCallback] | None = None, progress_bar: bool = False
+          ) -> EpisodeLogger:
+    """Train ``model`` for ``timesteps``; returns the :class:`EpisodeLogger` among ``callbacks`` (one is added first
+    if none is given — pass your own when an :class:`EveryKEpisodes` needs it)."""
+    if timesteps < 1:
+        raise ValueError(f"timesteps must be >= 1, got {timesteps}")
+    log = next((c for c in callbacks or [] if isinstance(c, EpisodeLogger)), None)
+    cbs = list(callbacks or [])
+    if log is None:
+        log = EpisodeLogger()
+        cbs.insert(0, log)
+    model.learn(total_timesteps=timesteps, callback=CallbackList(cbs), progress_bar=progress_bar)
+    return log
+
+
+def window_curves(log: dict[str, np.ndarray], window: int) -> dict[str, np.ndarray]:
+    """Per consecutive window of ``window`` episodes: mean return and the share of each outcome."""
+    if window < 1:
+        raise ValueError(f"window must be >= 1, got {window}")
+    n = len(log["returns"]) // window
+    out = {"episode": (np.arange(n) + 1) * window,
+           "return": log["returns"][:n * window].reshape(n, window).mean(axis=1) if n else np.zeros(0)}
+    codes = log["outcomes"][:n * window].reshape(n, window) if n else np.zeros((0, window))
+    for name, code in OUTCOME_CODES.items():
+        if np.any(log["outcomes"] == code):
+            out[f"{name}_ratio"] = (codes == code).mean(axis=1)
+    return out
+
+
+def evaluate(model: Any, env: Any, episodes: list[dict[str, Any]] | int, seed: int = 0,
+             deterministic: bool = True) -> dict[str, Any]:
+    """Run the greedy policy on fixed episodes (reset options, e.g. ``{"start": ..., "target": ...}``) or on
+    ``episodes`` seeded resets; returns mean return, lengths and the share of each outcome."""
+    plan = [None] * episodes if isinstance(episodes, int) else list(episodes)
+    if not plan:
+        raise ValueError("evaluate needs at least one episode")
+    returns, lengths, outcomes = [], [], []
+    for k, options in enumerate(plan):
+        obs, _ = env.reset(seed=seed + k, options=options)
+        ret, n, done, info = 0.0, 0, False, {}
+        while not done:
+            action, _ = model.predict(obs, deterministic=deterministic)
+            obs, r, term, trunc, info = env.step(action)
+            ret, n, done = ret + float(r), n + 1, term or trunc
+        returns.append(ret)
+        lengths.append(n)
+        outcomes.append(info.get("outcome") or ("truncated" if trunc and not term else "terminated"))
+    res: dict[str, Any] = {"episodes": len(plan), "mean_return": float(np.mean(returns)),
+                           "mean_length": float(np.mean(lengths)), "returns": returns}
+    for name in OUTCOME_CODES:
+        if name in outcomes:
+            res[f"{name}_ratio"] = outcomes.count(name) / len(plan)
+    return res

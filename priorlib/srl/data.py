@@ -1,0 +1,71 @@
+"""Datasets of transitions (o, a, r, o′, done) for state representation learning, with the true states beside them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import gymnasium as gym
+import numpy as np
+
+TRUE_STATE_NAMES = ("x", "y", "theta", "target_distance")
+
+
+@dataclass
+class Transitions:
+    """N transitions: observation dicts at t and t+1, actions, rewards, episode ends, and true states at t and t+1."""
+
+    obs: dict[str, np.ndarray]
+    next_obs: dict[str, np.ndarray]
+    actions: np.ndarray
+    rewards: np.ndarray
+    dones: np.ndarray
+    states: np.ndarray
+    next_states: np.ndarray
+    state_names: tuple[str, ...] = TRUE_STATE_NAMES
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def subset(self, idx: np.ndarray) -> Transitions:
+        """The transitions at ``idx``."""
+        return Transitions({k: v[idx] for k, v in self.obs.items()}, {k: v[idx] for k, v in self.next_obs.items()},
+                           self.actions[idx], self.rewards[idx], self.dones[idx], self.states[idx],
+                           self.next_states[idx], self.state_names)
+
+
+def navigation_state(env: gym.Env) -> np.ndarray:
+    """The navigation world's true state: pose (x, y, θ) and distance to the target."""
+    base = env.unwrapped
+    pose, target = base.pose, base.target
+    return np.array([pose[0], pose[1], pose[2], np.hypot(*(pose[:2] - target))])
+
+
+def collect_random(env: gym.Env, steps: int, seed: int = 0, policy: Callable[[Any], Any] | None = None,
+                   true_state: Callable[[gym.Env], np.ndarray] = navigation_state) -> Transitions:
+    """``steps`` transitions of a random (or given) policy in an env with Dict observations, resetting at episode ends."""
+    if steps < 2:
+        raise ValueError(f"steps must be >= 2, got {steps}")
+    if not isinstance(env.observation_space, gym.spaces.Dict):
+        raise ValueError("collect_random needs Dict observations (the navigation world's)")
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed)
+    keys = list(obs)
+    o, o2 = {k: [] for k in keys}, {k: [] for k in keys}
+    acts, rews, dones, st, st2 = [], [], [], [], []
+    for _ in range(steps):
+        s = true_state(env)
+        a = env.action_space.sample() if policy is None else policy(obs)
+        nxt, r, term, trunc, _ = env.step(a)
+        for k in keys:
+            o[k].append(obs[k])
+            o2[k].append(nxt[k])
+        acts.append(a)
+        rews.append(r)
+        dones.append(term or trunc)
+        st.append(s)
+        st2.append(true_state(env))
+        obs = env.reset()[0] if (term or trunc) else nxt
+    return Transitions({k: np.asarray(v) for k, v in o.items()}, {k: np.asarray(v) for k, v in o2.items()},
+                       np.asarray(acts), np.asarray(rews, dtype=np.float64), np.asarray(dones), np.asarray(st),
+                       np.asarray(st2))

@@ -1,0 +1,199 @@
+"""One trainer for every state-representation objective: auto-encoder, MDP-model losses, robotics priors, or any mix.
+
+``SRLConfig.weights`` names the losses and their weights (Eqs 3.24 and 3.28 are weighted sums); the
+presets are ``ae`` (reconstruction), ``mdp`` (forward + inverse + reward models) and ``priors``
+(temporal coherence + causality + proportionality + repeatability). L2 regularisation is the
+optimiser's weight decay. Training is seeded and single-threaded.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from torch import nn
+
+from priorlib.srl import losses as L
+from priorlib.srl.data import Transitions
+from priorlib.srl.encoders import FusionEncoder, make_encoder
+
+LOSSES = ("reconstruction",) + L.MODEL_LOSSES + L.PRIORS
+PRESETS: dict[str, dict[str, float]] = {
+    "ae": {"reconstruction": 1.0},
+    "mdp": {"forward": 1.0, "inverse": 1.0, "reward": 1.0},
+    "priors": {"temporal": 1.0, "causality": 1.0, "proportionality": 1.0, "repeatability": 1.0},
+}
+
+
+@dataclass(frozen=True)
+class SRLConfig:
+    """What to learn (``method`` preset or explicit ``weights``), the state size and the optimisation budget."""
+
+    method: str = "priors"
+    weights: dict[str, float] = field(default_factory=dict)   # overrides the preset when given
+    state_dim: int = 5
+    obs_keys: tuple[str, ...] = ("lidar",)
+    epochs: int = 20
+    batch_size: int = 256
+    learning_rate: float = 1e-3
+    l2: float = 1e-4
+    pairs_per_batch: int = 256
+    action_tolerance: float = 0.1      # continuous actions closer than this in every component count as equal
+    seed: int = 0
+
+    def __post_init__(self):
+        if not self.weights and self.method not in PRESETS:
+            raise ValueError(f"unknown SRL method {self.method!r}; presets: {', '.join(PRESETS)} (or give weights)")
+        bad = [k for k in self.loss_weights if k not in LOSSES]
+        if bad:
+            raise ValueError(f"unknown SRL loss(es) {bad}; available: {', '.join(LOSSES)}")
+        for name in ("state_dim", "epochs", "batch_size", "pairs_per_batch"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not self.learning_rate > 0 or self.l2 < 0:
+            raise ValueError(f"learning_rate must be > 0 and l2 >= 0, got {self.learning_rate}, {self.l2}")
+
+    @property
+    def loss_weights(self) -> dict[str, float]:
+        return dict(self.weights) if self.weights else dict(PRESETS[self.method])
+
+    @classmethod
+    def from_kwargs(cls, **kwargs: Any) -> SRLConfig:
+        """A config from keywords; ValueError names unknown ones."""
+        allowed = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(kwargs) - allowed)
+        if bad:
+            raise ValueError(f"unknown SRL parameter(s) {', '.join(bad)}; allowed: {', '.join(sorted(allowed))}")
+        if "obs_keys" in kwargs:
+            kwargs["obs_keys"] = tuple(kwargs["obs_keys"])
+        return cls(**kwargs)
+
+
+def _flat_dim(sp: spaces.Box) -> int:
+    return int(np.prod(sp.shape))
+
+
+def _normalise(key: str, x: th.Tensor, sp: spaces.Box) -> th.Tensor:
+    """A modality scaled to roughly [0, 1] and flattened (the auto-encoder's target)."""
+    if key == "camera":
+        return x.float().flatten(1) / 255.0
+    if key == "lidar":
+        return x.float().flatten(1) / float(np.max(sp.high))
+    return x.float().flatten(1)
+
+
+class SRLModel(nn.Module):
+    """The encoder and whatever heads the losses need (decoders, forward / inverse / reward models)."""
+
+    def __init__(self, obs_space: spaces.Dict, action_space: spaces.Space, cfg: SRLConfig):
+        super().__init__()
+        self.cfg, self.obs_space, self.action_space = cfg, obs_space, action_space
+        self.encoder: FusionEncoder = make_encoder(obs_space, cfg.obs_keys, cfg.state_dim)
+        self.discrete = isinstance(action_space, spaces.Discrete)
+        self.action_dim = int(action_space.n) if self.discrete else _flat_dim(action_space)
+        n, w, h = cfg.state_dim, cfg.loss_weights, 64
+        if "reconstruction" in w:
+            self.decoders = nn.ModuleDict({k: nn.Sequential(nn.Linear(n, 128), nn.ReLU(),
+                                                            nn.Linear(128, _flat_dim(obs_space[k])))
+                                           for k in cfg.obs_keys})
+        if "forward" in w:
+            self.forward_model = nn.Sequential(nn.Linear(n + self.action_dim, h), nn.ReLU(), nn.Linear(h, n))
+        if "inverse" in w:
+            self.inverse_model = nn.Sequential(nn.Linear(2 * n, h), nn.ReLU(), nn.Linear(h, self.action_dim))
+        if "reward" in w:
+            self.reward_model = nn.Sequential(nn.Linear(n + self.action_dim, h), nn.ReLU(), nn.Linear(h, 1))
+
+    def action_input(self, a: th.Tensor) -> th.Tensor:
+        if self.discrete:
+            return nn.functional.one_hot(a.long().reshape(-1), self.action_dim).float()
+        return a.float().reshape(len(a), -1)
+
+    def losses(self, o: dict[str, th.Tensor], o2: dict[str, th.Tensor], a: th.Tensor, r: th.Tensor,
+               pairs: dict[str, th.Tensor]) -> dict[str, th.Tensor]:
+        """Each configured loss on one batch."""
+        w = self.cfg.loss_weights
+        s, s2 = self.encoder(o), self.encoder(o2)
+        out: dict[str, th.Tensor] = {}
+        if "reconstruction" in w:
+            out["reconstruction"] = sum(L.reconstruction(_normalise(k, o[k], self.obs_space[k]), self.decoders[k](s))
+                                        for k in self.cfg.obs_keys)
+        ai = self.action_input(a)
+        if "forward" in w:
+            out["forward"] = L.forward_model(s2, self.forward_model(th.cat([s, ai], dim=1)))
+        if "inverse" in w:
+            out["inverse"] = L.inverse_model(a if self.discrete else ai, self.inverse_model(th.cat([s, s2], dim=1)),
+                                             self.discrete)
+        if "reward" in w:
+            out["reward"] = L.reward_model(r, self.reward_model(th.cat([s, ai], dim=1)))
+        if "temporal" in w:
+            out["temporal"] = L.temporal_coherence(s, s2)
+        if "causality" in w:
+            out["causality"] = L.causality(s, pairs["causality"])
+        if "proportionality" in w:
+            out["proportionality"] = L.proportionality(s, s2, pairs["same_action"])
+        if "repeatability" in w:
+            out["repeatability"] = L.repeatability(s, s2, pairs["same_action"])
+        return out
+
+
+def _batch(data: Transitions, idx: np.ndarray, keys: tuple[str, ...]):
+    o = {k: th.as_tensor(data.obs[k][idx]) for k in keys}
+    o2 = {k: th.as_tensor(data.next_obs[k][idx]) for k in keys}
+    return o, o2, th.as_tensor(data.actions[idx]), th.as_tensor(data.rewards[idx], dtype=th.float32)
+
+
+def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Space, cfg: SRLConfig,
+              progress: Any = None) -> tuple[SRLModel, dict[str, list[float]]]:
+    """Fit an :class:`SRLModel` on ``data``; returns it and the per-epoch mean of each loss (and the total)."""
+    if len(data) < cfg.batch_size:
+        raise ValueError(f"dataset of {len(data)} transitions is smaller than batch_size {cfg.batch_size}")
+    th.manual_seed(cfg.seed)
+    th.set_num_threads(1)
+    rng = np.random.default_rng(cfg.seed)
+    model = SRLModel(obs_space, action_space, cfg)
+    opt = th.optim.Adam(model.parameters(), lr=cfg.learning_rate, weight_decay=cfg.l2)
+    weights = cfg.loss_weights
+    groups = L.action_groups(data.actions, cfg.action_tolerance)
+    history: dict[str, list[float]] = {k: [] for k in list(weights) + ["total"]}
+    for _ in range(cfg.epochs):
+        order = rng.permutation(len(data))
+        sums: dict[str, float] = {k: 0.0 for k in history}
+        batches = 0
+        for start in range(0, len(order) - cfg.batch_size + 1, cfg.batch_size):
+            idx = order[start:start + cfg.batch_size]
+            o, o2, a, r = _batch(data, idx, cfg.obs_keys)
+            pairs = {
+                "same_action": th.as_tensor(L.sample_pairs(groups[idx], data.rewards[idx], cfg.pairs_per_batch, rng)),
+                "causality": th.as_tensor(L.sample_pairs(groups[idx], data.rewards[idx], cfg.pairs_per_batch, rng,
+                                                         different_reward=True)),
+            }
+            parts = model.losses(o, o2, a, r, pairs)
+            total = sum(weights[k] * v for k, v in parts.items())
+            opt.zero_grad()
+            total.backward()
+            opt.step()
+            for k, v in parts.items():
+                sums[k] += float(v.detach())
+            sums["total"] += float(total.detach())
+            batches += 1
+        for k in history:
+            history[k].append(sums[k] / max(1, batches))
+        if progress is not None:
+            progress.update(1)
+    model.eval()
+    return model, history
+
+
+def encode(model: SRLModel | FusionEncoder, obs: dict[str, np.ndarray], batch: int = 2048) -> np.ndarray:
+    """Learned states (N, state_dim) of a batch of observation dicts."""
+    enc = model.encoder if isinstance(model, SRLModel) else model
+    n = len(next(iter(obs.values())))
+    out = []
+    with th.no_grad():
+        for i in range(0, n, batch):
+            out.append(enc({k: th.as_tensor(obs[k][i:i + batch]) for k in enc.keys}).numpy())
+    return np.concatenate(out).astype(np.float64)

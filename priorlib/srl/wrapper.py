@@ -1,0 +1,43 @@
+"""A frozen learned encoder as an observation wrapper, so any SB3 agent learns on the learned state."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from priorlib.srl.encoders import FusionEncoder
+
+
+class FrozenEncoderObs(gym.ObservationWrapper):
+    """Replace the Dict observation by the encoder's state, optionally followed by raw entries (e.g. chapter 5's
+    target (x, y) and previous action): a float32 Box of size state_dim + Σ extras."""
+
+    def __init__(self, env: gym.Env, encoder: FusionEncoder, extra_keys: Sequence[str] = ()):
+        super().__init__(env)
+        if not isinstance(env.observation_space, spaces.Dict):
+            raise ValueError("FrozenEncoderObs needs Dict observations")
+        missing = [k for k in tuple(encoder.keys) + tuple(extra_keys) if k not in env.observation_space.spaces]
+        if missing:
+            raise ValueError(f"observation key(s) {missing} are not in the env's observations "
+                             f"({', '.join(env.observation_space.spaces)})")
+        self.encoder = encoder.eval()
+        for p in self.encoder.parameters():
+            p.requires_grad_(False)
+        self.extra_keys = tuple(extra_keys)
+        lows = [np.full(encoder.state_dim, -np.inf, np.float32)]
+        highs = [np.full(encoder.state_dim, np.inf, np.float32)]
+        for k in self.extra_keys:
+            sp = env.observation_space[k]
+            lows.append(np.broadcast_to(sp.low, sp.shape).astype(np.float32).ravel())
+            highs.append(np.broadcast_to(sp.high, sp.shape).astype(np.float32).ravel())
+        self.observation_space = spaces.Box(np.concatenate(lows), np.concatenate(highs), dtype=np.float32)
+
+    def observation(self, observation):
+        with th.no_grad():
+            s = self.encoder({k: th.as_tensor(np.asarray(observation[k])[None]) for k in self.encoder.keys})[0].numpy()
+        parts = [s.astype(np.float32)] + [np.asarray(observation[k], np.float32).ravel() for k in self.extra_keys]
+        return np.concatenate(parts)
