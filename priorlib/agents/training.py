@@ -57,6 +57,27 @@ class EpisodeLogger(BaseCallback):
                 "end_steps": np.asarray(self.end_steps)}
 
 
+class TqdmProgress(BaseCallback):
+    """A tqdm progress bar over training timesteps (SB3's own bar needs rich, which we do not install)."""
+
+    def __init__(self, total: int, desc: str = "training"):
+        super().__init__()
+        self.total, self.desc = total, desc
+        self.bar = None
+
+    def _on_training_start(self) -> None:
+        from tqdm.auto import tqdm
+
+        self.bar = tqdm(total=self.total, desc=self.desc, unit="step", leave=False)
+
+    def _on_step(self) -> bool:
+        self.bar.update(self.training_env.num_envs)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.bar.close()
+
+
 class EveryKEpisodes(BaseCallback):
     """Call ``fn(model, episode)`` each time another ``k`` training episodes have finished."""
 
@@ -87,7 +108,9 @@ def train(model: Any, timesteps: int, callbacks: list[BaseCallback] | None = Non
     if log is None:
         log = EpisodeLogger()
         cbs.insert(0, log)
-    model.learn(total_timesteps=timesteps, callback=CallbackList(cbs), progress_bar=progress_bar)
+    if progress_bar:
+        cbs.append(TqdmProgress(timesteps, desc=type(model).__name__))
+    model.learn(total_timesteps=timesteps, callback=CallbackList(cbs))
     return log
 
 

@@ -343,6 +343,20 @@ def srl_table(rec: Any) -> str:
     return "\n".join(lines)
 
 
+def srl_correlations(rec: Any, seed: int) -> str:
+    """Table 4.2's layout: correlation of the first two principal components of each learned state with the
+    true x, y, orientation and distance to the target (held-out data, one seed)."""
+    from priorlib.srl import correlation_table
+
+    lines = [f"{'objective':<10} {'PC':>3} {'x':>6} {'y':>6} {'theta':>6} {'dist':>6}"]
+    for m in SRL_METHODS:
+        pc, true = rec.curve(f"{m}/seed{seed}", "pc"), rec.curve(f"{m}/seed{seed}", "true_states")
+        table = correlation_table(pc, {n: true[:, i] for i, n in enumerate(("x", "y", "theta", "dist"))})
+        for j in range(pc.shape[1]):
+            lines.append(f"{m:<10} {j + 1:>3} " + " ".join(f"{table[n][j]:>6.2f}" for n in ("x", "y", "theta", "dist")))
+    return "\n".join(lines)
+
+
 # ---- claims --------------------------------------------------------------------------------------
 def prior_checks() -> dict[str, bool]:
     """Each prior and MDP loss against a value computed by hand on a two-sample batch (the 3.priors setup row)."""

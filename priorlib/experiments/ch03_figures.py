@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch03
-from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
+from priorlib.plotting import PALETTE, plot_band, savefig, smooth, use_house_style
 
 
 def _padded(curves: list[np.ndarray]) -> np.ndarray:
@@ -61,11 +61,11 @@ def control_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
                 r, t = rec.curve(f"{algo}/seed{s}", "returns"), rec.curve(f"{algo}/seed{s}", "end_steps")
                 if len(r) == 0:
                     continue
-                curves.append(np.interp(grid, t, np.convolve(r, np.ones(min(5, len(r))) / min(5, len(r)), "same")))
+                curves.append(np.interp(grid, t, smooth(r, 5)))
             if curves:
                 plot_band(ax, grid, np.array(curves), algo.upper(), PALETTE[k])
         ax.set_xlabel("timesteps")
-        ax.set_ylabel("episode return (5-episode mean)")
+        ax.set_ylabel("episode return (trailing 5-episode mean)")
         ax.set_title(f"SB3 on {env}, {len(seeds)} seeds", fontsize=9)
         ax.legend()
     savefig(fig, path)
@@ -75,7 +75,7 @@ def control_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
 def srl_figure(path: Path, rec: Any, seed: int) -> plt.Figure:
     """First two principal components of each learned state, coloured by the true x and by the true y."""
     use_house_style()
-    fig, axes = plt.subplots(2, len(ch03.SRL_METHODS), figsize=(4 * len(ch03.SRL_METHODS), 7))
+    fig, axes = plt.subplots(2, len(ch03.SRL_METHODS), figsize=(5 * len(ch03.SRL_METHODS), 7.5), layout="constrained")
     for j, method in enumerate(ch03.SRL_METHODS):
         key = f"{method}/seed{seed}"
         pc, true = rec.curve(key, "pc"), rec.curve(key, "true_states")
@@ -83,11 +83,11 @@ def srl_figure(path: Path, rec: Any, seed: int) -> plt.Figure:
         for i, (dim, name) in enumerate(((0, "x"), (1, "y"))):
             ax = axes[i, j]
             sc = ax.scatter(pc[:, 0], pc[:, 1], c=true[:, dim], s=4, cmap="viridis")
-            ax.set_title(f"{method}: coloured by true {name} (GTC {m['gtc_xy']:.2f}, KNN {m['knn_mse_xy']:.2f})",
+            ax.set_title(f"{method} (seed {seed}): GTC(x, y) {m['gtc_xy']:.2f}, KNN-MSE {m['knn_mse_xy']:.3f}",
                          fontsize=8)
             ax.set_xlabel("PC 1")
             ax.set_ylabel("PC 2")
-            fig.colorbar(sc, ax=ax, fraction=0.046, label=f"{name} (m)")
+            fig.colorbar(sc, ax=ax, label=f"true {name} (m)")
     fig.suptitle("Learned states on held-out random-policy data in Env-1 (LiDAR + camera)", fontsize=9)
     savefig(fig, path)
     return fig

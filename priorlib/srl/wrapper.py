@@ -12,12 +12,13 @@ from gymnasium import spaces
 from priorlib.srl.encoders import FusionEncoder
 
 
-class FrozenEncoderObs(gym.ObservationWrapper):
+class FrozenEncoderObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     """Replace the Dict observation by the encoder's state, optionally followed by raw entries (e.g. chapter 5's
     target (x, y) and previous action): a float32 Box of size state_dim + Σ extras."""
 
     def __init__(self, env: gym.Env, encoder: FusionEncoder, extra_keys: Sequence[str] = ()):
-        super().__init__(env)
+        gym.utils.RecordConstructorArgs.__init__(self, encoder=encoder, extra_keys=tuple(extra_keys))
+        gym.ObservationWrapper.__init__(self, env)
         if not isinstance(env.observation_space, spaces.Dict):
             raise ValueError("FrozenEncoderObs needs Dict observations")
         missing = [k for k in tuple(encoder.keys) + tuple(extra_keys) if k not in env.observation_space.spaces]

@@ -1,0 +1,77 @@
+"""Where an SB3 training step's time goes on the LiDAR navigation env; prints one JSON line.
+
+For SB3 DQN (discrete actions, 64-64 MLP, one gradient step every 4 env steps — SB3's defaults) and
+DDPG (continuous actions, the thesis's actor/critic of §9.3.3: three 512-unit layers, the action fed at
+the critic's second layer, one gradient step per env step) on ``priorlib/Nav…-v0`` (ch8 Env-1,
+TurtleBot3, 100-beam LiDAR, target in the robot frame and the previous action, flattened): the time
+spent inside the env and its wrappers (a timing wrapper outside them all) as a share of the
+wall time of ``model.learn``, and training steps per second. The baseline is the same model's own
+training loop in the same run. Goal: env share ≤ 15 %.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import gymnasium as gym
+import torch as th
+
+import priorlib.envs  # noqa: F401  (registers the ids)
+from priorlib.agents.deep import AgentConfig, make_agent
+
+STEPS = 4000
+WARMUP = 1200
+GOAL_ENV_SHARE = 0.15
+
+
+class Timed(gym.Wrapper):
+    """Accumulates the seconds spent in reset and step of everything it wraps."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self.seconds = 0.0
+
+    def reset(self, **kwargs):
+        t0 = time.perf_counter()
+        out = self.env.reset(**kwargs)
+        self.seconds += time.perf_counter() - t0
+        return out
+
+    def step(self, action):
+        t0 = time.perf_counter()
+        out = self.env.step(action)
+        self.seconds += time.perf_counter() - t0
+        return out
+
+
+def measure(env_id: str, cfg: AgentConfig) -> dict:
+    """Env share of training time and training steps/s for one agent."""
+    env = Timed(gym.wrappers.FlattenObservation(gym.make(env_id, map="ch8_env1", max_steps=400,
+                                                         obs_keys=("lidar", "target_rel", "prev_action"))))
+    model = make_agent(cfg, env, seed=0)
+    model.learn(WARMUP)                       # fill the buffer past learning_starts, compile kernels
+    env.seconds = 0.0
+    t0 = time.perf_counter()
+    model.learn(STEPS, reset_num_timesteps=False)
+    wall = time.perf_counter() - t0
+    return {"steps_per_s": round(STEPS / wall, 1), "env_share": round(env.seconds / wall, 4),
+            "env_steps_per_s_inside_training": round(STEPS / max(env.seconds, 1e-9), 1)}
+
+
+def main() -> None:
+    th.set_num_threads(1)
+    dqn = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000))
+    ddpg = measure("priorlib/NavContinuous-v0",
+                   AgentConfig("ddpg", net_arch=(512, 512, 512), critic_action_layer=1, learning_rate=1e-3,
+                               critic_learning_rate=1e-4, critic_l2=1e-2, action_noise="ou", noise_sigma=0.2,
+                               batch_size=64, tau=0.001, learning_starts=1000))
+    out = {"benchmark": "agents", "baseline": "the same model's training loop (model.learn wall time)",
+           "env": "ch8_env1, turtlebot3, 100-beam LiDAR + target_rel + prev_action, flattened", "steps": STEPS,
+           "dqn": dqn, "ddpg": ddpg, "goal_env_share_max": GOAL_ENV_SHARE,
+           "goals_met": {k: v["env_share"] <= GOAL_ENV_SHARE for k, v in (("dqn", dqn), ("ddpg", ddpg))}}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,89 @@
+"""SB3 glue: each config trains, the thesis's DDPG networks, seeds, learning curves into the results store."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+
+import priorlib.envs  # noqa: F401
+from priorlib.agents.deep import AgentConfig, LateActionCritic, make_agent
+from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, evaluate, train, window_curves
+from priorlib.report import ResultStore
+
+
+@pytest.mark.parametrize("algo, env_id", [("dqn", "CartPole-v1"), ("ppo", "CartPole-v1"), ("ddpg", "Pendulum-v1"),
+                                          ("td3", "Pendulum-v1")])
+def test_each_config_trains_and_its_curve_lands_in_the_store(tmp_path, algo, env_id):
+    cfg = AgentConfig(algo, net_arch=(16, 16), learning_starts=100 if algo != "ppo" else None,
+                      n_steps=128 if algo == "ppo" else None)
+    model = make_agent(cfg, gym.make(env_id), seed=7)
+    log = train(model, 600)
+    assert model.num_timesteps >= 600 and log.episodes >= 2
+    store = ResultStore("chtest", "smoke", root=tmp_path)
+    rec = store.experiment("curves", {"algo": algo}, seeds=[7])
+    arr = log.arrays()
+    rec.add(f"{algo}/seed7", {"seed": 7, "episodes": log.episodes}, {"returns": arr["returns"]})
+    again = store.experiment("curves", {"algo": algo}, seeds=[7])
+    assert again.done(f"{algo}/seed7") and again.metrics(f"{algo}/seed7")["seed"] == 7
+    np.testing.assert_array_equal(again.curve(f"{algo}/seed7", "returns"), arr["returns"])
+
+
+def test_one_seed_gives_the_same_learning_curve():
+    curves = []
+    for _ in range(2):
+        model = make_agent(AgentConfig("dqn", net_arch=(16,), learning_starts=50), gym.make("CartPole-v1"), seed=3)
+        curves.append(train(model, 500).arrays()["returns"])
+    np.testing.assert_array_equal(*curves)
+
+
+def test_thesis_ddpg_networks():
+    cfg = AgentConfig("ddpg", net_arch=(32, 32, 32), critic_action_layer=1, learning_rate=1e-3,
+                      critic_learning_rate=1e-4, critic_l2=1e-2, action_noise="ou", noise_sigma=0.2,
+                      learning_starts=50)
+    env = gym.make("priorlib/NavContinuous-v0", obs_keys=("lidar", "target_rel", "prev_action"))
+    model = make_agent(cfg, gym.wrappers.FlattenObservation(env), seed=0)
+    q = model.critic.q_networks[0]
+    assert isinstance(model.critic, LateActionCritic)
+    assert q.state_net[0].in_features == env.observation_space["lidar"].shape[0] + 4      # obs only
+    assert q.joint_net[0].in_features == 32 + 2                                              # action at layer 2
+    model.learn(120)
+    assert model.critic.optimizer.param_groups[0]["lr"] == 1e-4
+    assert model.actor.optimizer.param_groups[0]["lr"] == 1e-3
+    assert model.critic.optimizer.param_groups[0]["weight_decay"] == 1e-2
+    obs = th.as_tensor(np.zeros((1,) + model.observation_space.shape, np.float32))
+    a = model.predict(obs.numpy())[0]
+    assert 0.0 <= a[0, 0] <= 1.0 and -1.0 <= a[0, 1] <= 1.0     # v in [0, 1] (sigmoid-like), ω in [-1, 1] (tanh)
+
+
+def test_schedule_callback_runs_every_k_episodes():
+    model = make_agent(AgentConfig("dqn", net_arch=(8,), learning_starts=10), gym.make("CartPole-v1"), seed=0)
+    log = EpisodeLogger()
+    calls = []
+    sched = EveryKEpisodes(log, 5, lambda m, ep: calls.append(ep))
+    train(model, 800, [log, sched])
+    assert calls == list(range(5, log.episodes + 1, 5)) and len(calls) >= 2
+
+
+def test_window_curves_and_outcome_ratios_on_the_navigation_world():
+    env = gym.make("priorlib/NavDiscrete-v0", max_steps=30, obs_keys=("lidar", "target_rel"))
+    env = gym.wrappers.FlattenObservation(env)
+    model = make_agent(AgentConfig("dqn", net_arch=(16,), learning_starts=50), env, seed=0)
+    log = train(model, 900).arrays()
+    curves = window_curves(log, 5)
+    ratios = [v for k, v in curves.items() if k.endswith("_ratio")]
+    assert len(curves["episode"]) == len(log["returns"]) // 5
+    np.testing.assert_allclose(np.sum(ratios, axis=0), 1.0)
+    fixed = [{"start": (1.0, 1.0, 0.0), "target": (3.0, 3.0)}, {"start": (3.0, 1.0, 1.5), "target": (1.0, 3.0)}]
+    ev = evaluate(model, env, fixed)
+    assert ev["episodes"] == 2 and abs(sum(v for k, v in ev.items() if k.endswith("_ratio")) - 1.0) < 1e-9
+
+
+def test_bad_agent_configs_are_refused():
+    with pytest.raises(ValueError, match="unknown algorithm 'sac'"):
+        AgentConfig("sac")
+    with pytest.raises(ValueError, match="critic_learning_rate applies to DDPG and TD3 only"):
+        AgentConfig("dqn", critic_learning_rate=1e-4)
+    with pytest.raises(ValueError, match="critic_action_layer"):
+        AgentConfig("td3", net_arch=(8, 8), critic_action_layer=2)
+    with pytest.raises(ValueError, match="unknown agent parameter"):
+        AgentConfig.from_kwargs(algo="ppo", lr=1e-3)

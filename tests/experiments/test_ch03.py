@@ -1,0 +1,66 @@
+"""Chapter 3 experiments: Example 3.1, the reward-shaping grid, convergence bookkeeping, the claims."""
+
+import numpy as np
+import pytest
+
+from priorlib.experiments import ch03
+from priorlib.report import ResultStore
+
+
+def test_example_3_1_counts_625_states():
+    assert ch03.discretisation(25)["states"] == 625
+    assert ch03.discretisation(10)["states"] == 100
+
+
+def test_reward_shaping_grid():
+    assert ch03.shortest_path_length() == 18
+    sparse, dense = ch03.optimal_path_rewards("sparse"), ch03.optimal_path_rewards("dense")
+    assert sparse[-1] == dense[-1] == 10.0 and (sparse[:-1] == 0).all()
+    assert (dense[:-1] < 0).all() and dense[-2] == pytest.approx(-0.1)   # one move from the target
+    with pytest.raises(ValueError, match="unknown reward kind"):
+        ch03.reward_mdp("shaped")
+
+
+def test_blocked_moves_are_penalised_in_both_rewards():
+    for kind in ("sparse", "dense"):
+        mdp = ch03.reward_mdp(kind)
+        P = mdp.dense_P()
+        R = np.asarray(mdp.transition_reward).reshape(P.shape)
+        s = ch03.GRID.state_of(ch03.GRID_START)           # bottom-left corner: 'left' is blocked
+        stay = [a for a in range(4) if P[a, s, s] == 1.0]
+        assert stay and all(R[a, s, s] <= -1.0 for a in stay)
+
+
+def test_episodes_to_convergence():
+    assert ch03.episodes_to_convergence(np.array([np.inf, 20, 18, 18, 18]), 18) == 3
+    assert ch03.episodes_to_convergence(np.array([18, 20, 18]), 18) == 3
+    assert ch03.episodes_to_convergence(np.array([18, 18]), 18) == 1
+    assert ch03.episodes_to_convergence(np.array([18, np.inf]), 18) is None
+
+
+def test_dense_q_learning_converges_faster_on_one_seed():
+    sparse = ch03.grid_run(("q_learning", "sparse", 0, 300))[0]["episodes_to_convergence"]
+    dense = ch03.grid_run(("q_learning", "dense", 0, 300))[0]["episodes_to_convergence"]
+    assert dense is not None and (sparse is None or dense < sparse)
+
+
+def test_smoke_chapter_writes_claims(tmp_path):
+    prof = ch03.make_profile("smoke")
+    store = ResultStore("ch03", "smoke", root=tmp_path)
+    shaping = ch03.run_reward_shaping(store, prof)
+    srl = ch03.run_srl(store, prof)
+    claims = ch03.evaluate_claims(store, prof, ch03.discretisation(25), shaping, srl,
+                                  {"shaping": "x.png", "srl": "y.png"})
+    ids = {c.id: c for c in claims}
+    assert set(ids) == {"3.ex3.1", "3.ex3.3", "3.priors"}
+    assert ids["3.ex3.1"].verdict == "reproduced" and ids["3.priors"].verdict == "reproduced"
+    assert (tmp_path / "ch03" / "smoke" / "claims.json").exists()
+    assert set(srl.summary) == set(ch03.SRL_METHODS)
+    assert "priors" in ch03.srl_table(srl) and "q_learning" in ch03.shaping_table(shaping, prof.seeds)
+
+
+def test_profiles_validate():
+    with pytest.raises(ValueError, match="srl_steps"):
+        ch03.make_profile("smoke", srl_steps=0)
+    with pytest.raises(ValueError, match="unknown profile"):
+        ch03.make_profile("tiny")
