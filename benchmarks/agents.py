@@ -3,7 +3,8 @@
 For SB3 DQN (discrete actions, 64-64 MLP, one gradient step every 4 env steps — SB3's defaults) and
 DDPG (continuous actions, the thesis's actor/critic of §9.3.3: three 512-unit layers, the action fed at
 the critic's second layer, one gradient step per env step) on ``priorlib/Nav…-v0`` (ch8 Env-1,
-TurtleBot3, 100-beam LiDAR, target in the robot frame and the previous action, flattened): the time
+TurtleBot3, 100-beam LiDAR, target in the robot frame and the previous action, flattened by
+``priorlib.envs.FlattenObs``): the time
 spent inside the env and its wrappers (a timing wrapper outside them all) as a share of the
 wall time of ``model.learn``, and training steps per second. The baseline is the same model's own
 training loop in the same run. Goal: env share ≤ 15 %.
@@ -19,6 +20,7 @@ import torch as th
 
 import priorlib.envs  # noqa: F401  (registers the ids)
 from priorlib.agents.deep import AgentConfig, make_agent
+from priorlib.envs.wrappers import FlattenObs
 
 STEPS = 4000
 WARMUP = 1200
@@ -47,8 +49,8 @@ class Timed(gym.Wrapper):
 
 def measure(env_id: str, cfg: AgentConfig) -> dict:
     """Env share of training time and training steps/s for one agent."""
-    env = Timed(gym.wrappers.FlattenObservation(gym.make(env_id, map="ch8_env1", max_steps=400,
-                                                         obs_keys=("lidar", "target_rel", "prev_action"))))
+    env = Timed(FlattenObs(gym.make(env_id, map="ch8_env1", max_steps=400,
+                                    obs_keys=("lidar", "target_rel", "prev_action"))))
     model = make_agent(cfg, env, seed=0)
     model.learn(WARMUP)                       # fill the buffer past learning_starts, compile kernels
     env.seconds = 0.0

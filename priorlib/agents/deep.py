@@ -15,7 +15,6 @@ expressible here:
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,6 +27,8 @@ from stable_baselines3.common.policies import ContinuousCritic
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
+
+from priorlib.config import as_tuples, check_keywords
 
 ALGORITHMS = ("dqn", "ddpg", "td3", "ppo")
 ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
@@ -89,14 +90,8 @@ class AgentConfig:
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> AgentConfig:
         """A config from keywords; ValueError names unknown ones."""
-        allowed = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(kwargs) - allowed)
-        if bad:
-            raise ValueError(f"unknown agent parameter(s) {', '.join(bad)}; allowed: {', '.join(sorted(allowed))}")
-        for k in ("net_arch", "critic_arch"):
-            if isinstance(kwargs.get(k), list):
-                kwargs[k] = tuple(kwargs[k])
-        return cls(**kwargs)
+        check_keywords(cls, kwargs, "agent")
+        return cls(**as_tuples(kwargs, ("net_arch", "critic_arch")))
 
 
 class LateActionQ(nn.Module):

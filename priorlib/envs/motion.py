@@ -56,3 +56,25 @@ def odometry(before, after, odom_pose, srr, srt, str_, stt, normals, inc):
         odom_pose[i, 0] += n_trans * np.cos(th)
         odom_pose[i, 1] += n_trans * np.sin(th)
         odom_pose[i, 2] = _wrap(th + n_rot2)
+
+
+@numba.njit(cache=True)
+def target_geometry(pose, target, dist, heading):
+    """Distance dist[i] from robot i to its target and |heading error| heading[i] (rad) towards it."""
+    for i in range(pose.shape[0]):
+        dx = target[i, 0] - pose[i, 0]
+        dy = target[i, 1] - pose[i, 1]
+        dist[i] = np.sqrt(dx * dx + dy * dy)
+        heading[i] = abs(_wrap(np.arctan2(dy, dx) - pose[i, 2]))
+
+
+@numba.njit(cache=True)
+def target_in_robot_frame(pose, target, out):
+    """The target of each robot in its own frame (x forward, y left) into float32 ``out``."""
+    for i in range(pose.shape[0]):
+        dx = target[i, 0] - pose[i, 0]
+        dy = target[i, 1] - pose[i, 1]
+        c = np.cos(pose[i, 2])
+        s = np.sin(pose[i, 2])
+        out[i, 0] = c * dx + s * dy
+        out[i, 1] = -s * dx + c * dy

@@ -62,8 +62,9 @@ class NavigationEnv(gym.Env):
             action = np.asarray([action])
         reward, terminated, truncated, outcomes = self.task.step(action, self.np_random)
         obs = self._obs()
-        self.trajectory.append(tuple(self.pose[:2]))
-        info: dict[str, Any] = {"pose": self.pose, "odometry": self.task.odom_increment[0].copy(),
+        pose = self.task.world.pose[0].copy()
+        self.trajectory.append((float(pose[0]), float(pose[1])))
+        info: dict[str, Any] = {"pose": pose, "odometry": self.task.odom_increment[0].copy(),
                                 "odom_pose": self.task.odom_pose[0].copy()}
         if outcomes[0] != "running":
             info["outcome"] = outcomes[0]

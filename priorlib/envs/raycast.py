@@ -104,6 +104,29 @@ def scan(pose, rel_angles, segs, circles, max_range, out):
 
 
 @numba.njit(cache=True)
+def scan_clipped(pose, rel_angles, segs, circles, min_range, max_range, out):
+    """:func:`scan` clipped to [min_range, max_range] into a float32 ``out`` (the noiseless LiDAR in one call)."""
+    n_seg = segs.shape[0]
+    for n in range(pose.shape[0]):
+        ox = pose[n, 0]
+        oy = pose[n, 1]
+        for b in range(rel_angles.shape[0]):
+            a = pose[n, 2] + rel_angles[b]
+            dx = np.cos(a)
+            dy = np.sin(a)
+            best = max_range
+            for j in range(n_seg):
+                t = _ray_segment(ox, oy, dx, dy, segs[j, 0], segs[j, 1], segs[j, 2], segs[j, 3])
+                if t < best:
+                    best = t
+            for k in range(circles.shape[0]):
+                t = _ray_circle(ox, oy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
+                if t < best:
+                    best = t
+            out[n, b] = max(best, min_range)
+
+
+@numba.njit(cache=True)
 def render_columns(ox, oy, oth, col_angles, row_tan, cam_h, segs, seg_h, seg_rgb, circles, circ_h, circ_rgb,
                    extra, extra_h, extra_rgb, floor_rgb, ceil_rgb, light, shade, max_dist, out):
     """Ray-cast a pinhole camera, one ray per image column, for robot n at (ox[n], oy[n], oth[n]).

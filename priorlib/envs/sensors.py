@@ -54,6 +54,11 @@ def lidar_scan(geom: Geometry, poses: np.ndarray, cfg: LidarConfig, rng: np.rand
                ) -> np.ndarray:
     """Ranges (N, beams) float32 of the LiDAR at each pose row (x, y, θ)."""
     poses = np.ascontiguousarray(np.atleast_2d(poses), dtype=float)
+    if cfg.noise_std == 0:
+        out = np.empty((len(poses), cfg.beams), dtype=np.float32)
+        raycast.scan_clipped(poses, cfg.angles, geom.segs, geom.circles, float(cfg.min_range), float(cfg.max_range),
+                             out)
+        return out
     dist = np.empty((len(poses), cfg.beams))
     raycast.scan(poses, cfg.angles, geom.segs, geom.circles, float(cfg.max_range), dist)
     if cfg.noise_std > 0:

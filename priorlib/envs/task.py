@@ -6,13 +6,13 @@ robot); the Gymnasium env and the batched VecEnv are thin shells around it.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
+from priorlib.config import check_keywords
 from priorlib.envs.maps import MapSpec, hex_rgb, load_map
 from priorlib.envs import motion
 from priorlib.envs.robots import OdometryNoise, RobotProfile, robot_profile, wrap_angle
@@ -72,10 +72,7 @@ class NavConfig:
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> NavConfig:
         """A config from keyword arguments; ValueError names unknown ones and impossible values."""
-        allowed = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(kwargs) - allowed)
-        if bad:
-            raise ValueError(f"unknown navigation parameter(s) {', '.join(bad)}; allowed: {', '.join(sorted(allowed))}")
+        check_keywords(cls, kwargs, "navigation")
         if "obs_keys" in kwargs:
             kwargs["obs_keys"] = tuple(kwargs["obs_keys"])
         if isinstance(kwargs.get("odometry_noise"), (tuple, list)):
@@ -270,7 +267,13 @@ class NavTask:
                 raise ValueError(f"action {a.tolist()} out of range: v must be in [0, 1] and omega in [-1, 1]")
             return a
         table = ACTION_SETS[self.cfg.actions]
-        a = np.asarray(actions).reshape(self.n)
+        a = np.asarray(actions)
+        if self.n == 1 and a.size == 1 and a.dtype.kind in "iu":     # the single-env fast path
+            ai = int(a.reshape(-1)[0])
+            if not 0 <= ai < len(table):
+                raise ValueError(f"action [{ai}] out of range: must be an integer in [0, {len(table)})")
+            return table[ai][None].copy()
+        a = a.reshape(self.n)
         if a.dtype.kind not in "iu" or a.min() < 0 or a.max() >= len(table):
             raise ValueError(f"action {a.tolist()} out of range: must be an integer in [0, {len(table)})")
         return table[a]
@@ -290,17 +293,17 @@ class NavTask:
         crashed = self.world.move(v, w)
         after = self.world.pose
         on = self.cfg.odometry_noise
-        motion.odometry(before, np.ascontiguousarray(after), self.odom_pose, on.srr, on.srt, on.str_, on.stt,
+        motion.odometry(before, after, self.odom_pose, on.srr, on.srt, on.str_, on.stt,
                         rng.standard_normal((self.n, 3)), self.odom_increment)
         self.steps += 1
         self.prev_action = cmd
-        d = np.hypot(*(after[:, :2] - self.target).T)
+        d, heading = np.empty(self.n), np.empty(self.n)
+        motion.target_geometry(after, self.target, d, heading)
         reached = (d <= self.cfg.d_min) & ~crashed & self.cfg.target_terminates
         timeout = (self.steps >= self.cfg.max_steps) & ~reached & ~crashed
         self.last_scan = self.world.scan(self.lidar_cfg, rng) if self._need_lidar else None
         min_range = self.last_scan.min(axis=1) if self.last_scan is not None else np.full(self.n, np.inf)
-        bearing = wrap_angle(np.arctan2(self.target[:, 1] - after[:, 1], self.target[:, 0] - after[:, 0]) - after[:, 2])
-        inp = RewardInputs(d=d, d_prev=self.d_prev, heading=np.abs(bearing), min_range=min_range,
+        inp = RewardInputs(d=d, d_prev=self.d_prev, heading=heading, min_range=min_range,
                            reached=reached, crashed=crashed, timeout=timeout)
         reward = self.reward_fn(inp)
         self.d_prev = d
@@ -350,9 +353,9 @@ class NavTask:
         if "target" in keys:
             obs["target"] = target.astype(np.float32)
         if "target_rel" in keys:
-            dx, dy = target[:, 0] - pose[:, 0], target[:, 1] - pose[:, 1]
-            c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-            obs["target_rel"] = np.column_stack([c * dx + s * dy, -s * dx + c * dy]).astype(np.float32)
+            rel = np.empty((len(pose), 2), dtype=np.float32)
+            motion.target_in_robot_frame(np.ascontiguousarray(pose), np.ascontiguousarray(target), rel)
+            obs["target_rel"] = rel
         if "prev_action" in keys:
             obs["prev_action"] = self.prev_action[rows].astype(np.float32)
         return obs

@@ -47,5 +47,6 @@ class FlattenObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
         self.observation_space = spaces.Box(np.concatenate(lows), np.concatenate(highs), dtype=np.float32)
 
     def observation(self, observation):
-        return np.concatenate([np.asarray(observation[k], dtype=np.float32).ravel() * s
+        return np.concatenate([np.asarray(observation[k], dtype=np.float32).ravel() * s if s != 1.0
+                               else np.asarray(observation[k], dtype=np.float32).ravel()
                                for k, s in zip(self.keys, self._scale)])

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from priorlib.config import check_keywords
 from priorlib.envs.maps import MapSpec
 from priorlib.slam.grid import OccupancyGrid, cell_accuracy, check_scan, ground_truth
 from priorlib.slam.rbpf import RBPF, RBPFConfig
@@ -45,11 +46,8 @@ class SlamConfig:
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> SlamConfig:
         """A config from flat keywords (RBPF fields included); ValueError names unknown ones."""
-        own = {f.name for f in dataclasses.fields(cls)} - {"rbpf"}
         rb = {f.name for f in dataclasses.fields(RBPFConfig)}
-        bad = sorted(set(kwargs) - own - rb - {"rbpf"})
-        if bad:
-            raise ValueError(f"unknown SLAM parameter(s) {', '.join(bad)}; allowed: {', '.join(sorted(own | rb))}")
+        check_keywords(cls, kwargs, "SLAM", extra=rb)
         rbpf = kwargs.pop("rbpf", None) or RBPFConfig(**{k: kwargs.pop(k) for k in list(kwargs) if k in rb})
         return cls(rbpf=rbpf, **kwargs)
 

@@ -8,7 +8,6 @@ optimiser's weight decay. Training is seeded and single-threaded.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +16,7 @@ import torch as th
 from gymnasium import spaces
 from torch import nn
 
+from priorlib.config import as_tuples, check_keywords
 from priorlib.srl import losses as L
 from priorlib.srl.data import Transitions
 from priorlib.srl.encoders import FusionEncoder, make_encoder
@@ -64,13 +64,8 @@ class SRLConfig:
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> SRLConfig:
         """A config from keywords; ValueError names unknown ones."""
-        allowed = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(kwargs) - allowed)
-        if bad:
-            raise ValueError(f"unknown SRL parameter(s) {', '.join(bad)}; allowed: {', '.join(sorted(allowed))}")
-        if "obs_keys" in kwargs:
-            kwargs["obs_keys"] = tuple(kwargs["obs_keys"])
-        return cls(**kwargs)
+        check_keywords(cls, kwargs, "SRL")
+        return cls(**as_tuples(kwargs, ("obs_keys",)))
 
 
 def _flat_dim(sp: spaces.Box) -> int:
