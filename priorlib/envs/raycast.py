@@ -80,50 +80,38 @@ def clearance(px, py, segs, circles, out):
         out[i] = point_clearance(px[i], py[i], segs, circles)
 
 
+@numba.njit(cache=True, inline="always")
+def _beam(ox, oy, a, segs, circles, max_range):
+    """Range along the ray from (ox, oy) at angle a to the nearest segment or circle, capped at max_range."""
+    dx = np.cos(a)
+    dy = np.sin(a)
+    best = max_range
+    for j in range(segs.shape[0]):
+        t = _ray_segment(ox, oy, dx, dy, segs[j, 0], segs[j, 1], segs[j, 2], segs[j, 3])
+        if t < best:
+            best = t
+    for k in range(circles.shape[0]):
+        t = _ray_circle(ox, oy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
+        if t < best:
+            best = t
+    return best
+
+
 @numba.njit(cache=True)
 def scan(pose, rel_angles, segs, circles, max_range, out):
     """LiDAR ranges out[n, b] from pose[n] = (x, y, θ) along θ + rel_angles[b], capped at max_range."""
-    n_seg = segs.shape[0]
     for n in range(pose.shape[0]):
-        ox = pose[n, 0]
-        oy = pose[n, 1]
         for b in range(rel_angles.shape[0]):
-            a = pose[n, 2] + rel_angles[b]
-            dx = np.cos(a)
-            dy = np.sin(a)
-            best = max_range
-            for j in range(n_seg):
-                t = _ray_segment(ox, oy, dx, dy, segs[j, 0], segs[j, 1], segs[j, 2], segs[j, 3])
-                if t < best:
-                    best = t
-            for k in range(circles.shape[0]):
-                t = _ray_circle(ox, oy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
-                if t < best:
-                    best = t
-            out[n, b] = best
+            out[n, b] = _beam(pose[n, 0], pose[n, 1], pose[n, 2] + rel_angles[b], segs, circles, max_range)
 
 
 @numba.njit(cache=True)
 def scan_clipped(pose, rel_angles, segs, circles, min_range, max_range, out):
     """:func:`scan` clipped to [min_range, max_range] into a float32 ``out`` (the noiseless LiDAR in one call)."""
-    n_seg = segs.shape[0]
     for n in range(pose.shape[0]):
-        ox = pose[n, 0]
-        oy = pose[n, 1]
         for b in range(rel_angles.shape[0]):
-            a = pose[n, 2] + rel_angles[b]
-            dx = np.cos(a)
-            dy = np.sin(a)
-            best = max_range
-            for j in range(n_seg):
-                t = _ray_segment(ox, oy, dx, dy, segs[j, 0], segs[j, 1], segs[j, 2], segs[j, 3])
-                if t < best:
-                    best = t
-            for k in range(circles.shape[0]):
-                t = _ray_circle(ox, oy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
-                if t < best:
-                    best = t
-            out[n, b] = max(best, min_range)
+            out[n, b] = max(_beam(pose[n, 0], pose[n, 1], pose[n, 2] + rel_angles[b], segs, circles, max_range),
+                            min_range)
 
 
 @numba.njit(cache=True)

@@ -80,3 +80,18 @@ def test_nearer_walls_look_taller():
         img = render_camera(geom, np.array([x, 2.0, 0.0]), cfg, 0.2)[0]
         return int(np.sum(np.all(img[:, 16] == green, axis=1)))
     assert wall_rows(3.0) > wall_rows(2.0) > wall_rows(1.0) > 0
+
+
+def test_noiseless_fast_scan_equals_the_clipped_float32_scan(rng):
+    from priorlib.envs import raycast
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.sensors import LidarConfig
+
+    geom = load_map("ch9_env1").geometry
+    cfg = LidarConfig(90, 360.0, 0.2, 4.0)
+    poses = np.column_stack([rng.uniform(0.5, 9.5, 50), rng.uniform(0.5, 6.0, 50), rng.uniform(-3, 3, 50)])
+    raw = np.empty((50, 90))
+    raycast.scan(poses, cfg.angles, geom.segs, geom.circles, cfg.max_range, raw)
+    fast = np.empty((50, 90), dtype=np.float32)
+    raycast.scan_clipped(poses, cfg.angles, geom.segs, geom.circles, cfg.min_range, cfg.max_range, fast)
+    np.testing.assert_array_equal(fast, np.clip(raw, cfg.min_range, cfg.max_range).astype(np.float32))
