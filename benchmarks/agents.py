@@ -1,13 +1,16 @@
 """Where an SB3 training step's time goes on the LiDAR navigation env; prints one JSON line.
 
-For SB3 DQN (discrete actions, 64-64 MLP, one gradient step every 4 env steps — SB3's defaults) and
+For SB3 DQN (discrete actions, 64-64 MLP) with the thesis's schedule — chapter 4 updates the Q-net at
+every training step (``train_freq=1``) — and, for reference, with SB3's default of one gradient step
+every 4 env steps; and for
 DDPG (continuous actions, the thesis's actor/critic of §9.3.3: three 512-unit layers, the action fed at
 the critic's second layer, one gradient step per env step) on ``priorlib/Nav…-v0`` (ch8 Env-1,
 TurtleBot3, 100-beam LiDAR, target in the robot frame and the previous action, flattened by
 ``priorlib.envs.FlattenObs``): the time
 spent inside the env and its wrappers (a timing wrapper outside them all) as a share of the
 wall time of ``model.learn``, and training steps per second. The baseline is the same model's own
-training loop in the same run. Goal: env share ≤ 15 %.
+training loop in the same run. Goal: env share ≤ 15 % for the thesis's configurations (the SB3-default
+DQN figure is reported beside it, not judged).
 """
 
 from __future__ import annotations
@@ -63,14 +66,15 @@ def measure(env_id: str, cfg: AgentConfig) -> dict:
 
 def main() -> None:
     th.set_num_threads(1)
-    dqn = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000))
+    dqn = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000, train_freq=1))
+    dqn_sb3 = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000))
     ddpg = measure("priorlib/NavContinuous-v0",
                    AgentConfig("ddpg", net_arch=(512, 512, 512), critic_action_layer=1, learning_rate=1e-3,
                                critic_learning_rate=1e-4, critic_l2=1e-2, action_noise="ou", noise_sigma=0.2,
                                batch_size=64, tau=0.001, learning_starts=1000))
     out = {"benchmark": "agents", "baseline": "the same model's training loop (model.learn wall time)",
            "env": "ch8_env1, turtlebot3, 100-beam LiDAR + target_rel + prev_action, flattened", "steps": STEPS,
-           "dqn": dqn, "ddpg": ddpg, "goal_env_share_max": GOAL_ENV_SHARE,
+           "dqn": dqn, "ddpg": ddpg, "dqn_sb3_default_train_freq4": dqn_sb3, "goal_env_share_max": GOAL_ENV_SHARE,
            "goals_met": {k: v["env_share"] <= GOAL_ENV_SHARE for k, v in (("dqn", dqn), ("ddpg", ddpg))}}
     print(json.dumps(out))
 
