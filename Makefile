@@ -34,6 +34,7 @@ benchmarks: $(STAMP)
 	$(PY) benchmarks/nav_world.py
 	$(PY) benchmarks/pirate.py
 	$(PY) benchmarks/slam.py
+	$(PY) benchmarks/agents.py
 
 clean-venv:
 	rm -rf $(VENV)

@@ -195,17 +195,17 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
     if cfg.algo == "ppo":
         _set_if(kw, cfg, ("n_steps", "n_epochs", "ent_coef"))
         kw["policy_kwargs"] = {"net_arch": list(cfg.net_arch), "activation_fn": act}
-        model = PPO("MultiInputPolicy" if isinstance(_obs_space(env), gym.spaces.Dict) else "MlpPolicy", env,
+        model = PPO("MultiInputPolicy" if isinstance(env.observation_space, gym.spaces.Dict) else "MlpPolicy", env,
                     **kw, **cfg.extra)
     elif cfg.algo == "dqn":
         _set_if(kw, cfg, ("buffer_size", "learning_starts", "tau", "train_freq", "gradient_steps",
                           "target_update_interval", "exploration_fraction", "exploration_final_eps"))
         kw["policy_kwargs"] = {"net_arch": list(cfg.net_arch), "activation_fn": act}
-        model = DQN("MultiInputPolicy" if isinstance(_obs_space(env), gym.spaces.Dict) else "MlpPolicy", env,
+        model = DQN("MultiInputPolicy" if isinstance(env.observation_space, gym.spaces.Dict) else "MlpPolicy", env,
                     **kw, **cfg.extra)
     else:
         _set_if(kw, cfg, ("buffer_size", "learning_starts", "tau", "train_freq", "gradient_steps"))
-        n = int(np.prod(_act_space(env).shape))
+        n = int(np.prod(env.action_space.shape))
         if cfg.action_noise == "normal":
             kw["action_noise"] = NormalActionNoise(np.zeros(n), cfg.noise_sigma * np.ones(n))
         elif cfg.action_noise == "ou":
@@ -221,10 +221,3 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
             model.critic.optimizer = th.optim.Adam(model.critic.parameters(), lr=lr, weight_decay=cfg.critic_l2)
     return model
 
-
-def _obs_space(env: Any) -> gym.Space:
-    return env.observation_space
-
-
-def _act_space(env: Any) -> gym.Space:
-    return env.action_space
