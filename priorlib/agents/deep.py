@@ -121,15 +121,17 @@ class LateActionQ(nn.Module):
 class LateActionCritic(ContinuousCritic):
     """SB3's continuous critic with the action fed at a chosen hidden layer."""
 
-    def __init__(self, *args: Any, action_layer: int = 1, **kwargs: Any):
-        super().__init__(*args, **kwargs)
-        action_dim = int(np.prod(self.action_space.shape))
-        net_arch, act = tuple(kwargs.get("net_arch", args[2] if len(args) > 2 else ())), kwargs.get("activation_fn", nn.ReLU)
-        features_dim = kwargs.get("features_dim", args[4] if len(args) > 4 else None)
+    def __init__(self, observation_space: gym.Space, action_space: gym.spaces.Box, net_arch: list[int],
+                 features_extractor: Any, features_dim: int, activation_fn: type[nn.Module] = nn.ReLU,
+                 normalize_images: bool = True, n_critics: int = 2, share_features_extractor: bool = True,
+                 action_layer: int = 1):
+        super().__init__(observation_space, action_space, net_arch, features_extractor, features_dim, activation_fn,
+                         normalize_images, n_critics, share_features_extractor)
+        action_dim = int(np.prod(action_space.shape))
         self.q_networks = []
-        for idx in range(self.n_critics):
-            q = LateActionQ(features_dim, action_dim, net_arch, act, action_layer)
-            self.add_module(f"qf{idx}", q)
+        for idx in range(n_critics):
+            q = LateActionQ(features_dim, action_dim, tuple(net_arch), activation_fn, action_layer)
+            self.add_module(f"qf{idx}", q)       # replaces SB3's input-concatenating network of the same name
             self.q_networks.append(q)
 
     def forward(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, ...]:
