@@ -16,6 +16,11 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 OUTCOME_CODES = {"reached": 0, "crashed": 1, "timeout": 2, "terminated": 3, "truncated": 4, "map_completed": 5}
 
 
+def episode_outcome(info: dict[str, Any], truncated: bool) -> str:
+    """The navigation world's outcome when the env reports one, else 'truncated' or 'terminated'."""
+    return info.get("outcome") or ("truncated" if truncated else "terminated")
+
+
 class EpisodeLogger(BaseCallback):
     """Returns, lengths, outcomes and the timestep at which each training episode ended (all sub-envs)."""
 
@@ -38,7 +43,7 @@ class EpisodeLogger(BaseCallback):
         self._len += 1
         for i in np.flatnonzero(dones):
             info = infos[i]
-            outcome = info.get("outcome") or ("truncated" if info.get("TimeLimit.truncated") else "terminated")
+            outcome = episode_outcome(info, bool(info.get("TimeLimit.truncated")))
             self.returns.append(float(self._ret[i]))
             self.lengths.append(int(self._len[i]))
             self.outcomes.append(outcome)
@@ -145,7 +150,7 @@ def evaluate(model: Any, env: Any, episodes: list[dict[str, Any]] | int, seed: i
             ret, n, done = ret + float(r), n + 1, term or trunc
         returns.append(ret)
         lengths.append(n)
-        outcomes.append(info.get("outcome") or ("truncated" if trunc and not term else "terminated"))
+        outcomes.append(episode_outcome(info, trunc and not term))
     res: dict[str, Any] = {"episodes": len(plan), "mean_return": float(np.mean(returns)),
                            "mean_length": float(np.mean(lengths)), "returns": returns}
     for name in OUTCOME_CODES:

@@ -42,6 +42,12 @@ class NavigationEnv(gym.Env):
         """Target position (x, y)."""
         return self.task.target[0].copy()
 
+    def lidar_ranges(self, obs: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """The LiDAR scan at the current pose: ``obs["lidar"]`` when the observation carries one, else a fresh scan."""
+        if obs is not None and "lidar" in obs:
+            return np.asarray(obs["lidar"], dtype=float)
+        return self.task.world.scan(self.task.lidar_cfg, self.np_random)[0]
+
     def _obs(self) -> dict[str, np.ndarray]:
         obs = {k: v[0] for k, v in self.task.observe(self.np_random).items()}
         self._last_obs = obs

@@ -271,12 +271,7 @@ def explore(env: Any, mapper: Any, explorer: FrontierExplorer | None = None, max
     options = None if start is None else {"start": start}
     obs, _ = env.reset(seed=seed, options=options)
     lidar = base.task.lidar_cfg
-
-    def scan_of(o: dict) -> np.ndarray:
-        return np.asarray(o["lidar"]) if isinstance(o, dict) and "lidar" in o else \
-            base.task.world.scan(lidar, base.np_random)[0]
-
-    scan = scan_of(obs)
+    scan = base.lidar_ranges(obs)
     mapper.reset(base.pose, scan, odom_pose=base.task.odom_pose[0])
     log: dict[str, list] = {"true": [base.pose], "estimate": [mapper.pose], "odom": [base.task.odom_pose[0].copy()],
                             "scans": [scan], "completeness": [mapper.completeness]}
@@ -290,7 +285,7 @@ def explore(env: Any, mapper: Any, explorer: FrontierExplorer | None = None, max
             outcome = "complete"
             break
         obs, _, terminated, truncated, info = env.step(np.clip(cmd, [0, -1], [1, 1]).astype(np.float32))
-        scan = scan_of(obs)
+        scan = base.lidar_ranges(obs)
         mapper.step(info["odom_pose"], scan, true_pose=base.pose)
         log["true"].append(base.pose)
         log["estimate"].append(mapper.pose)

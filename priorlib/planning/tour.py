@@ -22,13 +22,10 @@ def tour(env: Any, steps: int, seed: int = 0, start: np.ndarray | None = None, g
         raise ValueError(f"steps must be >= 1, got {steps}")
     rng = np.random.default_rng(seed)
     obs, _ = env.reset(seed=seed, options=None if start is None else {"start": start})
-    spec, robot, lidar = base.task.spec, base.task.robot, base.task.lidar_cfg
-
-    def scan_of(o: dict) -> np.ndarray:
-        return np.asarray(o["lidar"]) if "lidar" in o else base.task.world.scan(lidar, base.np_random)[0]
+    spec, robot = base.task.spec, base.task.robot
 
     planner = DWAPlanner(known_map_costmap(spec, robot.radius), robot, cfg)
-    true, odom, scans = [base.pose], [base.task.odom_pose[0].copy()], [scan_of(obs)]
+    true, odom, scans = [base.pose], [base.task.odom_pose[0].copy()], [base.lidar_ranges(obs)]
     reached, stuck = 0, 0
     goal = None
     while len(true) <= steps:
@@ -43,7 +40,7 @@ def tour(env: Any, steps: int, seed: int = 0, start: np.ndarray | None = None, g
         stuck = stuck + 1 if planner.v < 0.02 else 0
         true.append(base.pose)
         odom.append(info["odom_pose"])
-        scans.append(scan_of(obs))
+        scans.append(base.lidar_ranges(obs))
         if terminated or truncated:
             break
     return {"true": np.asarray(true), "odom": np.asarray(odom), "scans": np.asarray(scans), "goals": reached,

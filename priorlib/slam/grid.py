@@ -299,11 +299,6 @@ class OccupancyGrid:
         out[self.occupied(particle)] = OCCUPIED
         return out
 
-    def ros_occupancy(self, particle: int = 0) -> np.ndarray:
-        """The map as a ROS ``nav_msgs/OccupancyGrid`` would carry it: -1 unknown, 0 free, 100 occupied."""
-        c = self.classes(particle)
-        return np.where(c == OCCUPIED, 100, np.where(c == FREE, 0, -1)).astype(np.int8)
-
 
 def _binary_entropy(p: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):

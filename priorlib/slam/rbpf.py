@@ -25,6 +25,7 @@ from dataclasses import dataclass, fields
 import numba
 import numpy as np
 
+from priorlib.envs.robots import wrap_angle
 from priorlib.slam.grid import OccupancyGrid, check_scan
 
 MOVES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64)
@@ -67,15 +68,11 @@ class RBPFConfig:
             raise ValueError(f"resample_threshold must be in (0, 1], got {self.resample_threshold}")
 
 
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
 def relative_motion(old: np.ndarray, new: np.ndarray) -> np.ndarray:
     """(dx, dy, dθ) of pose ``new`` in the frame of pose ``old`` (gmapping's absoluteDifference)."""
     c, s = np.cos(old[2]), np.sin(old[2])
     dx, dy = new[0] - old[0], new[1] - old[1]
-    return np.array([c * dx + s * dy, -s * dx + c * dy, _wrap(new[2] - old[2])])
+    return np.array([c * dx + s * dy, -s * dx + c * dy, wrap_angle(new[2] - old[2])])
 
 
 def compose(poses: np.ndarray, delta: np.ndarray) -> np.ndarray:
@@ -84,7 +81,7 @@ def compose(poses: np.ndarray, delta: np.ndarray) -> np.ndarray:
     out = np.empty_like(poses)
     out[:, 0] = poses[:, 0] + c * delta[:, 0] - s * delta[:, 1]
     out[:, 1] = poses[:, 1] + s * delta[:, 0] + c * delta[:, 1]
-    out[:, 2] = _wrap(poses[:, 2] + delta[:, 2])
+    out[:, 2] = wrap_angle(poses[:, 2] + delta[:, 2])
     return out
 
 

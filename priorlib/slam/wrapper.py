@@ -67,12 +67,6 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._prev = (0.0, 0.0)
 
     # ---- helpers --------------------------------------------------------------------------------
-    def _scan(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        base = self.env.unwrapped
-        if "lidar" in obs:
-            return np.asarray(obs["lidar"], dtype=float)
-        return base.task.world.scan(base.task.lidar_cfg, base.np_random)[0]
-
     def _augment(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         out = dict(obs)
         base = self.env.unwrapped
@@ -97,7 +91,7 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if kwargs.get("seed") is not None:      # a seeded reset fixes the filter's noise too
             self.mapper.reseed([int(kwargs["seed"]), self.seed])
         base = self.env.unwrapped
-        self.mapper.reset(base.pose, self._scan(obs), odom_pose=base.task.odom_pose[0])
+        self.mapper.reset(base.pose, base.lidar_ranges(obs), odom_pose=base.task.odom_pose[0])
         self._prev = (self.mapper.entropy, self.mapper.completeness)
         info = dict(info, slam=self.slam_info())
         return self._augment(obs), info
@@ -105,7 +99,7 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         base = self.env.unwrapped
-        self.mapper.step(info["odom_pose"], self._scan(obs), true_pose=base.pose)
+        self.mapper.step(info["odom_pose"], base.lidar_ranges(obs), true_pose=base.pose)
         ent, zeta = self.mapper.entropy, self.mapper.completeness
         if not terminated:
             if self.map_reward == "entropy_reduction":
