@@ -13,10 +13,10 @@ from typing import Any
 import numpy as np
 import pybullet as pb
 
+from priorlib.envs.distractors import DISTRACTOR_HEIGHT, DISTRACTOR_RADIUS, DISTRACTOR_RGB
 from priorlib.envs.maps import MapSpec, hex_rgb
 from priorlib.envs.robots import CONTROL_DT, RobotProfile
 from priorlib.envs.sensors import CameraConfig, LidarConfig
-from priorlib.envs.task import DISTRACTOR_HEIGHT, DISTRACTOR_RADIUS, DISTRACTOR_RGB
 
 PHYSICS_DT = 1.0 / 240.0
 WALL_THICKNESS = 0.004

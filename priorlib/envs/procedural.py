@@ -1,10 +1,14 @@
-"""Seeded procedural rooms and apartments, for generalisation tests on maps no agent has seen."""
+"""Seeded procedural rooms and apartments, for generalisation tests on maps no agent has seen.
+
+Load them by name through :func:`priorlib.envs.maps.load_map` (``procedural-room-<seed>``,
+``procedural-apartment-<seed>``); this module only builds the :class:`~priorlib.envs.mapspec.MapSpec`.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from priorlib.envs.maps import MapSpec
+from priorlib.envs.mapspec import MapSpec
 
 WALL_COLOURS = ("#c8c8c8", "#d9b38c", "#8cb3d9", "#b3d98c", "#d98c8c", "#d9d98c", "#b38cd9", "#8cd9c6")
 OBSTACLE_COLOURS = ("#6b4f3a", "#4a6b3a", "#3a4a6b", "#6b3a5e")

@@ -15,8 +15,10 @@ from gymnasium import spaces
 from priorlib.config import check_keywords
 from priorlib.envs.maps import MapSpec, hex_rgb, load_map
 from priorlib.envs import motion
+from priorlib.envs.distractors import DISTRACTOR_HEIGHT, DISTRACTOR_RADIUS, DISTRACTOR_RGB
 from priorlib.envs.robots import OdometryNoise, RobotProfile, robot_profile, wrap_angle
 from priorlib.envs.sensors import CameraConfig, LidarConfig
+from priorlib.envs.world2d import World2D
 from priorlib.rewards.navigation import NavigationReward, ObstacleAwareness, RewardInputs, WeightedSum, make_reward
 
 # discrete commands as fractions of (v_max, ω_max)
@@ -29,7 +31,6 @@ ACTION_KINDS = ("discrete3", "discrete8", "continuous")
 OBS_KEYS = ("lidar", "camera", "pose", "target", "target_rel", "prev_action")
 OUTCOMES = ("running", "reached", "crashed", "timeout")
 BACKENDS = ("2d", "pybullet")
-DISTRACTOR_RADIUS, DISTRACTOR_HEIGHT, DISTRACTOR_RGB = 0.15, 0.6, (230, 120, 20)
 
 
 @dataclass(frozen=True)
@@ -171,12 +172,11 @@ class NavTask:
         self.lidar_cfg = cfg.lidar
         self.camera_cfg = cfg.camera_cfg
         if cfg.backend == "2d":
-            from priorlib.envs.world2d import World2D
             self.world = World2D(self.spec, self.robot, n)
         else:
             if n != 1:
                 raise ValueError(f"the pybullet twin runs one robot per env, got n={n}")
-            from priorlib.envs.bullet_twin import BulletWorld
+            from priorlib.envs.bullet_twin import BulletWorld   # lazy: pybullet loads only when the twin is asked for
             self.world = BulletWorld(self.spec, self.robot, cfg, wheel_friction=cfg.wheel_friction)
         self.n = n
         self.obs_space = observation_space(cfg)
