@@ -9,6 +9,8 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
+from priorlib.stats import curve_band
+
 #: One colour per method name, so a method looks the same in every chapter.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
@@ -42,14 +44,9 @@ def savefig(fig: plt.Figure, path: str | Path) -> Path:
     return path
 
 
-def mean_band(curves: np.ndarray, z: float = 1.96) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Mean and a normal-approximation confidence band (mean ± z·sem) over axis 0 (seeds)."""
-    curves = np.asarray(curves, dtype=float)
-    if curves.ndim != 2:
-        raise ValueError(f"curves must be 2-D (seeds, points), got shape {curves.shape}")
-    mean = curves.mean(axis=0)
-    sem = curves.std(axis=0, ddof=1) / np.sqrt(curves.shape[0]) if curves.shape[0] > 1 else np.zeros_like(mean)
-    return mean, mean - z * sem, mean + z * sem
+def mean_band(curves: np.ndarray, method: str = "t", level: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over axis 0 (seeds) with a per-point confidence band of the mean (see ``stats.curve_band``)."""
+    return curve_band(curves, method=method, level=level)
 
 
 def smooth(y: np.ndarray, window: int) -> np.ndarray:
@@ -64,8 +61,9 @@ def smooth(y: np.ndarray, window: int) -> np.ndarray:
     return out
 
 
-def plot_band(ax: plt.Axes, x: np.ndarray, curves: np.ndarray, label: str, color: str | None = None) -> None:
-    """Plot the mean over seeds with its 95 % confidence band."""
-    mean, lo, hi = mean_band(curves)
+def plot_band(ax: plt.Axes, x: np.ndarray, curves: np.ndarray, label: str, color: str | None = None,
+              method: str = "t") -> None:
+    """Plot the mean over seeds with its 95 % confidence band of the mean (Student-t by default)."""
+    mean, lo, hi = mean_band(curves, method=method)
     (line,) = ax.plot(x, mean, label=label, color=color, lw=1.5)
     ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
