@@ -33,6 +33,7 @@ from priorlib.config import as_tuples, check_keywords
 ALGORITHMS = ("dqn", "ddpg", "td3", "ppo")
 ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
 NOISES = ("none", "normal", "ou")
+SCHEDULES = ("constant", "linear")
 
 
 @dataclass(frozen=True)
@@ -60,9 +61,15 @@ class AgentConfig:
     action_noise: str = "normal"                   # DDPG / TD3: none | normal | ou
     noise_sigma: float = 0.1
     noise_theta: float = 0.15                      # OU only
-    n_steps: int | None = None                     # PPO
+    n_steps: int | None = None                     # PPO: steps per env between updates
     n_epochs: int | None = None                    # PPO
     ent_coef: float | None = None                  # PPO
+    clip_range: float | None = None                # PPO
+    gae_lambda: float | None = None                # PPO
+    schedule: str = "constant"                     # "linear": learning rate (PPO: and clip range) fall to 0 (RL-Zoo's lin_)
+    features_extractor: str | None = None          # a name in priorlib.agents.extractors.EXTRACTORS (None: SB3's)
+    recurrent: bool = False                        # PPO: sb3-contrib's RecurrentPPO (one LSTM layer)
+    lstm_hidden_size: int = 64                     # RecurrentPPO's LSTM width
     extra: dict[str, Any] = field(default_factory=dict)   # any other SB3 keyword
 
     def __post_init__(self):
@@ -72,6 +79,19 @@ class AgentConfig:
             raise ValueError(f"unknown activation {self.activation!r}; available: {', '.join(ACTIVATIONS)}")
         if self.action_noise not in NOISES:
             raise ValueError(f"unknown action_noise {self.action_noise!r}; available: {', '.join(NOISES)}")
+        if self.schedule not in SCHEDULES:
+            raise ValueError(f"unknown schedule {self.schedule!r}; available: {', '.join(SCHEDULES)}")
+        if self.features_extractor is not None:
+            from priorlib.agents.extractors import EXTRACTORS
+            if self.features_extractor not in EXTRACTORS:
+                raise ValueError(f"unknown features_extractor {self.features_extractor!r}; "
+                                 f"available: {', '.join(EXTRACTORS)}")
+        if self.algo != "ppo":
+            for name in ("clip_range", "gae_lambda"):
+                if getattr(self, name) is not None:
+                    raise ValueError(f"{name} applies to PPO only, not {self.algo}")
+            if self.recurrent:
+                raise ValueError(f"recurrent applies to PPO only, not {self.algo}")
         if not self.net_arch or min(self.net_arch) < 1:
             raise ValueError(f"net_arch needs positive layer sizes, got {self.net_arch}")
         arch = self.critic_arch or self.net_arch
@@ -187,6 +207,19 @@ def _set_if(kw: dict[str, Any], cfg: AgentConfig, names: tuple[str, ...]) -> Non
             kw[n] = v
 
 
+def _linear(start: float) -> Any:
+    """RL-Zoo's ``lin_<start>``: a value that falls linearly from ``start`` to 0 over training."""
+    return lambda progress_remaining: progress_remaining * start
+
+
+def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
+    kw: dict[str, Any] = {"net_arch": list(cfg.net_arch), "activation_fn": ACTIVATIONS[cfg.activation]}
+    if cfg.features_extractor is not None:
+        from priorlib.agents.extractors import EXTRACTORS
+        kw["features_extractor_class"] = EXTRACTORS[cfg.features_extractor]
+    return kw
+
+
 def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int = 0) -> Any:
     """The SB3 model for ``cfg`` on ``env``; one ``seed`` seeds Python, NumPy, torch, the env and SB3."""
     set_random_seed(seed)
@@ -194,17 +227,25 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
     act = ACTIVATIONS[cfg.activation]
     kw: dict[str, Any] = {"gamma": cfg.gamma, "seed": seed, "verbose": verbose, "device": "cpu"}
     _set_if(kw, cfg, ("learning_rate", "batch_size"))
+    if cfg.schedule == "linear":
+        kw["learning_rate"] = _linear(cfg.learning_rate if cfg.learning_rate is not None else 3e-4)
+    dict_obs = isinstance(env.observation_space, gym.spaces.Dict)
     if cfg.algo == "ppo":
-        _set_if(kw, cfg, ("n_steps", "n_epochs", "ent_coef"))
-        kw["policy_kwargs"] = {"net_arch": list(cfg.net_arch), "activation_fn": act}
-        model = PPO("MultiInputPolicy" if isinstance(env.observation_space, gym.spaces.Dict) else "MlpPolicy", env,
-                    **kw, **cfg.extra)
+        _set_if(kw, cfg, ("n_steps", "n_epochs", "ent_coef", "clip_range", "gae_lambda"))
+        if cfg.schedule == "linear":
+            kw["clip_range"] = _linear(cfg.clip_range if cfg.clip_range is not None else 0.2)
+        kw["policy_kwargs"] = _policy_kwargs(cfg)
+        if cfg.recurrent:
+            from sb3_contrib import RecurrentPPO
+            kw["policy_kwargs"].update(lstm_hidden_size=cfg.lstm_hidden_size, n_lstm_layers=1)
+            model = RecurrentPPO("MultiInputLstmPolicy" if dict_obs else "MlpLstmPolicy", env, **kw, **cfg.extra)
+        else:
+            model = PPO("MultiInputPolicy" if dict_obs else "MlpPolicy", env, **kw, **cfg.extra)
     elif cfg.algo == "dqn":
         _set_if(kw, cfg, ("buffer_size", "learning_starts", "tau", "train_freq", "gradient_steps",
                           "target_update_interval", "exploration_fraction", "exploration_final_eps"))
-        kw["policy_kwargs"] = {"net_arch": list(cfg.net_arch), "activation_fn": act}
-        model = DQN("MultiInputPolicy" if isinstance(env.observation_space, gym.spaces.Dict) else "MlpPolicy", env,
-                    **kw, **cfg.extra)
+        kw["policy_kwargs"] = _policy_kwargs(cfg)
+        model = DQN("MultiInputPolicy" if dict_obs else "MlpPolicy", env, **kw, **cfg.extra)
     else:
         _set_if(kw, cfg, ("buffer_size", "learning_starts", "tau", "train_freq", "gradient_steps"))
         n = int(np.prod(env.action_space.shape))

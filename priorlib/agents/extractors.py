@@ -37,3 +37,8 @@ class DepthAndKinematics(BaseFeaturesExtractor):
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
         d = self.depth_fc(self.cnn(obs["depth"]))
         return self.shared(torch.cat([obs["kinematic"], d], dim=1))
+
+
+#: Feature extractors by the name an :class:`~priorlib.agents.deep.AgentConfig` gives.
+EXTRACTORS: dict[str, type[BaseFeaturesExtractor]] = {"shared_tanh": SharedTanhLayer,
+                                                       "depth_and_kinematics": DepthAndKinematics}

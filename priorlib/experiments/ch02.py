@@ -39,9 +39,11 @@ from priorlib.mdp import (
     thesis_gridworld,
     value_iteration,
 )
-from priorlib.paths import figure_files, repo_relative
+from priorlib.experiments.contract import ClaimRule, ExperimentRecord, UnitKey, relative, text_table
+from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
-from priorlib.report import Claim, ResultStore, verdict_from_checks, write_claims
+from priorlib.report import Claim, ResultStore
+from priorlib.stats import aggregate
 
 CHAPTER = "ch02"
 
@@ -131,8 +133,8 @@ def solve_dp(mdp: FiniteMDP) -> dict[str, Any]:
     }
 
 
-def run_dp(store: ResultStore, prof: Ch02Profile) -> dict[str, Any]:
-    """Solve the thesis grid (stochastic) and its deterministic variant; store and return the solutions."""
+def run_dp(store: ResultStore, prof: Ch02Profile) -> ExperimentRecord:
+    """Solve the thesis grid (stochastic, unit ``thesis_grid``) and its deterministic variant."""
     grids = {"thesis_grid": grid_for(prof), "deterministic_grid": thesis_gridworld(1.0, prof.gamma)}
     rec = store.experiment("dp", {"success_prob": prof.success_prob, "gamma": prof.gamma}, seeds=[])
 
@@ -143,10 +145,10 @@ def run_dp(store: ResultStore, prof: Ch02Profile) -> dict[str, Any]:
         sol["cells"] = grid.cells
         return sol, None
 
-    store.run_units(rec, grids, unit)
+    store.run_units(rec, {UnitKey(k): g for k, g in grids.items()}, unit)
     rec.finish({k: {"vi_sweeps": rec.metrics(k)["vi_sweeps"], "pi_iterations": rec.metrics(k)["pi_iterations"]}
                 for k in grids})
-    return {k: rec.metrics(k) for k in grids}
+    return rec
 
 
 def value_table(grid: GridWorld, V: np.ndarray) -> str:
@@ -166,17 +168,29 @@ def _v_error(V_true: np.ndarray, nonterminal: np.ndarray) -> Callable[[np.ndarra
     return lambda V: float(np.sqrt(np.mean((V - V_true)[nonterminal] ** 2)))
 
 
+@dataclass(frozen=True)
+class MethodUnit:
+    """One learning run: a tabular method and a seed."""
+
+    method: str
+    seed: int
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(self.method, self.seed)
+
+
 def _method_experiment(store: ResultStore, name: str, methods: dict[str, Any], prof: Ch02Profile, episodes: int,
-                       **extra: Any) -> tuple[Any, dict[str, tuple[str, int]]]:
+                       **extra: Any) -> tuple[ExperimentRecord, list[MethodUnit]]:
     """Open an experiment over (method, seed) units; its parameters hold the budget, grid and method settings."""
     params = {"profile_budget": {"episodes": episodes, "max_steps": prof.max_steps},
               "grid": {"success_prob": prof.success_prob, "gamma": prof.gamma}, **extra,
               "methods": {m: _describe(kw) for m, (_, kw) in methods.items()}}
     rec = store.experiment(name, params, seeds=list(prof.seeds))
-    return rec, {f"{m}/seed{s}": (m, s) for m in methods for s in prof.seeds}
+    return rec, [MethodUnit(m, s) for m in methods for s in prof.seeds]
 
 
-def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) -> dict[str, Any]:
+def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) -> ExperimentRecord:
     """Train every control method for every seed; store curves and whether the greedy policy is optimal."""
     grid = grid_for(prof)
     mdp = grid.to_mdp()
@@ -185,8 +199,8 @@ def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) ->
     states = np.flatnonzero(nonterminal)
     rec, units = _method_experiment(store, "control", CONTROL_METHODS, prof, prof.control_episodes)
 
-    def unit(spec: tuple[str, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-        method, seed = spec
+    def unit(spec: MethodUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        method, seed = spec.method, spec.seed
         fn, kw = CONTROL_METHODS[method]
         env = GridWorldEnv(grid, max_steps=prof.max_steps)
         track = _q_error(sol["Q"], nonterminal) if method in Q_METHODS else None
@@ -207,15 +221,14 @@ def run_control(store: ResultStore, prof: Ch02Profile, progress: bool = True) ->
         store.run_units(rec, units, unit, progress=bar)
     summary = {}
     for m in CONTROL_METHODS:
-        ms = [rec.metrics(f"{m}/seed{s}") for s in prof.seeds]
-        summary[m] = {"optimal_fraction": float(np.mean([x["greedy_is_optimal"] for x in ms])),
-                      "final_return_mean": float(np.mean([x["final_return_mean"] for x in ms]))}
+        summary[m] = {"optimal_fraction": rec.mean_over_seeds(m, "greedy_is_optimal"),
+                      "final_return_mean": rec.mean_over_seeds(m, "final_return_mean")}
         if m in Q_METHODS:
-            summary[m]["median_final_max_abs_q_error"] = float(np.median([x["final_max_abs_q_error"] for x in ms]))
+            summary[m]["median_final_max_abs_q_error"] = float(np.median(rec.per_seed(m, "final_max_abs_q_error")))
             summary[m]["median_final_max_abs_q_error_optimal_actions"] = float(
-                np.median([x["final_max_abs_q_error_optimal_actions"] for x in ms]))
+                np.median(rec.per_seed(m, "final_max_abs_q_error_optimal_actions")))
     rec.finish(summary)
-    return {"summary": summary, "record": rec}
+    return rec
 
 
 def optimal_expected_return(prof: Ch02Profile) -> float:
@@ -232,7 +245,23 @@ def uniform_policy(mdp: FiniteMDP) -> np.ndarray:
     return np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
 
 
-def run_prediction(store: ResultStore, prof: Ch02Profile, progress: bool = True) -> dict[str, Any]:
+def random_policy_return(prof: Ch02Profile) -> float:
+    """Expected undiscounted return of the uniform random policy over an episode truncated at ``max_steps``, from
+    the uniform start distribution (exact, by finite-horizon policy evaluation): the learners' baseline."""
+    mdp = grid_for(prof).to_mdp()
+    P = mdp.dense_P()                                        # (A, S, S)
+    R = np.asarray(mdp.transition_reward).reshape(P.shape)   # r(s, a, s')
+    pi = uniform_policy(mdp)
+    P_pi = np.einsum("sa,ast->st", pi, P)
+    r_pi = np.einsum("sa,ast,ast->s", pi, P, R)
+    live = ~mdp.terminal
+    V = np.zeros(mdp.n_states)
+    for _ in range(prof.max_steps):
+        V = np.where(live, r_pi + P_pi @ V, 0.0)
+    return float(V[live].mean())
+
+
+def run_prediction(store: ResultStore, prof: Ch02Profile, progress: bool = True) -> ExperimentRecord:
     """Estimate V^π of the uniform random policy with MC and TD(0) for every seed; errors vs DP's V^π."""
     grid = grid_for(prof)
     mdp = grid.to_mdp()
@@ -242,8 +271,8 @@ def run_prediction(store: ResultStore, prof: Ch02Profile, progress: bool = True)
     rec, units = _method_experiment(store, "prediction", PREDICTION_METHODS, prof, prof.prediction_episodes,
                                     policy="uniform random")
 
-    def unit(spec: tuple[str, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-        method, seed = spec
+    def unit(spec: MethodUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        method, seed = spec.method, spec.seed
         fn, kw = PREDICTION_METHODS[method]
         env = GridWorldEnv(grid, max_steps=prof.max_steps)
         res = fn(env, pi, episodes=prof.prediction_episodes, gamma=prof.gamma, seed=seed,
@@ -256,16 +285,15 @@ def run_prediction(store: ResultStore, prof: Ch02Profile, progress: bool = True)
         store.run_units(rec, units, unit, progress=bar)
     summary = {"V_true": V_true}
     for m in PREDICTION_METHODS:
-        ms = [rec.metrics(f"{m}/seed{s}") for s in prof.seeds]
-        summary[m] = {"median_final_max_abs_v_error": float(np.median([x["final_max_abs_v_error"] for x in ms])),
-                      "median_final_rms_v_error": float(np.median([x["final_rms_v_error"] for x in ms]))}
+        summary[m] = {"median_final_max_abs_v_error": float(np.median(rec.per_seed(m, "final_max_abs_v_error"))),
+                      "median_final_rms_v_error": float(np.median(rec.per_seed(m, "final_rms_v_error")))}
     rec.finish(summary)
-    return {"summary": summary, "record": rec}
+    return rec
 
 
-def curves(record: Any, methods: list[str], seeds: tuple[int, ...], name: str) -> dict[str, np.ndarray]:
+def curves(record: ExperimentRecord, methods: list[str], name: str) -> dict[str, np.ndarray]:
     """A (seeds, episodes) array of one stored curve per method."""
-    return {m: np.stack([record.curve(f"{m}/seed{s}", name) for s in seeds]) for m in methods}
+    return {m: np.stack(record.curves(m, name)) for m in methods}
 
 
 # --------------------------------------------------------------------------- Table 2.1
@@ -292,15 +320,42 @@ def human_bytes(n: float) -> str:
 
 
 # --------------------------------------------------------------------------- claims
-#: 2.table2.1: a printed value "matches" a reading when it is within this factor of it ("≈" rounding).
+#: 2.table2.1: a printed value "matches" a reading when it is within this factor of it (the table's "≈" rounds
+#: to one or two significant figures, so 1.5 separates the two readings, which differ by 4x).
 TABLE_MATCH_FACTOR = 1.5
-#: 2.algos: a control method learns π* when its greedy policy is optimal for at least this fraction of seeds.
+#: 2.algos: a control method learns π* when its greedy policy is optimal for at least this fraction of seeds
+#: (one seed in ten may fail: ε-greedy runs of a fixed budget do not all converge).
 OPTIMAL_FRACTION = 0.9
 #: 2.algos: SARSA / Q-learning "converge to the optimal action values" when the median over seeds of the
 #: final max_{s,a} |Q − Q*| is at most this (5 % of the +10 target reward).
 Q_TOL = 0.5
-#: 2.algos: MC / TD(0) "estimate V" when the median over seeds of the final max_s |V − V^π| is at most this.
+#: 2.algos: MC / TD(0) "estimate V" when the median over seeds of the final max_s |V − V^π| is at most this
+#: (the same 5 % of the target reward).
 V_TOL = 0.5
+
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("2.grid", "setup", "3x3 grid, one obstacle, 8 free cells, 4 actions, success w.p. 0.9; reward +10 on "
+              "reaching the terminal target, -1 per step otherwise (Example 2.1, Eq. 2.2)",
+              "3x3, 1 obstacle, 8 states, 4 actions, p=0.9, +10 / -1",
+              "every structural check on the built MDP holds"),
+    ClaimRule("2.fig2.3", "result", "optimal value function and greedy policy: in (0,2) and (0,1) the best action is "
+              "move-up, in (0,0) move-right", "(0,2): up, (0,1): up, (0,0): right",
+              "the optimal action set is exactly {up}, {up}, {right} in the three cells, and VI = PI",
+              precondition="value iteration converged (Bellman residual <= 1e-10) and policy iteration stopped "
+                           "with a stable policy; nothing is learned from samples here"),
+    ClaimRule("2.table2.1", "setup", "Q-table size for a 10-D state, 10 actions, x tiers per dimension (Table 2.1, "
+              "'with float32')", {2: "≈ 10 kB", 5: "≈ 97 MB", 10: "≈ 10 GB", 100: "≈ 10^10 TB"},
+              f"a printed value matches a reading when within a factor {TABLE_MATCH_FACTOR}; reproduced if every "
+              "row matches some reading (arithmetic: entries counted as bytes, or float32 bytes)"),
+    ClaimRule("2.algos", "result", "SARSA and Q-learning (epsilon-greedy) converge to the optimal action values; MC "
+              "and TD(0) estimate V; REINFORCE and actor-critic learn the optimal policy", "all converge",
+              f"greedy = pi* on >= {OPTIMAL_FRACTION:.0%} of seeds (every control method); median over seeds of the "
+              f"final max|Q-Q*| <= {Q_TOL} (SARSA, Q-learning); median final max|V-V^pi| <= {V_TOL} (MC, TD(0)); "
+              "medians with 95 % stratified-bootstrap CIs (rliable)",
+              precondition="every control method's mean final return (last 10 % of episodes, behaviour policy, "
+                           "mean over seeds) beats the uniform random policy's exact expected return over the same "
+                           "truncated episodes"),
+)}
 
 
 def claim_grid(grid: GridWorld, prof: Ch02Profile) -> Claim:
@@ -320,11 +375,8 @@ def claim_grid(grid: GridWorld, prof: Ch02Profile) -> Claim:
         "-1 otherwise": bool(np.isclose(r_dense[right, s00, s00], -1.0)),
         "target terminal": bool(mdp.terminal[t] and mdp.terminal.sum() == 1),
     }
-    ours = {k: v for k, v in checks.items()} | {"failed move": f"robot stays ({grid.failure})", "gamma": grid.gamma}
-    return Claim("2.grid", "3x3 grid, one obstacle, 8 free cells, 4 actions, success w.p. 0.9; reward +10 on "
-                 "reaching the terminal target, -1 per step otherwise (Example 2.1, Eq. 2.2)",
-                 "3x3, 1 obstacle, 8 states, 4 actions, p=0.9, +10 / -1", ours, verdict_from_checks(checks),
-                 "priorlib/mdp/gridworld.py", prof.name, [], rule="every structural check on the built MDP holds")
+    ours = dict(checks) | {"failed move": f"robot stays ({grid.failure})", "gamma": grid.gamma}
+    return CLAIM_RULES["2.grid"].judge(ours, checks, "priorlib/mdp/gridworld.py", prof.name)
 
 
 def claim_fig2_3(grid: GridWorld, dp: dict[str, Any], prof: Ch02Profile, evidence: str) -> Claim:
@@ -337,10 +389,8 @@ def claim_fig2_3(grid: GridWorld, dp: dict[str, Any], prof: Ch02Profile, evidenc
     ours = {str(c): "/".join(v) for c, v in found.items()} | {
         "layout": "reconstruction: obstacle (1,1), target (1,0)",
         "max|V_VI - V_PI|": dp["max_abs_V_vi_minus_pi"]}
-    return Claim("2.fig2.3", "optimal value function and greedy policy: in (0,2) and (0,1) the best action is "
-                 "move-up, in (0,0) move-right", "(0,2): up, (0,1): up, (0,0): right", ours,
-                 verdict_from_checks(checks), evidence, prof.name, [],
-                 rule="the optimal action set is exactly {up}, {up}, {right} in the three cells, and VI = PI")
+    pre = {"value iteration converged": dp["vi_residual"] <= 1e-10, "policy iteration stopped": dp["pi_residual"] <= 1e-8}
+    return CLAIM_RULES["2.fig2.3"].judge(ours, checks, evidence, prof.name, preconditions=pre)
 
 
 def claim_table_2_1(rows: list[dict[str, Any]], prof: Ch02Profile) -> Claim:
@@ -355,65 +405,63 @@ def claim_table_2_1(rows: list[dict[str, Any]], prof: Ch02Profile) -> Claim:
         checks[f"{r['tiers']} tiers"] = as_entries or as_f32
         ours[f"{r['tiers']} tiers"] = (f"{r['entries']:.3g} entries, {human_bytes(r['float32_bytes'])} as float32; "
                                        f"thesis {r['thesis']} matches {reading}")
-    return Claim("2.table2.1", "Q-table size for a 10-D state, 10 actions, x tiers per dimension (Table 2.1, "
-                 "'with float32')", {r["tiers"]: r["thesis"] for r in rows}, ours, verdict_from_checks(checks),
-                 "data/results/ch02/{}/table2_1.json".format(prof.name), prof.name, [],
-                 rule=f"a printed value matches a reading when within a factor {TABLE_MATCH_FACTOR}; "
-                      "reproduced if every row matches some reading")
+    return CLAIM_RULES["2.table2.1"].judge(ours, checks, f"data/results/ch02/{prof.name}/table2_1.json", prof.name)
 
 
-def claim_algos(control: dict[str, Any], prediction: dict[str, Any], prof: Ch02Profile, evidence: str) -> Claim:
+def _median(values: list[float]) -> str:
+    return str(aggregate(np.asarray(values, dtype=float), "median"))
+
+
+def claim_algos(control: ExperimentRecord, prediction: ExperimentRecord, prof: Ch02Profile, evidence: str) -> Claim:
     """2.algos: SARSA/Q-learning converge to Q*; MC/TD(0) estimate V^π; every control method learns π*."""
-    cs, ps = control["summary"], prediction["summary"]
-    checks, ours = {}, {}
+    cs, ps = control.summary, prediction.summary
+    baseline = random_policy_return(prof)
+    pre = {f"{m} beats the random policy ({cs[m]['final_return_mean']:.2f} > {baseline:.2f})":
+           cs[m]["final_return_mean"] > baseline for m in CONTROL_METHODS}
+    checks, ours = {}, {"random policy's expected return": round(baseline, 4)}
     for m in CONTROL_METHODS:
         checks[f"{m} learns pi*"] = cs[m]["optimal_fraction"] >= OPTIMAL_FRACTION
         ours[f"{m}: greedy = pi*"] = f"{cs[m]['optimal_fraction']:.0%} of seeds"
     for m in ("sarsa", "q_learning"):
         err = cs[m]["median_final_max_abs_q_error"]
         checks[f"{m} converges to Q*"] = err <= Q_TOL
-        ours[f"{m}: median max|Q-Q*|"] = round(err, 4)
+        ours[f"{m}: median max|Q-Q*| [95% CI]"] = _median(control.per_seed(m, "final_max_abs_q_error"))
         ours[f"{m}: on optimal actions"] = round(cs[m]["median_final_max_abs_q_error_optimal_actions"], 4)
     for m in PREDICTION_METHODS:
         err = ps[m]["median_final_max_abs_v_error"]
         checks[f"{m} estimates V^pi"] = err <= V_TOL
-        ours[f"{m}: median max|V-V^pi|"] = round(err, 4)
-    failed = [k for k, v in checks.items() if not v]
-    ours["failed checks"] = failed or "none"
-    return Claim("2.algos", "SARSA and Q-learning (epsilon-greedy) converge to the optimal action values; MC and "
-                 "TD(0) estimate V; REINFORCE and actor-critic learn the optimal policy",
-                 "all converge", ours, verdict_from_checks(checks), evidence, prof.name, list(prof.seeds),
-                 rule=f"greedy = pi* on >= {OPTIMAL_FRACTION:.0%} of seeds (every control method); median final "
-                      f"max|Q-Q*| <= {Q_TOL} (SARSA, Q-learning); median final max|V-V^pi| <= {V_TOL} (MC, TD(0))")
+        ours[f"{m}: median max|V-V^pi| [95% CI]"] = _median(prediction.per_seed(m, "final_max_abs_v_error"))
+    return CLAIM_RULES["2.algos"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
-def run_table_2_1(store: ResultStore, prof: Ch02Profile) -> list[dict[str, Any]]:
-    """Recompute Table 2.1 and store it."""
+def run_table_2_1(store: ResultStore, prof: Ch02Profile) -> ExperimentRecord:
+    """Recompute Table 2.1 and store it (unit ``table``)."""
     rows = table_2_1()
     rec = store.experiment("table2_1", {"dims": 10, "actions": 10}, seeds=[])
-    store.run_units(rec, {"table": None}, lambda _: ({"rows": rows}, None))
+    store.run_units(rec, {UnitKey("table"): None}, lambda _: ({"rows": rows}, None))
     rec.finish({"rows": len(rows)})
-    return rows
+    return rec
 
 
-def evaluate_claims(store: ResultStore, prof: Ch02Profile, dp: dict[str, Any], control: dict[str, Any],
-                    prediction: dict[str, Any], rows: list[dict[str, Any]], figure_paths: dict[str, str]) -> list[Claim]:
+def evaluate_claims(store: ResultStore, prof: Ch02Profile, dp: ExperimentRecord, control: ExperimentRecord,
+                    prediction: ExperimentRecord, table: ExperimentRecord, figure_paths: dict[str, str]) -> list[Claim]:
     """Evaluate the chapter's four claims and write ``claims.json``."""
     grid = grid_for(prof)
     claims = [
         claim_grid(grid, prof),
-        claim_fig2_3(grid, dp["thesis_grid"], prof, figure_paths["fig2.3"]),
-        claim_table_2_1(rows, prof),
+        claim_fig2_3(grid, dp.metrics("thesis_grid"), prof, figure_paths["fig2.3"]),
+        claim_table_2_1(table.metrics("table")["rows"], prof),
         claim_algos(control, prediction, prof, "; ".join([figure_paths["control"], figure_paths["q_error"],
                                                           figure_paths["prediction"]])),
     ]
-    write_claims(CHAPTER, prof.name, claims, root=store.dir.parent.parent)
+    store.write_claims(claims)
     return claims
 
 
 # --------------------------------------------------------------------------- notebook helpers
 FIGURE_NAMES = {"fig2.3": "fig2.3_optimal_value_policy.png", "control": "tabular_control_returns.png",
                 "q_error": "q_error_sarsa_qlearning.png", "prediction": "prediction_v_error.png"}
+FIGURE_SOURCES = {"fig2.3": ("dp",), "control": ("control",), "q_error": ("control",), "prediction": ("prediction",)}
 
 
 def figure_paths(profile: str) -> dict[str, Path]:
@@ -421,33 +469,17 @@ def figure_paths(profile: str) -> dict[str, Path]:
     return figure_files(CHAPTER, profile, FIGURE_NAMES)
 
 
-relative = repo_relative
-
-
-def control_table(control: dict[str, Any]) -> str:
+def control_table(control: ExperimentRecord) -> str:
     """Per-method text table: fraction of seeds whose greedy policy is π*, final return, Q error."""
-    lines = [f"{'method':<14} {'greedy = pi*':>12} {'final return':>13} {'max|Q-Q*|':>10} {'(optimal a)':>11}"]
-    for m, s in control["summary"].items():
-        q = s.get("median_final_max_abs_q_error")
-        qo = s.get("median_final_max_abs_q_error_optimal_actions")
-        lines.append(f"{m:<14} {s['optimal_fraction']:>12.0%} {s['final_return_mean']:>13.3f} "
-                     f"{'' if q is None else f'{q:.3f}':>10} {'' if qo is None else f'{qo:.3f}':>11}")
-    return "\n".join(lines)
+    rows = [(m, s["optimal_fraction"], s["final_return_mean"], s.get("median_final_max_abs_q_error"),
+             s.get("median_final_max_abs_q_error_optimal_actions")) for m, s in control.summary.items()]
+    return text_table(("method", "greedy = pi*", "final return", "max|Q-Q*|", "(optimal a)"), rows,
+                      ("", ".0%", ".3f", ".3f", ".3f"))
 
 
-def table_2_1_text(rows: list[dict[str, Any]]) -> str:
+def table_2_1_text(table: ExperimentRecord) -> str:
     """Table 2.1 as text: entries, float32 bytes, and the thesis's printed value."""
-    lines = [f"{'tiers':>5} {'states':>10} {'entries':>10} {'entries as bytes':>17} {'float32 bytes':>14} {'thesis':>12}"]
-    for r in rows:
-        lines.append(f"{r['tiers']:>5} {r['states']:>10.3g} {r['entries']:>10.3g} {human_bytes(r['entries']):>17} "
-                     f"{human_bytes(r['float32_bytes']):>14} {r['thesis']:>12}")
-    return "\n".join(lines)
-
-
-def claims_text(claims: list[Claim]) -> str:
-    """The claims as text: id, verdict, and the checks that failed."""
-    out = []
-    for c in claims:
-        failed = c.ours.get("failed checks") if isinstance(c.ours, dict) else None
-        out.append(f"{c.id:<11} {c.verdict:<15} {'' if not failed or failed == 'none' else 'failed: ' + ', '.join(failed)}")
-    return "\n".join(out)
+    rows = [(r["tiers"], r["states"], r["entries"], human_bytes(r["entries"]), human_bytes(r["float32_bytes"]),
+             r["thesis"]) for r in table.metrics("table")["rows"]]
+    return text_table(("tiers", "states", "entries", "entries as bytes", "float32 bytes", "thesis"), rows,
+                      ("", ".3g", ".3g", "", "", ""), align=">>>>>>")

@@ -7,7 +7,7 @@ and ``3.priors``, fixed here before any result was seen.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -18,12 +18,15 @@ import torch as th
 import priorlib.envs  # noqa: F401  (registers the navigation ids)
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.tabular import q_learning
-from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, train
-from priorlib.mdp import FiniteMDP, GridWorld
+from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, evaluate, train
+from priorlib.experiments.contract import ClaimRule, ExperimentRecord, UnitKey, condition, relative, text_table
+from priorlib.mdp import FiniteMDP, GridWorld, OneHot, greedy_path_length
+from priorlib.mdp import shortest_path as bfs_shortest_path
 from priorlib.mdp.env import FiniteMDPEnv
-from priorlib.paths import figure_files, repo_relative
+from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
-from priorlib.report import Claim, ResultStore, verdict_from_checks, write_claims
+from priorlib.report import Claim, ResultStore
+from priorlib.stats import aggregate, compare
 from priorlib.srl import SRLConfig, collect_random, encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
 from priorlib.srl import losses as L
 
@@ -37,8 +40,10 @@ class Ch03Profile:
 
     seeds: one run per seed for every learner. grid_episodes / grid_dqn_steps: Q-learning episodes and DQN
     steps per reward on the Example 3.3 grid. cartpole_steps / pendulum_steps: SB3 training steps of
-    DQN and PPO on CartPole-v1 and of DDPG and TD3 on Pendulum-v1. srl_steps: random-policy transitions
-    collected in the navigation world; srl_epochs: training epochs of each SRL objective.
+    DQN and PPO on CartPole-v1 and of DDPG and TD3 on Pendulum-v1 (default: RL-Zoo's budgets);
+    ppo_steps: PPO's (RL-Zoo trains it for 100k steps on 8 envs). eval_episodes: deterministic evaluation episodes of each trained SB3 agent (RL-Zoo's
+    benchmark protocol, fewer episodes). srl_steps: random-policy transitions collected in the navigation
+    world; srl_epochs: training epochs of each SRL objective.
     """
 
     name: str
@@ -46,25 +51,27 @@ class Ch03Profile:
     grid_episodes: int
     grid_dqn_steps: int
     cartpole_steps: int
+    ppo_steps: int
     pendulum_steps: int
     srl_steps: int
     srl_epochs: int
     srl_state_dim: int = 5
-    workers: int = 2
+    eval_episodes: int = 20
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
-        check_counts(self, ("grid_episodes", "grid_dqn_steps", "cartpole_steps", "pendulum_steps", "srl_steps",
-                            "srl_epochs", "srl_state_dim", "workers"))
+        check_counts(self, ("grid_episodes", "grid_dqn_steps", "cartpole_steps", "ppo_steps", "pendulum_steps", "srl_steps",
+                            "srl_epochs", "srl_state_dim", "eval_episodes"))
 
 
 PROFILES = {
-    "smoke": Ch03Profile("smoke", seeds=(0,), grid_episodes=20, grid_dqn_steps=400, cartpole_steps=400,
-                         pendulum_steps=300, srl_steps=600, srl_epochs=1, workers=1),
+    "smoke": Ch03Profile("smoke", seeds=(0,), grid_episodes=20, grid_dqn_steps=400, cartpole_steps=400, ppo_steps=512,
+                         pendulum_steps=300, srl_steps=600, srl_epochs=1, eval_episodes=2),
     "default": Ch03Profile("default", seeds=(0, 1, 2), grid_episodes=300, grid_dqn_steps=15_000,
-                           cartpole_steps=50_000, pendulum_steps=15_000, srl_steps=10_000, srl_epochs=20),
+                           cartpole_steps=50_000, ppo_steps=100_000, pendulum_steps=20_000, srl_steps=10_000, srl_epochs=20),
     "full": Ch03Profile("full", seeds=tuple(range(10)), grid_episodes=1000, grid_dqn_steps=50_000,
-                        cartpole_steps=100_000, pendulum_steps=30_000, srl_steps=50_000, srl_epochs=50),
+                        cartpole_steps=50_000, ppo_steps=100_000, pendulum_steps=20_000, srl_steps=50_000, srl_epochs=50,
+                        eval_episodes=100),
 }
 
 
@@ -111,24 +118,7 @@ def reward_mdp(kind: str) -> FiniteMDP:
 
 def shortest_path() -> list[tuple[int, int]]:
     """(state, action) pairs of a shortest path from the start to the target (breadth-first search)."""
-    P = GRID.to_mdp(sparse=False).dense_P()
-    start, t = GRID.state_of(GRID_START), GRID.state_of(GRID.target)
-    parent: dict[int, tuple[int, int] | None] = {start: None}
-    frontier = [start]
-    while frontier and t not in parent:
-        nxt = []
-        for s in frontier:
-            for a in range(P.shape[0]):
-                s2 = int(np.argmax(P[a, s]))
-                if s2 not in parent:
-                    parent[s2] = (s, a)
-                    nxt.append(s2)
-        frontier = nxt
-    steps, s = [], t
-    while parent[s] is not None:
-        steps.append(parent[s])
-        s = parent[s][0]
-    return steps[::-1]
+    return bfs_shortest_path(GRID.to_mdp(sparse=False).dense_P(), GRID.state_of(GRID_START), GRID.state_of(GRID.target))
 
 
 def shortest_path_length() -> int:
@@ -144,19 +134,6 @@ def optimal_path_rewards(kind: str) -> np.ndarray:
     return np.array([R[a, s, int(np.argmax(P[a, s]))] for s, a in shortest_path()])
 
 
-def greedy_path_length(q_of_state: Any, P: np.ndarray, start: int, target: int, limit: int = 100) -> float:
-    """Moves the greedy policy takes from ``start`` to ``target`` on the deterministic grid (inf if it never arrives)."""
-    s, seen = start, set()
-    for n in range(limit):
-        if s == target:
-            return float(n)
-        if s in seen:
-            return float("inf")
-        seen.add(s)
-        s = int(np.argmax(P[int(np.argmax(q_of_state(s))), s]))
-    return float("inf")
-
-
 def episodes_to_convergence(path_lengths: np.ndarray, optimal: int) -> int | None:
     """The first episode (1-based) from which every later greedy path is a shortest path; None if never."""
     ok = np.asarray(path_lengths) == optimal
@@ -166,23 +143,30 @@ def episodes_to_convergence(path_lengths: np.ndarray, optimal: int) -> int | Non
     return int(bad[-1] + 2) if bad.size else 1
 
 
-class OneHot(gym.ObservationWrapper):
-    """A Discrete-state env's state as a one-hot float32 vector (DQN's input on the grid)."""
+@dataclass(frozen=True)
+class GridUnit:
+    """One Example 3.3 run: a learner ('q_learning' or 'dqn') on a reward ('sparse' or 'dense') for a seed and
+    budget (episodes for Q-learning, steps for DQN)."""
 
-    def __init__(self, env: gym.Env):
-        super().__init__(env)
-        self.n = env.observation_space.n
-        self.observation_space = gym.spaces.Box(0.0, 1.0, (self.n,), np.float32)
+    learner: str
+    reward: str
+    seed: int
+    budget: int
 
-    def observation(self, observation):
-        v = np.zeros(self.n, np.float32)
-        v[int(observation)] = 1.0
-        return v
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(condition(self.learner, self.reward), self.seed)
 
 
-def grid_run(spec: tuple[str, str, int, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """One learner ('q_learning' or 'dqn') on one reward for one seed: greedy path length after every episode."""
-    learner, kind, seed, budget = spec
+#: Example 3.3's DQN (our choice: the thesis gives none): a small net, every-step updates, ε decaying over 30 %.
+GRID_DQN = AgentConfig("dqn", net_arch=(64, 64), learning_rate=1e-3, buffer_size=10_000, learning_starts=200,
+                       batch_size=64, train_freq=1, target_update_interval=250, exploration_fraction=0.3,
+                       exploration_final_eps=0.05, gamma=GRID.gamma)
+
+
+def grid_run(spec: GridUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One learner on one reward for one seed: greedy path length after every episode."""
+    learner, kind, seed, budget = spec.learner, spec.reward, spec.seed, spec.budget
     mdp = reward_mdp(kind)
     P = mdp.dense_P()
     start, t = GRID.state_of(GRID_START), GRID.state_of(GRID.target)
@@ -196,10 +180,7 @@ def grid_run(spec: tuple[str, str, int, int]) -> tuple[dict[str, Any], dict[str,
         returns = res.returns
     else:
         eye = np.eye(mdp.n_states, dtype=np.float32)
-        cfg = AgentConfig("dqn", net_arch=(64, 64), learning_rate=1e-3, buffer_size=10_000, learning_starts=200,
-                          batch_size=64, train_freq=1, target_update_interval=250, exploration_fraction=0.3,
-                          exploration_final_eps=0.05, gamma=GRID.gamma)
-        model = make_agent(cfg, OneHot(env), seed=seed)
+        model = make_agent(GRID_DQN, OneHot(env), seed=seed)
         log = EpisodeLogger()
         paths = []
 
@@ -218,68 +199,116 @@ def grid_run(spec: tuple[str, str, int, int]) -> tuple[dict[str, Any], dict[str,
     return metrics, {"path_length": paths_arr, "returns": np.asarray(returns, dtype=np.float64)}
 
 
-def run_reward_shaping(store: ResultStore, prof: Ch03Profile) -> Any:
+GRID_LEARNERS, GRID_REWARDS = ("q_learning", "dqn"), ("sparse", "dense")
+
+
+def run_reward_shaping(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
     """Q-learning and DQN with the sparse and the dense reward, every seed."""
     rec = store.experiment("ex3.3_reward_shaping", {"grid": "6x6, two walls", "start": GRID_START,
                                                     "target": GRID.target, "q_episodes": prof.grid_episodes,
                                                     "dqn_steps": prof.grid_dqn_steps}, seeds=list(prof.seeds))
-    units = {f"{lr}/{kind}/seed{s}": (lr, kind, s, prof.grid_episodes if lr == "q_learning" else prof.grid_dqn_steps)
-             for lr in ("q_learning", "dqn") for kind in ("sparse", "dense") for s in prof.seeds}
-    store.run_units_parallel(rec, units, grid_run, workers=prof.workers)
-    rec.finish({f"{lr}/{kind}": _median_conv(rec, lr, kind, prof.seeds)
-                for lr in ("q_learning", "dqn") for kind in ("sparse", "dense")})
+    units = [GridUnit(lr, kind, s, prof.grid_episodes if lr == "q_learning" else prof.grid_dqn_steps)
+             for lr in GRID_LEARNERS for kind in GRID_REWARDS for s in prof.seeds]
+    store.run_units_parallel(rec, units, grid_run)
+    rec.finish({condition(lr, kind): float(np.median(convergence_episodes(rec, lr, kind)))
+                for lr in GRID_LEARNERS for kind in GRID_REWARDS})
     return rec
 
 
-def _median_conv(rec: Any, learner: str, kind: str, seeds: tuple[int, ...]) -> float | None:
-    """Median episodes to convergence over seeds (a seed that never converged counts as its episode budget + 1)."""
-    vals = []
-    for s in seeds:
-        m = rec.metrics(f"{learner}/{kind}/seed{s}")
-        vals.append(m["episodes_to_convergence"] if m["episodes_to_convergence"] is not None else m["episodes"] + 1)
-    return float(np.median(vals)) if vals else None
+def convergence_episodes(rec: ExperimentRecord, learner: str, kind: str) -> list[float]:
+    """Episodes to convergence per seed; a seed that never converged counts as its episode count + 1."""
+    conv = rec.per_seed(condition(learner, kind), "episodes_to_convergence")
+    episodes = rec.per_seed(condition(learner, kind), "episodes")
+    return [float(c) if c is not None else float(n + 1) for c, n in zip(conv, episodes)]
 
 
 # ---- SB3 on classic control ----------------------------------------------------------------------
-CONTROL = {
+#: RL-Zoo's tuned hyperparameters (DLR-RM/rl-baselines3-zoo, hyperparams/{dqn,ppo,td3}.yml; DDPG takes TD3's
+#: Pendulum entry, as the zoo's ddpg.yml does), and the number of envs each one trains on.
+CONTROL: dict[str, tuple[str, AgentConfig, int]] = {
     "dqn": ("CartPole-v1", AgentConfig("dqn", net_arch=(256, 256), learning_rate=2.3e-3, batch_size=64,
                                        buffer_size=100_000, learning_starts=1000, gamma=0.99,
                                        target_update_interval=10, train_freq=256, gradient_steps=128,
-                                       exploration_fraction=0.16, exploration_final_eps=0.04)),
-    "ppo": ("CartPole-v1", AgentConfig("ppo", net_arch=(64, 64), activation="tanh", learning_rate=1e-3, gamma=0.98,
-                                       n_steps=256, batch_size=64, n_epochs=10, ent_coef=0.0,
-                                       extra={"gae_lambda": 0.8})),
-    "ddpg": ("Pendulum-v1", AgentConfig("ddpg", net_arch=(64, 64), learning_rate=1e-3, gamma=0.98,
-                                        learning_starts=1000, buffer_size=200_000, action_noise="normal",
-                                        noise_sigma=0.1)),
-    "td3": ("Pendulum-v1", AgentConfig("td3", net_arch=(64, 64), learning_rate=1e-3, gamma=0.98,
-                                       learning_starts=1000, buffer_size=200_000, action_noise="normal",
-                                       noise_sigma=0.1)),
+                                       exploration_fraction=0.16, exploration_final_eps=0.04), 1),
+    "ppo": ("CartPole-v1", AgentConfig("ppo", learning_rate=1e-3, gamma=0.98, n_steps=32, batch_size=256,
+                                       n_epochs=20, ent_coef=0.0, gae_lambda=0.8, clip_range=0.2,
+                                       schedule="linear"), 8),
+    "ddpg": ("Pendulum-v1", AgentConfig("ddpg", net_arch=(400, 300), learning_rate=1e-3, gamma=0.98,
+                                        learning_starts=10_000, buffer_size=200_000, train_freq=1, gradient_steps=1,
+                                        action_noise="normal", noise_sigma=0.1), 1),
+    "td3": ("Pendulum-v1", AgentConfig("td3", net_arch=(400, 300), learning_rate=1e-3, gamma=0.98,
+                                       learning_starts=10_000, buffer_size=200_000, train_freq=1, gradient_steps=1,
+                                       action_noise="normal", noise_sigma=0.1), 1),
 }
+#: RL-Zoo's published scores (benchmark.md, DLR-RM/rl-baselines3-zoo @0088472b): deterministic policy, one
+#: trained model, evaluated for 150k steps (300 CartPole / 750 Pendulum episodes); mean ± std over episodes.
+ZOO_PUBLISHED = {"dqn": {"env": "CartPole-v1", "mean": 500.0, "std": 0.0, "n_timesteps": 50_000, "episodes": 300},
+                 "ppo": {"env": "CartPole-v1", "mean": 500.0, "std": 0.0, "n_timesteps": 100_000, "episodes": 300},
+                 "ddpg": {"env": "Pendulum-v1", "mean": -152.099, "std": 94.282, "n_timesteps": 20_000,
+                          "episodes": 750},
+                 "td3": {"env": "Pendulum-v1", "mean": -151.855, "std": 90.227, "n_timesteps": 20_000,
+                         "episodes": 750}}
 
 
-def control_run(spec: tuple[str, int, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """One SB3 algorithm on its classic-control task for one seed: the per-episode learning curve."""
-    algo, seed, steps = spec
-    env_id, cfg = CONTROL[algo]
-    model = make_agent(cfg, gym.make(env_id), seed=seed)
-    log = train(model, steps).arrays()
+@dataclass(frozen=True)
+class ControlUnit:
+    """One SB3 algorithm on its classic-control task, for a seed, a training budget and evaluation episodes."""
+
+    algo: str
+    seed: int
+    steps: int
+    eval_episodes: int
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(self.algo, self.seed)
+
+
+class RandomPolicy:
+    """The uniform random policy with SB3's ``predict`` signature (an evaluation's baseline)."""
+
+    def __init__(self, space: gym.Space, seed: int):
+        self.space = space
+        self.space.seed(seed)
+
+    def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[Any, None]:
+        return self.space.sample(), None
+
+
+def control_run(spec: ControlUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Train one SB3 algorithm for one seed (the per-episode learning curve), then evaluate its deterministic
+    policy and the random policy on the same ``eval_episodes`` seeded episodes (RL-Zoo's benchmark protocol)."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    env_id, cfg, n_envs = CONTROL[spec.algo]
+    env = make_vec_env(env_id, n_envs=n_envs, seed=spec.seed) if n_envs > 1 else gym.make(env_id)
+    model = make_agent(cfg, env, seed=spec.seed)
+    log = train(model, spec.steps).arrays()
     tail = log["returns"][-10:]
-    return ({"algo": algo, "env": env_id, "seed": seed, "steps": steps, "episodes": int(len(log["returns"])),
-             "final_return_mean10": float(tail.mean()) if len(tail) else None},
+    eval_seed = 10_000 + 1_000 * spec.seed                 # evaluation episodes never seen in training
+    ev = evaluate(model, gym.make(env_id), spec.eval_episodes, seed=eval_seed, deterministic=True)
+    rnd_env = gym.make(env_id)
+    rnd = evaluate(RandomPolicy(rnd_env.action_space, spec.seed), rnd_env, spec.eval_episodes, seed=eval_seed)
+    return ({"algo": spec.algo, "env": env_id, "seed": spec.seed, "steps": spec.steps,
+             "episodes": int(len(log["returns"])),
+             "final_return_mean10": float(tail.mean()) if len(tail) else None,
+             "eval_episodes": spec.eval_episodes, "eval_mean_return": ev["mean_return"],
+             "eval_std_return": float(np.std(ev["returns"])), "eval_random_mean_return": rnd["mean_return"]},
             {"returns": log["returns"], "end_steps": log["end_steps"]})
 
 
-def run_control(store: ResultStore, prof: Ch03Profile) -> Any:
-    """DQN and PPO on CartPole-v1, DDPG and TD3 on Pendulum-v1, every seed."""
-    rec = store.experiment("sb3_classic_control", {a: {"env": e, "config": repr(c)} for a, (e, c) in CONTROL.items()}
-                           | {"cartpole_steps": prof.cartpole_steps, "pendulum_steps": prof.pendulum_steps},
-                           seeds=list(prof.seeds))
-    units = {f"{a}/seed{s}": (a, s, prof.cartpole_steps if CONTROL[a][0].startswith("CartPole") else prof.pendulum_steps)
-             for a in CONTROL for s in prof.seeds}
-    store.run_units_parallel(rec, units, control_run, workers=prof.workers)
-    rec.finish({a: float(np.mean([rec.metrics(f"{a}/seed{s}")["final_return_mean10"] for s in prof.seeds]))
-                for a in CONTROL})
+def run_control(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
+    """DQN and PPO on CartPole-v1, DDPG and TD3 on Pendulum-v1, every seed; each evaluated as RL-Zoo does."""
+    rec = store.experiment("sb3_classic_control",
+                           {a: {"env": e, "config": asdict(c), "n_envs": n} for a, (e, c, n) in CONTROL.items()}
+                           | {"cartpole_steps": prof.cartpole_steps, "ppo_steps": prof.ppo_steps,
+                              "pendulum_steps": prof.pendulum_steps,
+                              "eval_episodes": prof.eval_episodes}, seeds=list(prof.seeds))
+    budget = {"dqn": prof.cartpole_steps, "ppo": prof.ppo_steps, "ddpg": prof.pendulum_steps,
+              "td3": prof.pendulum_steps}
+    units = [ControlUnit(a, s, budget[a], prof.eval_episodes) for a in CONTROL for s in prof.seeds]
+    store.run_units_parallel(rec, units, control_run)
+    rec.finish({a: rec.mean_over_seeds(a, "final_return_mean10") for a in CONTROL})
     return rec
 
 
@@ -294,9 +323,24 @@ def srl_env() -> gym.Env:
     return gym.make("priorlib/NavDiscrete-v0", **SRL_ENV)
 
 
-def srl_run(spec: tuple[str, int, int, int, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+@dataclass(frozen=True)
+class SRLUnit:
+    """One SRL objective for a seed: transitions collected, training epochs and the learned state's size."""
+
+    method: str
+    seed: int
+    steps: int
+    epochs: int
+    state_dim: int
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(self.method, self.seed)
+
+
+def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """One SRL objective on random-policy data (seeded): metrics of the learned state against the true pose."""
-    method, seed, steps, epochs, state_dim = spec
+    method, seed, steps, epochs, state_dim = spec.method, spec.seed, spec.steps, spec.epochs, spec.state_dim
     env = srl_env()
     data = collect_random(env, steps, seed=seed)
     n_test = max(3, len(data) // 5)
@@ -317,30 +361,29 @@ def srl_run(spec: tuple[str, int, int, int, int]) -> tuple[dict[str, Any], dict[
                      "loss_total": np.asarray(history["total"])}
 
 
-def run_srl(store: ResultStore, prof: Ch03Profile) -> Any:
+SRL_METRICS = ("gtc_pose", "gtc_xy", "knn_mse_xy", "lre_xy", "uncorrelated_components")
+
+
+def run_srl(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
     """Auto-encoder vs MDP-model losses vs robotics priors, every seed (held-out 20 % for the metrics)."""
     rec = store.experiment("srl_comparison", {"env": {k: list(v) if isinstance(v, tuple) else v
                                                       for k, v in SRL_ENV.items()},
                                               "obs_keys": list(SRL_KEYS), "steps": prof.srl_steps,
                                               "epochs": prof.srl_epochs, "state_dim": prof.srl_state_dim},
                            seeds=list(prof.seeds))
-    units = {f"{m}/seed{s}": (m, s, prof.srl_steps, prof.srl_epochs, prof.srl_state_dim)
-             for m in SRL_METHODS for s in prof.seeds}
-    store.run_units_parallel(rec, units, srl_run, workers=prof.workers)
-    rec.finish({m: {k: float(np.mean([rec.metrics(f"{m}/seed{s}")[k] for s in prof.seeds]))
-                    for k in ("gtc_pose", "gtc_xy", "knn_mse_xy", "lre_xy", "uncorrelated_components")}
-                for m in SRL_METHODS})
+    units = [SRLUnit(m, s, prof.srl_steps, prof.srl_epochs, prof.srl_state_dim) for m in SRL_METHODS
+             for s in prof.seeds]
+    store.run_units_parallel(rec, units, srl_run)
+    rec.finish({m: {k: rec.mean_over_seeds(m, k) for k in SRL_METRICS} for m in SRL_METHODS})
     return rec
 
 
-def srl_table(rec: Any) -> str:
-    """Mean (over seeds) GTC, KNN-MSE and LRE of each SRL objective."""
-    lines = [f"{'objective':<10} {'GTC (x,y,θ)':>11} {'GTC (x,y)':>9} {'KNN-MSE (m²)':>12} {'LRE (m²)':>9} "
-             f"{'uncorr. PCs':>11}"]
-    for m, v in rec.summary.items():
-        lines.append(f"{m:<10} {v['gtc_pose']:>11.3f} {v['gtc_xy']:>9.3f} {v['knn_mse_xy']:>12.3f} "
-                     f"{v['lre_xy']:>9.3f} {v['uncorrelated_components']:>11.1f}")
-    return "\n".join(lines)
+def srl_table(rec: ExperimentRecord) -> str:
+    """Mean over seeds of GTC, KNN-MSE and LRE of each SRL objective, with the IQM's 95 % CI of KNN-MSE."""
+    rows = [(m, v["gtc_pose"], v["gtc_xy"], v["knn_mse_xy"], str(aggregate(np.asarray(rec.per_seed(m, "knn_mse_xy")))),
+             v["lre_xy"], v["uncorrelated_components"]) for m, v in rec.summary.items()]
+    return text_table(("objective", "GTC (x,y,θ)", "GTC (x,y)", "KNN-MSE (m²)", "KNN-MSE IQM [95% CI]", "LRE (m²)",
+                       "uncorr. PCs"), rows, ("", ".3f", ".3f", ".3f", "", ".3f", ".1f"))
 
 
 def srl_correlations(rec: Any, seed: int) -> str:
@@ -350,7 +393,7 @@ def srl_correlations(rec: Any, seed: int) -> str:
 
     lines = [f"{'objective':<10} {'PC':>3} {'x':>6} {'y':>6} {'theta':>6} {'dist':>6}"]
     for m in SRL_METHODS:
-        pc, true = rec.curve(f"{m}/seed{seed}", "pc"), rec.curve(f"{m}/seed{seed}", "true_states")
+        pc, true = rec.curve(UnitKey(m, seed), "pc"), rec.curve(UnitKey(m, seed), "true_states")
         table = correlation_table(pc, {n: true[:, i] for i, n in enumerate(("x", "y", "theta", "dist"))})
         for j in range(pc.shape[1]):
             lines.append(f"{m:<10} {j + 1:>3} " + " ".join(f"{table[n][j]:>6.2f}" for n in ("x", "y", "theta", "dist")))
@@ -386,38 +429,133 @@ def _pair_rules_hold() -> bool:
                 and (rewards[c[:, 0]] != rewards[c[:, 1]]).all() and (groups[c[:, 0]] == groups[c[:, 1]]).all())
 
 
-def evaluate_claims(store: ResultStore, prof: Ch03Profile, ex31: dict[str, Any], shaping: Any, srl: Any,
-                    evidence: dict[str, str]) -> list[Claim]:
-    """The chapter's three claims, into ``claims.json``."""
-    med = {k: v for k, v in shaping.summary.items()}
-    checks_33 = {f"{lr}: dense converges in fewer episodes than sparse (median over seeds)":
-                 med[f"{lr}/dense"] is not None and med[f"{lr}/sparse"] is not None
-                 and med[f"{lr}/dense"] < med[f"{lr}/sparse"] for lr in ("q_learning", "dqn")}
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("3.ex3.1", "setup", "a 2-D navigation task discretised into 25 tiers per dimension has 625 states", 625,
+              "the 25 x 25 grid-world we build has exactly 625 states"),
+    ClaimRule("3.ex3.3", "result", "on a grid-world, a dense reward (negative Manhattan distance to the target) learns "
+              "faster than a sparse reward (Fig. 3.13)", "dense learns faster (qualitative)",
+              "for tabular Q-learning and for DQN, the IQM over seeds of episodes-to-convergence (greedy path a "
+              "shortest path from then on; never = episodes + 1) is lower with the dense reward; reproduced if for "
+              "both learners, partial if for one; whether the 95 % CIs separate and P(dense faster) are reported",
+              precondition="each learner converges on at least half of its seeds with at least one of the two "
+                           "rewards (otherwise the budget cannot show which reward is faster)"),
+    ClaimRule("3.priors", "setup", "robotics priors of Jonschkowski & Brock: temporal coherence (3.25), causality "
+              "(3.26), proportionality (3.27), combined (3.28); AE (3.20); forward/inverse/reward model losses "
+              "(3.21-3.24)", "setup",
+              "every loss equals its hand-computed value on a two-sample batch and pairs obey the rules; the metrics "
+              "table is reported beside it, not judged (the thesis gives no numbers here)"),
+    ClaimRule("3.sb3_vs_zoo", "result", "our SB3 glue with RL-Zoo's hyperparameters reaches RL-Zoo's published "
+              "scores (deterministic policy; DQN and PPO on CartPole-v1, DDPG and TD3 on Pendulum-v1; a peer check, "
+              "not a thesis row)",
+              {a: f"{z['mean']} ± {z['std']} ({z['env']}, {z['n_timesteps'] // 1000}k steps, RL-Zoo benchmark.md)"
+               for a, z in ZOO_PUBLISHED.items()},
+              "per algorithm, RL-Zoo's published mean lies at or below the upper end of the 95 % CI of our IQM over "
+              "seeds of the deterministic evaluation return (we cannot rule out matching its single run); "
+              "reproduced if all four match, partial if some",
+              precondition="every algorithm's IQM evaluation return beats the random policy's mean return on the "
+                           "same evaluation episodes"),
+)}
+
+
+def prior_checks() -> dict[str, bool]:
+    """Each prior and MDP loss against a value computed by hand on a two-sample batch (the 3.priors setup row)."""
+    s = th.tensor([[0.0, 0.0], [1.0, 0.0]])
+    s2 = th.tensor([[0.0, 1.0], [1.0, 2.0]])
+    pairs = th.tensor([[0, 1]])
+    return {
+        "temporal coherence (3.25)": bool(np.isclose(float(L.temporal_coherence(s, s2)), (1.0 + 4.0) / 2)),
+        "causality (3.26)": bool(np.isclose(float(L.causality(s, pairs)), np.exp(-1.0))),
+        "proportionality (3.27)": bool(np.isclose(float(L.proportionality(s, s2, pairs)), (1.0 - 2.0) ** 2)),
+        "repeatability": bool(np.isclose(float(L.repeatability(s, s2, pairs)), np.exp(-1.0) * 1.0)),
+        "auto-encoder (3.20)": bool(np.isclose(float(L.reconstruction(s, s2)), 2.5)),
+        "forward model (3.21)": bool(np.isclose(float(L.forward_model(s2, s)), 2.5)),
+        "reward model (3.23)": bool(np.isclose(float(L.reward_model(th.tensor([1.0, 0.0]), th.tensor([0.0, 0.0]))),
+                                               0.5)),
+        "pair rules (same action, causality: different reward)": _pair_rules_hold(),
+    }
+
+
+def _pair_rules_hold() -> bool:
+    rng = np.random.default_rng(0)
+    groups = np.array([0, 0, 1, 1, 0, 2])
+    rewards = np.array([1.0, 1.0, 0.0, 2.0, 3.0, 5.0])
+    p = L.sample_pairs(groups, rewards, 200, rng)
+    c = L.sample_pairs(groups, rewards, 200, rng, different_reward=True)
+    return bool(len(p) and len(c) and (groups[p[:, 0]] == groups[p[:, 1]]).all() and (p[:, 0] != p[:, 1]).all()
+                and (rewards[c[:, 0]] != rewards[c[:, 1]]).all() and (groups[c[:, 0]] == groups[c[:, 1]]).all())
+
+
+def claim_ex3_1(ex31: dict[str, Any], prof: Ch03Profile) -> Claim:
+    """3.ex3.1: the discretised area's state count."""
+    return CLAIM_RULES["3.ex3.1"].judge(ex31["states"], {"625 states": ex31["states"] == 625},
+                                        "priorlib/experiments/ch03.py (discretisation)", prof.name)
+
+
+def claim_ex3_3(shaping: ExperimentRecord, prof: Ch03Profile, evidence: str) -> Claim:
+    """3.ex3.3: dense converges in fewer episodes than sparse, for Q-learning and for DQN (IQM over seeds)."""
+    checks, pre, ours = {}, {}, {}
+    for lr in GRID_LEARNERS:
+        conv = {k: np.asarray(convergence_episodes(shaping, lr, k)) for k in GRID_REWARDS}
+        converged = [c is not None for k in GRID_REWARDS for c in shaping.per_seed(condition(lr, k),
+                                                                                  "episodes_to_convergence")]
+        n = len(prof.seeds)
+        per_seed_any = [converged[i] or converged[n + i] for i in range(n)]
+        pre[f"{lr} converges on >= half the seeds"] = sum(per_seed_any) >= n / 2
+        cmp = compare(conv["dense"], conv["sparse"], higher_is_better=False)
+        checks[f"{lr}: dense IQM < sparse IQM"] = bool(cmp["ordered"])
+        ours[lr] = {"episodes to convergence, IQM [95% CI]": {k: str(aggregate(conv[k])) for k in GRID_REWARDS},
+                    "per seed": {k: conv[k].tolist() for k in GRID_REWARDS},
+                    "CIs separate": cmp["separated"], "P(dense faster)": cmp["probability_of_improvement"]}
+    return CLAIM_RULES["3.ex3.3"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
+
+
+def claim_priors(srl: ExperimentRecord, prof: Ch03Profile, evidence: str) -> Claim:
+    """3.priors: every loss against its hand value; the SRL metrics beside it."""
     pc = prior_checks()
-    claims = [
-        Claim("3.ex3.1", "a 2-D navigation task discretised into 25 tiers per dimension has 625 states", 625,
-              ex31["states"], "reproduced" if ex31["states"] == 625 else "not_reproduced",
-              "priorlib/experiments/ch03.py (discretisation)", prof.name, [],
-              rule="the 25 x 25 grid-world we build has exactly 625 states"),
-        Claim("3.ex3.3", "on a grid-world, a dense reward (negative Manhattan distance to the target) learns faster "
-              "than a sparse reward (Fig. 3.13)", "dense learns faster (qualitative)",
-              {"median episodes to convergence": med, "checks": checks_33}, verdict_from_checks(checks_33),
-              evidence["shaping"], prof.name, list(prof.seeds),
-              rule="reproduced if the dense reward's median episodes-to-convergence (greedy path optimal from then "
-                   "on) is lower than the sparse reward's for both tabular Q-learning and DQN; partial if for one"),
-        Claim("3.priors", "robotics priors of Jonschkowski & Brock: temporal coherence (3.25), causality (3.26), "
-              "proportionality (3.27), combined (3.28); AE (3.20); forward/inverse/reward model losses (3.21-3.24)",
-              "setup", {"checks": pc, "srl_metrics": srl.summary}, verdict_from_checks(pc), evidence["srl"],
-              prof.name, list(prof.seeds),
-              rule="every loss equals its hand-computed value on a two-sample batch and pairs obey the rules; the "
-                   "metrics table is reported beside it, not judged (the thesis gives no numbers here)"),
-    ]
-    write_claims(CHAPTER, prof.name, claims, root=store.dir.parent.parent)
+    return CLAIM_RULES["3.priors"].judge({"checks": pc, "srl_metrics": srl.summary}, pc, evidence, prof.name,
+                                         prof.seeds)
+
+
+def zoo_rows(control: ExperimentRecord) -> dict[str, dict[str, Any]]:
+    """Per algorithm: RL-Zoo's published score beside our IQM [95 % CI], per-seed evaluation and random returns."""
+    rows = {}
+    for algo, z in ZOO_PUBLISHED.items():
+        ev = np.asarray(control.per_seed(algo, "eval_mean_return"), dtype=float)
+        iqm = aggregate(ev)
+        rows[algo] = {"env": z["env"], "zoo_mean": z["mean"], "zoo_std": z["std"], "zoo_steps": z["n_timesteps"],
+                      "our_steps": control.metrics(UnitKey(algo, control.seeds[0]))["steps"],
+                      "ours_iqm": iqm, "ours_per_seed": ev.tolist(),
+                      "random": float(np.mean(control.per_seed(algo, "eval_random_mean_return"))),
+                      "matches": bool(z["mean"] <= iqm.high)}
+    return rows
+
+
+def claim_sb3_vs_zoo(control: ExperimentRecord, prof: Ch03Profile, evidence: str) -> Claim:
+    """3.sb3_vs_zoo: our trained agents' deterministic evaluation beside RL-Zoo's published numbers."""
+    rows = zoo_rows(control)
+    pre = {f"{a} beats the random policy ({r['ours_iqm'].point:.1f} > {r['random']:.1f})": r["ours_iqm"].point > r["random"]
+           for a, r in rows.items()}
+    checks = {f"{a}: zoo {r['zoo_mean']:.1f} <= our CI top {r['ours_iqm'].high:.1f}": r["matches"]
+              for a, r in rows.items()}
+    ours = {a: {"IQM [95% CI]": str(r["ours_iqm"]), "per seed (collapsed seeds shown)": [round(x, 1) for x in
+                                                                                          r["ours_per_seed"]],
+                "steps": r["our_steps"], "random policy": round(r["random"], 1)} for a, r in rows.items()}
+    return CLAIM_RULES["3.sb3_vs_zoo"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
+
+
+def evaluate_claims(store: ResultStore, prof: Ch03Profile, ex31: dict[str, Any], shaping: ExperimentRecord,
+                    control: ExperimentRecord, srl: ExperimentRecord, evidence: dict[str, str]) -> list[Claim]:
+    """The chapter's four claims, into ``claims.json``."""
+    claims = [claim_ex3_1(ex31, prof), claim_ex3_3(shaping, prof, evidence["shaping"]),
+              claim_priors(srl, prof, evidence["srl"]), claim_sb3_vs_zoo(control, prof, evidence["control"])]
+    store.write_claims(claims)
     return claims
 
 
 FIGURE_NAMES = {"shaping": "fig3.13_dense_vs_sparse.png", "control": "sb3_learning_curves.png",
                 "srl": "srl_pca_true_xy.png"}
+FIGURE_SOURCES = {"shaping": ("ex3.3_reward_shaping",), "control": ("sb3_classic_control",),
+                  "srl": ("srl_comparison",)}
 
 
 def figure_paths(profile: str) -> dict[str, Path]:
@@ -425,28 +563,25 @@ def figure_paths(profile: str) -> dict[str, Path]:
     return figure_files(CHAPTER, profile, FIGURE_NAMES)
 
 
-relative = repo_relative
+def shaping_table(rec: ExperimentRecord) -> str:
+    """Episodes to convergence per learner, reward and seed, with the medians and IQMs [95 % CI]."""
+    rows = []
+    for lr in GRID_LEARNERS:
+        for kind in GRID_REWARDS:
+            per = rec.per_seed(condition(lr, kind), "episodes_to_convergence")
+            rows.append((lr, kind, rec.summary[condition(lr, kind)],
+                         str(aggregate(np.asarray(convergence_episodes(rec, lr, kind)))),
+                         " ".join("-" if p is None else str(p) for p in per)))
+    return text_table(("learner", "reward", "median", "IQM [95% CI]", "per seed (- = not converged)"), rows,
+                      ("", "", ".0f", "", ""), align="<<>><")
 
 
-def claims_text(claims: list[Claim]) -> str:
-    """id and verdict per claim."""
-    return "\n".join(f"{c.id:<9} {c.verdict}" for c in claims)
-
-
-def shaping_table(rec: Any, seeds: tuple[int, ...]) -> str:
-    """Episodes to convergence per learner, reward and seed, with the medians."""
-    lines = [f"{'learner':<11} {'reward':<7} {'median':>7}  per seed (- = not converged)"]
-    for key, med in rec.summary.items():
-        learner, kind = key.split("/")
-        per = [rec.metrics(f"{key}/seed{s}")["episodes_to_convergence"] for s in seeds]
-        lines.append(f"{learner:<11} {kind:<7} {med:>7.0f}  " + " ".join("-" if p is None else str(p) for p in per))
-    return "\n".join(lines)
-
-
-def control_table(rec: Any, seeds: tuple[int, ...]) -> str:
-    """Mean return of the last 10 training episodes, per algorithm (mean over seeds) and per seed."""
-    lines = [f"{'algo':<5} {'env':<12} {'final return':>12}  per seed"]
-    for algo, (env_id, _) in CONTROL.items():
-        per = [rec.metrics(f"{algo}/seed{s}")["final_return_mean10"] for s in seeds]
-        lines.append(f"{algo:<5} {env_id:<12} {np.mean(per):>12.1f}  " + " ".join(f"{p:.1f}" for p in per))
-    return "\n".join(lines)
+def control_table(rec: ExperimentRecord) -> str:
+    """Per algorithm: final training return (last 10 episodes), deterministic evaluation return beside RL-Zoo's."""
+    rows = []
+    for algo, r in zoo_rows(rec).items():
+        rows.append((algo, r["env"], rec.mean_over_seeds(algo, "final_return_mean10"), f"{r['our_steps'] // 1000}k",
+                     str(r["ours_iqm"]), " ".join(f"{x:.1f}" for x in r["ours_per_seed"]),
+                     f"{r['zoo_mean']:.1f} ± {r['zoo_std']:.1f} ({r['zoo_steps'] // 1000}k)", f"{r['random']:.1f}"))
+    return text_table(("algo", "env", "train return", "steps", "eval IQM [95% CI]", "eval per seed",
+                       "RL-Zoo published", "random"), rows, ("", "", ".1f", "", "", "", "", ""), align="<<>>>>>>")

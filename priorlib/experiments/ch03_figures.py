@@ -9,7 +9,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch03
+from priorlib.experiments.contract import UnitKey, condition
 from priorlib.plotting import PALETTE, plot_band, savefig, smooth, use_house_style
+from priorlib.stats import band_label
 
 
 def _padded(curves: list[np.ndarray]) -> np.ndarray:
@@ -33,15 +35,15 @@ def shaping_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
     optimal = ch03.shortest_path_length()
     for ax, learner in zip(axes[1:], ("q_learning", "dqn")):
         for kind, colour in (("sparse", PALETTE[0]), ("dense", PALETTE[1])):
-            curves = [rec.curve(f"{learner}/{kind}/seed{s}", "path_length") for s in seeds]
+            curves = rec.curves(condition(learner, kind), "path_length", seeds)
             arr = np.minimum(_padded(curves), 100.0)          # a policy that never arrives plots at the cap
             plot_band(ax, np.arange(1, arr.shape[1] + 1), arr, f"{kind} (median conv. "
-                      f"{rec.summary[f'{learner}/{kind}']:.0f} ep.)", colour)
+                      f"{rec.summary[condition(learner, kind)]:.0f} ep.)", colour)
         ax.axhline(optimal, color="black", lw=0.8, ls="--", label=f"shortest path ({optimal})")
         ax.set_ylim(0, 105)
         ax.set_xlabel("episode")
         ax.set_ylabel("greedy path length (moves, 100 = never arrives)")
-        ax.set_title(f"{'tabular Q-learning' if learner == 'q_learning' else 'DQN'}: mean ± 95 % over seeds",
+        ax.set_title(f"{'tabular Q-learning' if learner == 'q_learning' else 'DQN'}: {band_label(len(seeds))}",
                      fontsize=9)
         ax.legend(fontsize=7)
     savefig(fig, path)
@@ -54,11 +56,11 @@ def control_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
     for ax, algos, env in ((axes[0], ("dqn", "ppo"), "CartPole-v1"), (axes[1], ("ddpg", "td3"), "Pendulum-v1")):
         for k, algo in enumerate(algos):
-            steps = max(rec.metrics(f"{algo}/seed{s}")["steps"] for s in seeds)
+            steps = max(rec.per_seed(algo, "steps", seeds))
             grid = np.linspace(0, steps, 60)
             curves = []
             for s in seeds:
-                r, t = rec.curve(f"{algo}/seed{s}", "returns"), rec.curve(f"{algo}/seed{s}", "end_steps")
+                r, t = rec.curve(UnitKey(algo, s), "returns"), rec.curve(UnitKey(algo, s), "end_steps")
                 if len(r) == 0:
                     continue
                 curves.append(np.interp(grid, t, smooth(r, 5)))
@@ -66,7 +68,7 @@ def control_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
                 plot_band(ax, grid, np.array(curves), algo.upper(), PALETTE[k])
         ax.set_xlabel("timesteps")
         ax.set_ylabel("episode return (trailing 5-episode mean)")
-        ax.set_title(f"SB3 on {env}, {len(seeds)} seeds", fontsize=9)
+        ax.set_title(f"SB3 on {env}: {band_label(len(seeds))}", fontsize=9)
         ax.legend()
     savefig(fig, path)
     return fig
@@ -77,7 +79,7 @@ def srl_figure(path: Path, rec: Any, seed: int) -> plt.Figure:
     use_house_style()
     fig, axes = plt.subplots(2, len(ch03.SRL_METHODS), figsize=(5 * len(ch03.SRL_METHODS), 7.5), layout="constrained")
     for j, method in enumerate(ch03.SRL_METHODS):
-        key = f"{method}/seed{seed}"
+        key = UnitKey(method, seed)
         pc, true = rec.curve(key, "pc"), rec.curve(key, "true_states")
         m = rec.metrics(key)
         for i, (dim, name) in enumerate(((0, "x"), (1, "y"))):

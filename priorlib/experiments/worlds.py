@@ -16,7 +16,9 @@ import priorlib.envs  # noqa: F401  (registers the ids)
 from priorlib.envs.maps import available_maps, load_map
 from priorlib.paths import figure_files, repo_relative
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
-from priorlib.report import ResultStore
+from priorlib.report import ExperimentRecord, ResultStore
+from priorlib.report.store import UnitKey
+from priorlib.report.text import text_table
 
 CHAPTER = "worlds"
 ALL_KEYS = ("lidar", "camera", "pose", "target", "target_rel", "prev_action")
@@ -80,6 +82,18 @@ FIGURE_NAMES = {"fig4.4": "fig4.4_envs.png", "fig5.4": "fig5.4_envs_camera.png",
                 "procedural": "procedural_maps.png", "sensors": "sensors_lidar_camera.png",
                 "lights": "camera_lights_distractors.png", "twin": "twin_vs_2d.png",
                 "slam": "slam_rbpf_vs_dead_reckoning.png", "explore": "frontier_exploration.png"}
+#: What each figure is drawn from: the map files (and the renderers) or the experiments of the store.
+FIGURE_SOURCES = {"fig4.4": tuple(f"data/maps/{m}.json" for m in FIGURE_GROUPS["fig4.4"]),
+                  "fig5.4": tuple(f"data/maps/{m}.json" for m in FIGURE_GROUPS["fig4.4"]),
+                  "fig6.9": ("data/maps/ch6_arena.json",),
+                  "fig8.3": tuple(f"data/maps/{m}.json" for m in FIGURE_GROUPS["fig8.3"]),
+                  "fig8.5": ("data/maps/ch8_env4.json",),
+                  "fig9.3": tuple(f"data/maps/{m}.json" for m in FIGURE_GROUPS["fig9.3"]),
+                  "procedural": ("priorlib/envs/procedural.py",), "sensors": ("data/maps/ch4_env4.json",),
+                  "lights": ("data/maps/ch4_env1.json",), "twin": ("twin_gap",), "slam": ("slam_drives",),
+                  "explore": ("frontier_exploration",)}
+#: The navigation world makes no claim of its own; the chapters that use it do.
+CLAIM_RULES: dict[str, Any] = {}
 
 
 def figure_paths(profile: str) -> dict[str, Path]:
@@ -88,8 +102,8 @@ def figure_paths(profile: str) -> dict[str, Path]:
 
 
 # ---- maps ----------------------------------------------------------------------------------------
-def run_maps(store: ResultStore) -> dict[str, dict[str, Any]]:
-    """Size, areas and contents of every shipped map (ground-truth raster at 5 cm)."""
+def run_maps(store: ResultStore, prof: WorldsProfile) -> ExperimentRecord:
+    """Size, areas and contents of every shipped map (ground-truth raster at 5 cm), one unit per map."""
     names = available_maps()
     rec = store.experiment("maps", {"resolution_m": 0.05}, seeds=[])
 
@@ -100,15 +114,15 @@ def run_maps(store: ResultStore) -> dict[str, dict[str, Any]]:
                 "walls": len(m.walls), "boxes": len(m.boxes), "cylinders": len(m.cylinders),
                 "starts": len(m.starts), "targets": len(m.targets), "robot": m.meta.get("robot", "")}, None
 
-    store.run_units(rec, {n: n for n in names}, unit)
+    store.run_units(rec, {UnitKey(n): n for n in names}, unit)
     rec.finish({"maps": len(names)})
-    return {n: rec.metrics(n) for n in names}
+    return rec
 
 
-def maps_table(maps: dict[str, dict[str, Any]]) -> str:
+def maps_table(maps: ExperimentRecord) -> str:
     """A fixed-width table of the maps."""
     lines = [f"{'map':<11} {'size (m)':>10} {'area m²':>8} {'free m²':>8} {'walls':>5} {'obst':>4}  source"]
-    for name, m in maps.items():
+    for name, m in maps.units.items():
         w, h = m["size_m"]
         lines.append(f"{name:<11} {w:>4.1f} x {h:<4.1f} {m['interior_area_m2']:>8.1f} {m['free_area_m2']:>8.2f} "
                      f"{m['walls']:>5d} {m['boxes'] + m['cylinders']:>4d}  {m['source']}"
@@ -126,6 +140,18 @@ def _open_loop_actions(seed: int, steps: int) -> np.ndarray:
     v = rng.uniform(0.5, 1.0, steps)
     w = np.clip(np.cumsum(rng.normal(0, 0.05, steps)), -0.6, 0.6)
     return np.column_stack([v, w]).astype(np.float32)
+
+
+@dataclass(frozen=True)
+class TwinUnit:
+    """One open-loop drive in both worlds: a seed (of the commands) and its length in control steps."""
+
+    seed: int
+    steps: int
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey("", self.seed)
 
 
 def twin_drive(seed: int, steps: int) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -176,27 +202,27 @@ def twin_drive(seed: int, steps: int) -> tuple[dict[str, Any], dict[str, np.ndar
     return metrics, {"path_2d": p2, "path_twin": pb_}
 
 
-def run_twin(store: ResultStore, prof: WorldsProfile) -> Any:
+def run_twin(store: ResultStore, prof: WorldsProfile) -> ExperimentRecord:
     """One open-loop drive per seed in both worlds."""
     rec = store.experiment("twin_gap", {"map": TWIN_MAP, "start": TWIN_START, "steps": prof.twin_steps,
                                         "robot": "turtlebot3_waffle_pi"}, seeds=list(prof.seeds))
-    store.run_units(rec, {f"seed{s}": s for s in prof.seeds}, lambda s: twin_drive(s, prof.twin_steps))
+    store.run_units(rec, [TwinUnit(s, prof.twin_steps) for s in prof.seeds], lambda u: twin_drive(u.seed, u.steps))
     keys = ("final_gap_m", "max_gap_m", "lidar_rmse_median_m", "camera_mean_abs_diff")
-    rec.finish({k: float(np.mean([rec.metrics(f"seed{s}")[k] for s in prof.seeds])) for k in keys})
+    rec.finish({k: rec.mean_over_seeds("", k) for k in keys})
     return rec
 
 
-def twin_table(rec: Any, seeds: tuple[int, ...]) -> str:
+def twin_table(rec: ExperimentRecord) -> str:
     """Per-seed path and sensor gaps between the 2-D world and the twin."""
-    lines = [f"{'seed':>4} {'steps 2d/twin':>13} {'path 2d (m)':>11} {'path twin':>9} {'final gap (m)':>13} "
-             f"{'LiDAR RMSE median/max (m)':>25} {'camera |diff|':>13}"]
-    for s in seeds:
-        m = rec.metrics(f"seed{s}")
-        lines.append(f"{s:>4} {m['steps_2d']:>6}/{m['steps_twin']:<6} {m['path_length_2d_m']:>11.2f} "
-                     f"{m['path_length_twin_m']:>9.2f} {m['final_gap_m']:>13.3f} "
-                     f"{m['lidar_rmse_median_m']:>15.4f}/{m['lidar_rmse_max_m']:<9.3f} "
-                     f"{m['camera_mean_abs_diff']:>13.1f}")
-    return "\n".join(lines)
+    rows = []
+    for s in rec.seeds:
+        m = rec.metrics(UnitKey("", s))
+        rows.append((s, f"{m['steps_2d']}/{m['steps_twin']}", m["path_length_2d_m"], m["path_length_twin_m"],
+                     m["final_gap_m"], f"{m['lidar_rmse_median_m']:.4f}/{m['lidar_rmse_max_m']:.3f}",
+                     m["camera_mean_abs_diff"]))
+    return text_table(("seed", "steps 2d/twin", "path 2d (m)", "path twin (m)", "final gap (m)",
+                       "LiDAR RMSE median/max (m)", "camera |diff|"), rows, ("", "", ".2f", ".2f", ".3f", "", ".1f"),
+                      align=">>>>>>>")
 
 
 relative = repo_relative

@@ -11,6 +11,7 @@ import numpy as np
 from priorlib.envs.maps import load_map
 from priorlib.envs.render import draw_map
 from priorlib.plotting import PALETTE, savefig, use_house_style
+from priorlib.report.store import UnitKey
 
 ALL_KEYS = ("lidar", "camera", "pose", "target", "target_rel", "prev_action")
 
@@ -149,7 +150,7 @@ def twin_figure(path: Path, rec, seeds: tuple[int, ...], map_name: str, start: t
     ax = fig.add_subplot(1, 4, 4)
     draw_map(ax, load_map(map_name), starts=False, targets=False, wall_width=1.5)
     for k, s in enumerate(seeds):
-        p2, pb_ = rec.curve(f"seed{s}", "path_2d"), rec.curve(f"seed{s}", "path_twin")
+        p2, pb_ = rec.curve(UnitKey("", s), "path_2d"), rec.curve(UnitKey("", s), "path_twin")
         ax.plot(p2[:, 0], p2[:, 1], "-", color=PALETTE[k % len(PALETTE)], lw=1.2, label="2-D" if k == 0 else None)
         ax.plot(pb_[:, 0], pb_[:, 1], "--", color=PALETTE[k % len(PALETTE)], lw=1.2,
                 label="twin" if k == 0 else None)
@@ -217,14 +218,15 @@ def slam_figure(path: Path, rec, key: str, map_name: str) -> plt.Figure:
     return fig
 
 
-def exploration_figure(path: Path, rec) -> plt.Figure:
-    """Frontier exploration: the final RBPF map and the path of each run, and completeness against steps."""
+def exploration_figure(path: Path, rec, units: list) -> plt.Figure:
+    """Frontier exploration: the final RBPF map and the path of each run (``units``: its ExplorationUnits), and
+    completeness against time."""
     use_house_style()
-    keys = list(rec.units)
+    keys = [u.key for u in units]
     fig, axes = plt.subplots(1, len(keys) + 1, figsize=(3.8 * (len(keys) + 1), 3.6), squeeze=False)
-    for k, (ax, key) in enumerate(zip(axes[0], keys)):
+    for k, (ax, key, unit) in enumerate(zip(axes[0], keys, units)):
         m = rec.metrics(key)
-        spec = load_map(key.split("/")[0])
+        spec = load_map(unit.map)
         _draw_classes(ax, rec.curve(key, "classes"), rec.curve(key, "origin"))
         true = rec.curve(key, "true")
         ax.plot(true[:, 0], true[:, 1], "-", color=PALETTE[k % len(PALETTE)], lw=0.8)

@@ -8,6 +8,7 @@ stored results are the same on every rerun.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -17,7 +18,9 @@ import priorlib.envs  # noqa: F401  (registers the ids)
 from priorlib.envs.maps import load_map
 from priorlib.planning.frontier import explore
 from priorlib.planning.tour import tour
-from priorlib.report import ResultStore
+from priorlib.report import ExperimentRecord, ResultStore
+from priorlib.report.store import UnitKey, condition
+from priorlib.report.text import text_table
 from priorlib.slam import Mapper, RBPFConfig, SlamConfig
 from priorlib.slam.evaluation import replay
 
@@ -47,9 +50,37 @@ def slam_config(map_name: str, mode: str, particles: int) -> SlamConfig:
     return SlamConfig(mode=mode, occupancy_threshold=occupancy_threshold(map_name), rbpf=RBPFConfig(particles=particles))
 
 
-def slam_drive(spec: tuple[str, int, int, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """One logged drive (map, seed, steps, particles) replayed through RBPF SLAM and dead reckoning."""
-    map_name, seed, steps, particles = spec
+@dataclass(frozen=True)
+class DriveUnit:
+    """One logged drive: a map, a seed, its length in control steps and the RBPF's particles."""
+
+    map: str
+    seed: int
+    steps: int
+    particles: int
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(self.map, self.seed)
+
+
+@dataclass(frozen=True)
+class ExplorationUnit:
+    """One frontier exploration: a map, the index of its fixed start, a step limit and the RBPF's particles."""
+
+    map: str
+    start: int
+    steps: int
+    particles: int
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(condition(self.map, f"start{self.start}"))
+
+
+def slam_drive(spec: DriveUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One logged drive replayed through RBPF SLAM and dead reckoning."""
+    map_name, seed, steps, particles = spec.map, spec.seed, spec.steps, spec.particles
     env = make_env(map_name)
     base = env.unwrapped
     log = tour(env, steps, seed=seed)
@@ -74,9 +105,9 @@ def slam_drive(spec: tuple[str, int, int, int]) -> tuple[dict[str, Any], dict[st
     return out, curves
 
 
-def exploration_run(spec: tuple[str, int, int, int]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """Frontier exploration with RBPF mapping from one of the map's starts (map, start index, steps, particles)."""
-    map_name, k, steps, particles = spec
+def exploration_run(spec: ExplorationUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Frontier exploration with RBPF mapping from one of the map's fixed starts."""
+    map_name, k, steps, particles = spec.map, spec.start, spec.steps, spec.particles
     env = make_env(map_name)
     base = env.unwrapped
     starts = base.task.spec.starts
@@ -91,43 +122,52 @@ def exploration_run(spec: tuple[str, int, int, int]) -> tuple[dict[str, Any], di
     return metrics, curves
 
 
-def run_slam(store: ResultStore, maps: tuple[str, ...], seeds: tuple[int, ...], steps: int, particles: int) -> Any:
+def drive_units(prof: Any) -> list[DriveUnit]:
+    """The logged drives of a worlds profile: one per (map, seed)."""
+    return [DriveUnit(m, s, prof.slam_steps, prof.particles) for m in prof.slam_maps for s in prof.seeds]
+
+
+def exploration_units(prof: Any) -> list[ExplorationUnit]:
+    """The explorations of a worlds profile: one per (map, fixed start), up to ``explore_starts`` per map."""
+    return [ExplorationUnit(m, k, prof.explore_steps, prof.particles) for m in prof.explore_maps
+            for k in range(min(prof.explore_starts, max(1, len(load_map(m).starts))))]
+
+
+def run_slam(store: ResultStore, prof: Any) -> ExperimentRecord:
     """The logged-drive experiment: one unit per (map, seed)."""
-    rec = store.experiment("slam_drives", {"maps": list(maps), "steps": steps, "particles": particles,
-                                           "robot": ROBOT, "lidar_beams": LIDAR_BEAMS}, seeds=list(seeds))
-    units = {f"{m}/seed{s}": (m, s, steps, particles) for m in maps for s in seeds}
-    store.run_units_parallel(rec, units, slam_drive, workers=2)
-    ratios = [rec.metrics(k)["ate_ratio"] for k in units]
+    rec = store.experiment("slam_drives", {"maps": list(prof.slam_maps), "steps": prof.slam_steps,
+                                           "particles": prof.particles, "robot": ROBOT, "lidar_beams": LIDAR_BEAMS},
+                           seeds=list(prof.seeds))
+    units = drive_units(prof)
+    store.run_units_parallel(rec, units, slam_drive)
+    ratios = [rec.metrics(u.key)["ate_ratio"] for u in units]
     rec.finish({"ate_ratio_mean": float(np.mean(ratios)), "ate_ratio_max": float(np.max(ratios))})
     return rec
 
 
-def run_exploration(store: ResultStore, maps: tuple[str, ...], starts: int, steps: int, particles: int) -> Any:
+def run_exploration(store: ResultStore, prof: Any) -> ExperimentRecord:
     """The exploration experiment: one unit per (map, start)."""
-    rec = store.experiment("frontier_exploration", {"maps": list(maps), "starts": starts, "max_steps": steps,
-                                                    "particles": particles, "robot": ROBOT}, seeds=[])
-    units = {f"{m}/start{k}": (m, k, steps, particles) for m in maps
-             for k in range(min(starts, max(1, len(load_map(m).starts))))}
-    store.run_units_parallel(rec, units, exploration_run, workers=2)
-    comp = [rec.metrics(k)["completeness"] for k in units]
+    rec = store.experiment("frontier_exploration", {"maps": list(prof.explore_maps), "starts": prof.explore_starts,
+                                                    "max_steps": prof.explore_steps, "particles": prof.particles,
+                                                    "robot": ROBOT}, seeds=[])
+    units = exploration_units(prof)
+    store.run_units_parallel(rec, units, exploration_run)
+    comp = [rec.metrics(u.key)["completeness"] for u in units]
     rec.finish({"completeness_min": float(np.min(comp)), "completeness_mean": float(np.mean(comp))})
     return rec
 
 
-def slam_table(rec: Any) -> str:
+def slam_table(rec: ExperimentRecord) -> str:
     """Per drive: length, ATE of RBPF and dead reckoning, their ratio, and map accuracy."""
-    lines = [f"{'drive':<16} {'length (m)':>10} {'ATE RBPF (m)':>12} {'ATE dead reck.':>14} {'ratio':>6} "
-             f"{'cell acc. RBPF / DR':>19}"]
-    for key, m in rec.units.items():
-        lines.append(f"{key:<16} {m['drive_m']:>10.1f} {m['ate_rbpf_m']:>12.3f} {m['ate_odometry_m']:>14.3f} "
-                     f"{m['ate_ratio']:>6.2f} {m['cell_accuracy_rbpf']:>10.3f} / {m['cell_accuracy_odometry']:.3f}")
-    return "\n".join(lines)
+    rows = [(key, m["drive_m"], m["ate_rbpf_m"], m["ate_odometry_m"], m["ate_ratio"],
+             f"{m['cell_accuracy_rbpf']:.3f} / {m['cell_accuracy_odometry']:.3f}") for key, m in rec.units.items()]
+    return text_table(("drive", "length (m)", "ATE RBPF (m)", "ATE dead reck. (m)", "ratio", "cell acc. RBPF / DR"),
+                      rows, ("", ".1f", ".3f", ".3f", ".2f", ""))
 
 
-def exploration_table(rec: Any) -> str:
+def exploration_table(rec: ExperimentRecord) -> str:
     """Per run: outcome, completeness, path length, steps."""
-    lines = [f"{'run':<16} {'outcome':>9} {'completeness':>12} {'path (m)':>9} {'steps':>6} {'ATE (m)':>8}"]
-    for key, m in rec.units.items():
-        lines.append(f"{key:<16} {m['outcome']:>9} {100 * m['completeness']:>11.2f}% {m['path_m']:>9.1f} "
-                     f"{m['steps']:>6d} {m['ate_m']:>8.3f}")
-    return "\n".join(lines)
+    rows = [(key, m["outcome"], f"{100 * m['completeness']:.2f}%", m["path_m"], m["steps"], m["ate_m"])
+            for key, m in rec.units.items()]
+    return text_table(("run", "outcome", "completeness", "path (m)", "steps", "ATE (m)"), rows,
+                      ("", "", "", ".1f", "d", ".3f"))

@@ -114,3 +114,19 @@ class GridWorldEnv(FiniteMDPEnv):
 GRIDWORLD_ID = "priorlib/GridWorld-v0"
 if GRIDWORLD_ID not in gym.registry:
     gym.register(id=GRIDWORLD_ID, entry_point="priorlib.mdp.env:GridWorldEnv")
+
+
+class OneHot(gym.ObservationWrapper):
+    """A Discrete-state env's state as a one-hot float32 vector (the input of a deep learner on a finite MDP)."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        if not isinstance(env.observation_space, gym.spaces.Discrete):
+            raise TypeError(f"OneHot needs a Discrete observation space, got {env.observation_space}")
+        self.n = int(env.observation_space.n)
+        self.observation_space = gym.spaces.Box(0.0, 1.0, (self.n,), np.float32)
+
+    def observation(self, observation: Any) -> np.ndarray:
+        v = np.zeros(self.n, np.float32)
+        v[int(observation)] = 1.0
+        return v

@@ -1,7 +1,7 @@
 """The results store: one JSON (+ .npz curves) per experiment, written atomically, unit by unit.
 
 ``data/results/<chapter>/<profile>/<experiment>.json`` holds the metrics of every finished unit
-(an (experiment, method, seed) triple, keyed by a string), an optional summary, and a
+(a :class:`UnitKey`: a condition and a seed, written as ``"<condition>/seed<n>"``), an optional summary, and a
 ``provenance`` record (git commit of the write and of each unit's computation, package versions,
 parameters, seeds, wall times). Arrays
 (learning curves) live beside it in ``<experiment>.npz``. Both are replaced atomically after each
@@ -17,7 +17,8 @@ import math
 import os
 import tempfile
 import time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,72 @@ import numpy as np
 from priorlib.paths import results_dir
 from priorlib.profiles import PROFILE_NAMES
 from priorlib.report.provenance import provenance
+
+
+@dataclass(frozen=True, order=True)
+class UnitKey:
+    """One unit of an experiment: a condition (method, reward, map…; ``""`` for none) and a seed (None for none).
+
+    Its string form is the key in the results JSON: ``"<condition>/seed<n>"``, ``"seed<n>"`` or ``"<condition>"``.
+    Code keeps the typed key; the string is never parsed back.
+    """
+
+    condition: str = ""
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.condition, str):
+            raise TypeError(f"condition must be a string, got {self.condition!r}")
+        if self.seed is not None and (not isinstance(self.seed, int) or isinstance(self.seed, bool)):
+            raise TypeError(f"seed must be an integer or None, got {self.seed!r}")
+        if self.seed is None and not self.condition:
+            raise ValueError("a unit needs a condition, a seed or both")
+
+    def __str__(self) -> str:
+        if self.seed is None:
+            return self.condition
+        return f"{self.condition}/seed{self.seed}" if self.condition else f"seed{self.seed}"
+
+
+def condition(*parts: str) -> str:
+    """A condition name from its parts (``condition("q_learning", "dense") == "q_learning/dense"``)."""
+    bad = [p for p in parts if not isinstance(p, str) or not p or "/" in p]
+    if bad:
+        raise ValueError(f"condition parts must be non-empty strings without '/', got {bad}")
+    return "/".join(parts)
+
+
+def default_workers() -> int:
+    """Worker processes for a chapter's units: ``PRIORLIB_WORKERS`` if set, else the CPUs this process may use."""
+    env = os.environ.get("PRIORLIB_WORKERS")
+    if env is not None:
+        if not env.isdigit() or int(env) < 1:
+            raise ValueError(f"PRIORLIB_WORKERS must be an integer >= 1, got {env!r}")
+        return int(env)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _key(key: UnitKey | str) -> str:
+    return str(key)
+
+
+def _unit_items(units: Mapping[Any, Any] | Iterable[Any]) -> list[tuple[str, Any]]:
+    """(key string, spec) pairs from a mapping key → spec, or from specs that carry their own ``key``."""
+    if isinstance(units, Mapping):
+        return [(_key(k), v) for k, v in units.items()]
+    items = []
+    for spec in units:
+        if not hasattr(spec, "key"):
+            raise TypeError(f"a unit spec needs a 'key' attribute (a UnitKey), got {spec!r}")
+        items.append((_key(spec.key), spec))
+    keys = [k for k, _ in items]
+    dup = sorted({k for k in keys if keys.count(k) > 1})
+    if dup:
+        raise ValueError(f"duplicate unit keys: {dup}")
+    return items
 
 
 def _jsonable(x: Any) -> Any:
@@ -105,13 +172,14 @@ class ExperimentRecord:
             with np.load(self.npz_path) as z:
                 self._curves = {k: z[k] for k in z.files}
 
-    def done(self, key: str) -> bool:
+    def done(self, key: UnitKey | str) -> bool:
         """True when unit ``key`` has already finished."""
-        return key in self.units
+        return _key(key) in self.units
 
-    def add(self, key: str, metrics: Mapping[str, Any], curves: Mapping[str, np.ndarray] | None = None,
+    def add(self, key: UnitKey | str, metrics: Mapping[str, Any], curves: Mapping[str, np.ndarray] | None = None,
             wall_time_s: float = 0.0) -> None:
         """Record a finished unit and write the files at once (curves first, then the JSON)."""
+        key = _key(key)
         for cname, arr in (curves or {}).items():
             self._curves[f"{key}::{cname}"] = np.asarray(arr)
         if curves:
@@ -123,18 +191,34 @@ class ExperimentRecord:
         self.unit_commit[key] = str(self._provenance["git"]["commit"])
         self._write()
 
-    def metrics(self, key: str) -> dict[str, Any]:
+    def metrics(self, key: UnitKey | str) -> dict[str, Any]:
         """Metrics of a finished unit; KeyError names a missing unit."""
+        key = _key(key)
         if key not in self.units:
             raise KeyError(f"unit {key!r} has not run in {self.path}")
         return self.units[key]
 
-    def curve(self, key: str, name: str) -> np.ndarray:
+    def curve(self, key: UnitKey | str, name: str) -> np.ndarray:
         """One stored curve of a unit."""
-        full = f"{key}::{name}"
+        full = f"{_key(key)}::{name}"
         if full not in self._curves:
-            raise KeyError(f"no curve {name!r} for unit {key!r} in {self.npz_path}")
+            raise KeyError(f"no curve {name!r} for unit {_key(key)!r} in {self.npz_path}")
         return self._curves[full]
+
+    def per_seed(self, condition: str, metric: str, seeds: Iterable[int] | None = None) -> list[Any]:
+        """``metric`` of ``condition``'s unit for each seed (the record's seeds unless given), in seed order."""
+        return [self.metrics(UnitKey(condition, s))[metric] for s in (self.seeds if seeds is None else seeds)]
+
+    def mean_over_seeds(self, condition: str, metric: str, seeds: Iterable[int] | None = None) -> float:
+        """Mean of ``metric`` over the seeds of ``condition`` (None values raise, naming the unit)."""
+        vals = self.per_seed(condition, metric, seeds)
+        if any(v is None for v in vals):
+            raise ValueError(f"{metric} of {condition!r} is None on some seed: {vals}")
+        return float(np.mean(vals))
+
+    def curves(self, condition: str, name: str, seeds: Iterable[int] | None = None) -> list[np.ndarray]:
+        """One stored curve of ``condition`` for each seed, in seed order."""
+        return [self.curve(UnitKey(condition, s), name) for s in (self.seeds if seeds is None else seeds)]
 
     def finish(self, summary: Mapping[str, Any]) -> None:
         """Store the experiment's summary (aggregates over units) and write."""
@@ -167,9 +251,22 @@ class ResultStore:
         return ExperimentRecord(self.dir / f"{name}.json", name, self.chapter, self.profile, parameters, seeds,
                                 redo=self.redo)
 
-    def run_units(self, record: ExperimentRecord, units: Mapping[str, Any], fn: Any, progress: Any = None) -> None:
-        """Run ``fn(spec) -> (metrics, curves)`` for each unfinished unit, recording each as it ends."""
-        for key, spec in units.items():
+    def path(self, name: str) -> Path:
+        """The results file of experiment ``name``."""
+        return self.dir / f"{name}.json"
+
+    def write_claims(self, claims: list[Any]) -> Path:
+        """Write this chapter's and profile's ``claims.json`` (see :func:`priorlib.report.claims.write_claims`)."""
+        from priorlib.report.claims import write_claims
+        return write_claims(self.chapter, self.profile, claims, self.dir / "claims.json")
+
+    def run_units(self, record: ExperimentRecord, units: Mapping[Any, Any] | Iterable[Any], fn: Any,
+                  progress: Any = None) -> None:
+        """Run ``fn(spec) -> (metrics, curves)`` for each unfinished unit, recording each as it ends.
+
+        ``units``: specs that carry their ``key`` (a :class:`UnitKey`), or a mapping key → spec.
+        """
+        for key, spec in _unit_items(units):
             if not record.done(key):
                 t0 = time.perf_counter()
                 metrics, curves = fn(spec)
@@ -177,16 +274,21 @@ class ResultStore:
             if progress is not None:
                 progress.update(1)
 
-    def run_units_parallel(self, record: ExperimentRecord, units: Mapping[str, Any], fn: Any, workers: int = 2,
-                           progress: Any = None) -> None:
-        """Like :meth:`run_units`, with ``fn`` (a picklable top-level function) in ``workers`` processes.
+    def run_units_parallel(self, record: ExperimentRecord, units: Mapping[Any, Any] | Iterable[Any], fn: Any,
+                           workers: int | None = None, progress: Any = None) -> None:
+        """Like :meth:`run_units`, with ``fn`` (a picklable top-level function) in ``workers`` processes
+        (None: :func:`default_workers`).
 
         Units are recorded in the order given, each as soon as it and those before it have finished, so the
         files do not depend on which worker finished first and an interruption loses only running units.
         """
-        todo = {k: v for k, v in units.items() if not record.done(k)}
+        items = _unit_items(units)
+        workers = default_workers() if workers is None else workers
+        if workers < 1:
+            raise ValueError(f"workers must be >= 1, got {workers}")
+        todo = {k: v for k, v in items if not record.done(k)}
         if progress is not None:
-            progress.update(len(units) - len(todo))
+            progress.update(len(items) - len(todo))
         if workers <= 1 or len(todo) <= 1:
             self.run_units(record, todo, fn, progress)
             return

@@ -1,3 +1,5 @@
+import dataclasses
+
 import pytest
 
 from priorlib.envs.maps import available_maps
@@ -15,11 +17,11 @@ def test_profiles_validate_their_fields():
 
 def test_maps_are_recorded_and_tabulated(tmp_path):
     store = ResultStore("worlds", "smoke", root=tmp_path)
-    maps = worlds.run_maps(store)
-    assert set(maps) == set(available_maps())
-    assert maps["ch9_env2"]["interior_area_m2"] == pytest.approx(68.5)
+    maps = worlds.run_maps(store, worlds.PROFILES["smoke"])
+    assert set(maps.units) == set(available_maps())
+    assert maps.metrics("ch9_env2")["interior_area_m2"] == pytest.approx(68.5)
     table = worlds.maps_table(maps)
-    assert all(name in table for name in maps) and "(reconstruction)" in table
+    assert all(name in table for name in maps.units) and "(reconstruction)" in table
     assert (tmp_path / "worlds" / "smoke" / "maps.json").exists()
 
 
@@ -35,12 +37,14 @@ def test_slam_drive_and_exploration_are_recorded_and_tabulated(tmp_path):
     from priorlib.experiments import worlds_slam
 
     store = ResultStore("worlds", "smoke", root=tmp_path)
-    rec = worlds_slam.run_slam(store, ("square",), (0,), steps=80, particles=4)
+    prof = dataclasses.replace(worlds.make_profile("smoke"), slam_maps=("square",), seeds=(0,), slam_steps=80, particles=4,
+                               explore_maps=("square",), explore_starts=4, explore_steps=300)
+    rec = worlds_slam.run_slam(store, prof)
     m = rec.metrics("square/seed0")
     assert m["updates"] > 0 and m["ate_rbpf_m"] > 0 and m["ate_ratio"] == m["ate_rbpf_m"] / m["ate_odometry_m"]
     assert rec.curve("square/seed0", "estimate").shape == (81, 3)
     assert "square/seed0" in worlds_slam.slam_table(rec)
-    ex = worlds_slam.run_exploration(store, ("square",), starts=4, steps=300, particles=4)
+    ex = worlds_slam.run_exploration(store, prof)
     assert list(ex.units) == ["square/start0"]          # square has one fixed start
     assert ex.metrics("square/start0")["outcome"] == "complete"
     assert "complete" in worlds_slam.exploration_table(ex)

@@ -1,0 +1,130 @@
+"""The chapter contract: the names every chapter module exposes, and the pieces every chapter shares.
+
+A chapter module ``priorlib.experiments.chNN`` exposes
+
+* ``CHAPTER`` (its key) and ``PROFILES`` — a frozen dataclass per profile, ``smoke`` / ``default`` / ``full``,
+  each with ``name`` and ``seeds``; ``make_profile(profile, **overrides)`` applies a notebook's overrides;
+* ``run_<experiment>(store, profile) -> ExperimentRecord`` for each experiment, over units whose specs are
+  small frozen dataclasses carrying their :class:`~priorlib.report.store.UnitKey`;
+* ``FIGURE_NAMES`` (key → PNG file name, after the thesis's figure numbers), ``figure_paths(profile)`` and
+  ``FIGURE_SOURCES`` (key → the experiments or repository files the figure is drawn from);
+* ``CLAIM_RULES`` — its rows of ``claims.md`` as :class:`~priorlib.report.claims.ClaimRule`, fixed before any
+  result — and ``evaluate_claims(store, ...)``, which writes them through ``store.write_claims``.
+
+:func:`check_chapter` checks a module against this contract (the contract test runs it on every chapter).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from priorlib.paths import repo_relative
+from priorlib.profiles import PROFILE_NAMES
+from priorlib.report.claims import Claim, ClaimRule, claims_text
+from priorlib.report.manifest import record_figures
+from priorlib.report.store import ExperimentRecord, ResultStore, UnitKey, condition, default_workers
+from priorlib.report.text import text_table
+from priorlib.report.thesis_claims import thesis_rows
+
+__all__ = ["Claim", "ClaimRule", "ExperimentRecord", "ResultStore", "UnitKey", "check_chapter", "claims_text",
+           "condition", "default_workers", "improved_over_start", "publish_figures", "relative", "text_table"]
+
+#: Names every chapter module defines.
+REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "figure_paths", "FIGURE_SOURCES", "CLAIM_RULES")
+
+relative = repo_relative
+
+
+def improved_over_start(curve: Any, fraction: float = 0.2, alpha: float = 0.05) -> bool:
+    """Whether a per-episode training curve ends better than it starts: the mean of its last ``fraction`` of
+    episodes exceeds that of its first ``fraction`` (the untrained policy: a baseline of the same run) in a
+    one-sided Welch t-test at level ``alpha``. Fewer than 2 episodes in either part: False."""
+    from scipy import stats
+
+    y = np.asarray(curve, dtype=float)
+    k = int(len(y) * fraction)
+    if not 0 < fraction <= 0.5:
+        raise ValueError(f"fraction must lie in (0, 0.5], got {fraction}")
+    if k < 2:
+        return False
+    first, last = y[:k], y[-k:]
+    if np.all(first == first[0]) and np.all(last == last[0]):
+        return bool(last[0] > first[0])
+    return bool(stats.ttest_ind(last, first, equal_var=False, alternative="greater").pvalue < alpha)
+
+
+def publish_figures(module: ModuleType, store: ResultStore, figures: Mapping[str, Path]) -> Path:
+    """Record the chapter's drawn figures in the figures manifest, each with its declared sources."""
+    return record_figures(store, figures, module.FIGURE_SOURCES)
+
+
+def _profile_problems(module: ModuleType) -> list[str]:
+    problems = []
+    profiles = module.PROFILES
+    if tuple(profiles) != PROFILE_NAMES:
+        problems.append(f"PROFILES keys are {tuple(profiles)}, not {PROFILE_NAMES}")
+    for name, prof in profiles.items():
+        if not dataclasses.is_dataclass(prof) or not type(prof).__dataclass_params__.frozen:
+            problems.append(f"profile {name!r} is not a frozen dataclass")
+            continue
+        if getattr(prof, "name", None) != name:
+            problems.append(f"profile {name!r} has name {getattr(prof, 'name', None)!r}")
+        if not getattr(prof, "seeds", None):
+            problems.append(f"profile {name!r} has no seeds")
+        if "workers" in {f.name for f in dataclasses.fields(prof)}:
+            problems.append(f"profile {name!r} fixes workers (a machine setting: use default_workers())")
+    try:
+        made = module.make_profile("smoke")
+        if made != profiles["smoke"]:
+            problems.append("make_profile('smoke') differs from PROFILES['smoke']")
+    except Exception as e:  # noqa: BLE001 - reported as a contract problem
+        problems.append(f"make_profile('smoke') raised {e!r}")
+    return problems
+
+
+def check_chapter(module: ModuleType) -> list[str]:
+    """Every way ``module`` breaks the chapter contract (empty when it keeps it)."""
+    missing = [n for n in REQUIRED if not hasattr(module, n)]
+    if missing:
+        return [f"missing: {', '.join(missing)}"]
+    problems = _profile_problems(module)
+    if module.CLAIM_RULES and not callable(getattr(module, "evaluate_claims", None)):
+        problems.append("CLAIM_RULES without an evaluate_claims function")
+    names, sources = module.FIGURE_NAMES, module.FIGURE_SOURCES
+    if set(names) != set(sources):
+        problems.append(f"FIGURE_SOURCES keys {sorted(sources)} differ from FIGURE_NAMES keys {sorted(names)}")
+    for key, file in names.items():
+        if not file.endswith(".png"):
+            problems.append(f"figure {key!r} is not a PNG: {file}")
+    paths = module.figure_paths("smoke")
+    if set(paths) != set(names):
+        problems.append("figure_paths('smoke') does not give every figure of FIGURE_NAMES")
+    known = {r.id: r for r in thesis_rows()}
+    for cid, rule in module.CLAIM_RULES.items():
+        if not isinstance(rule, ClaimRule) or rule.id != cid:
+            problems.append(f"CLAIM_RULES[{cid!r}] is not a ClaimRule with that id")
+            continue
+        chapter = known[cid].chapter if cid in known else None
+        if chapter is None and not cid.startswith(f"{module.CHAPTER[2:].lstrip('0')}."):
+            problems.append(f"claim {cid!r} is neither a row of claims.md nor an id of this chapter")
+        if chapter is not None and chapter != module.CHAPTER:
+            problems.append(f"claim {cid!r} belongs to {chapter}, not {module.CHAPTER}")
+        if rule.kind == "result" and not rule.precondition:
+            problems.append(f"result claim {cid!r} states no precondition")
+    runs = [n for n, f in inspect.getmembers(module, inspect.isfunction)
+            if n.startswith("run_") and f.__module__ == module.__name__]
+    for n in runs:
+        sig = inspect.signature(getattr(module, n))
+        params = list(sig.parameters)
+        if params[:2] != ["store", "prof"]:
+            problems.append(f"{n} takes {params}, not (store, prof, ...)")
+        if sig.return_annotation not in ("ExperimentRecord", ExperimentRecord):
+            problems.append(f"{n} returns {sig.return_annotation!r}, not an ExperimentRecord")
+    return problems

@@ -1,0 +1,82 @@
+"""``figures/manifest.json``: which results files and commit every published figure was drawn from.
+
+A chapter declares, for each of its figures, the experiments (results files of its store) or repository
+files it is drawn from (``FIGURE_SOURCES``); after drawing, :func:`record_figures` writes one entry per
+figure: the results files with the commits their units were computed at, the commit the figure was drawn
+at, and the PNG's SHA-256 (so an entry can be matched to the file beside it). Figures of the ``default``
+profile go to ``figures/manifest.json``; other profiles to ``figures/<profile>/manifest.json``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from priorlib.paths import FIGURES_DIR, PUBLISHED_PROFILE, REPO_ROOT
+from priorlib.report.provenance import git_commit
+from priorlib.report.store import ResultStore, read_json, write_json
+
+_LOCK = threading.Lock()
+
+
+def manifest_path(profile: str, figures_dir: Path = FIGURES_DIR) -> Path:
+    """Where the manifest of ``profile``'s figures lives."""
+    return figures_dir / "manifest.json" if profile == PUBLISHED_PROFILE else figures_dir / profile / "manifest.json"
+
+
+def _rel(path: Path) -> str:
+    path = Path(path).resolve()
+    try:
+        return path.relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
+def _source(store: ResultStore, name: str) -> dict[str, Any]:
+    """One source: an experiment of ``store`` (a plain name: its results file and unit commits) or a repository
+    file (a path with a ``/``, such as ``data/maps/ch4_env1.json`` or ``priorlib/envs/pirate/robot.py``)."""
+    if "/" in name:
+        path = REPO_ROOT / name
+        if not path.exists():
+            raise FileNotFoundError(f"figure source {name!r} is neither an experiment of {store.dir} nor a file")
+        return {"file": name}
+    path = store.path(name)
+    if not path.exists():
+        raise FileNotFoundError(f"figure source {name!r}: no results file at {path}")
+    prov = read_json(path).get("provenance", {})
+    commits = sorted(set(prov.get("unit_commit", {}).values()))
+    return {"results": _rel(path), "unit_commits": commits}
+
+
+def record_figures(store: ResultStore, figures: Mapping[str, Path], sources: Mapping[str, Sequence[str]],
+                   figures_dir: Path = FIGURES_DIR) -> Path:
+    """Add (or replace) the manifest entries of ``figures`` (key → PNG path), each from its ``sources``."""
+    missing = sorted(set(figures) - set(sources))
+    if missing:
+        raise KeyError(f"figures without declared sources: {missing}")
+    commit = git_commit()
+    entries = {}
+    for key, png in figures.items():
+        png = Path(png)
+        if not png.exists():
+            raise FileNotFoundError(f"figure {key!r} was not drawn: no file at {png}")
+        entries[_rel(png)] = {"chapter": store.chapter, "profile": store.profile, "figure": key,
+                              "sources": [_source(store, s) for s in sources[key]],
+                              "drawn_at_commit": commit["commit"], "code_dirty": commit["dirty"],
+                              "sha256": hashlib.sha256(png.read_bytes()).hexdigest()}
+    path = manifest_path(store.profile, figures_dir)
+    with _LOCK:
+        doc = read_json(path) if path.exists() else {"figures": {}}
+        doc["figures"].update(entries)
+        doc["figures"] = dict(sorted(doc["figures"].items()))
+        write_json(path, doc)
+    return path
+
+
+def load_manifest(profile: str = PUBLISHED_PROFILE, figures_dir: Path = FIGURES_DIR) -> dict[str, Any]:
+    """The figures of the manifest of ``profile`` (empty if there is none yet)."""
+    path = manifest_path(profile, figures_dir)
+    return read_json(path)["figures"] if path.exists() else {}
