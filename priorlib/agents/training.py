@@ -133,26 +133,40 @@ def window_curves(log: dict[str, np.ndarray], window: int) -> dict[str, np.ndarr
     return out
 
 
-def evaluate(model: Any, env: Any, episodes: list[dict[str, Any]] | int, seed: int = 0,
-             deterministic: bool = True) -> dict[str, Any]:
-    """Run the greedy policy on fixed episodes (reset options, e.g. ``{"start": ..., "target": ...}``) or on
-    ``episodes`` seeded resets; returns mean return, lengths and the share of each outcome."""
+def evaluate(model: Any, env: Any, episodes: list[dict[str, Any] | None] | int, seed: int = 0,
+             deterministic: bool = True, info_keys: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Run the policy (greedy by default) on fixed episodes (reset options, e.g. ``{"start": ..., "target": ...}``)
+    or on ``episodes`` seeded resets (episode k resets with ``seed + k``); returns mean return, lengths, the
+    outcome of each episode and the share of each outcome, and the last ``info`` value of each of ``info_keys``
+    per episode. Recurrent policies (sb3-contrib's RecurrentPPO) carry their LSTM state through an episode."""
     plan = [None] * episodes if isinstance(episodes, int) else list(episodes)
     if not plan:
         raise ValueError("evaluate needs at least one episode")
+    recurrent = getattr(getattr(model, "policy", None), "lstm_actor", None) is not None
     returns, lengths, outcomes = [], [], []
+    extras: dict[str, list[Any]] = {k: [] for k in info_keys}
     for k, options in enumerate(plan):
         obs, _ = env.reset(seed=seed + k, options=options)
-        ret, n, done, info = 0.0, 0, False, {}
+        ret, n, done, info, state, start = 0.0, 0, False, {}, None, True
         while not done:
-            action, _ = model.predict(obs, deterministic=deterministic)
+            if recurrent:
+                action, state = model.predict(obs, state=state, episode_start=np.array([start]),
+                                              deterministic=deterministic)
+            else:
+                action, _ = model.predict(obs, deterministic=deterministic)
+            start = False
             obs, r, term, trunc, info = env.step(action)
             ret, n, done = ret + float(r), n + 1, term or trunc
         returns.append(ret)
         lengths.append(n)
         outcomes.append(episode_outcome(info, trunc and not term))
+        for key in info_keys:
+            if key not in info:
+                raise KeyError(f"the env's info has no {key!r} at the end of an episode; it has {sorted(info)}")
+            extras[key].append(info[key])
     res: dict[str, Any] = {"episodes": len(plan), "mean_return": float(np.mean(returns)),
-                           "mean_length": float(np.mean(lengths)), "returns": returns}
+                           "mean_length": float(np.mean(lengths)), "returns": returns, "lengths": lengths,
+                           "outcomes": outcomes, **extras}
     for name in OUTCOME_CODES:
         if name in outcomes:
             res[f"{name}_ratio"] = outcomes.count(name) / len(plan)

@@ -22,6 +22,11 @@ class ChapterSpec:
         """Absolute path of the chapter's notebook."""
         return REPO_ROOT / self.notebook
 
+    @property
+    def module(self) -> str:
+        """The chapter's experiments module (profiles, run functions, claim rules)."""
+        return f"priorlib.experiments.{self.key}"
+
 
 CHAPTERS: dict[str, ChapterSpec] = {
     "worlds": ChapterSpec("worlds", "The navigation world: maps, robot, sensors, the pybullet twin",

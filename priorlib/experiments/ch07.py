@@ -5,15 +5,21 @@ in the evaluation network (Table 7.4) beside our scripted expert, and the claim 
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from priorlib.paths import REPO_ROOT, figure_files, repo_relative
+from priorlib.agents.deep import AgentConfig, make_agent
+from priorlib.agents.training import evaluate
+from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, UnitKey, condition, evidence_path,
+                                           improved_over_start, relative, text_table)
+from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
-from priorlib.report import Claim, ResultStore, verdict_from_checks, write_claims
+from priorlib.report import Claim, ResultStore
+from priorlib.stats import aggregate, compare
 
 CHAPTER = "ch07"
 OBS_SETS = ("kinematic", "visual", "visual_lstm")
@@ -27,6 +33,26 @@ SKILL_TASKS = {"clamp_drive": {"network": "straight", "w_clamp": 0.002, "max_ste
 TABLE_7_4_THESIS = {"srl_visual": 2.02, "hrl_simul": 4.83, "hrl_visual": 6.60, "human": 4.88}
 
 
+#: PPO as §7.5.4 sets it, with the networks of Figs 7.5-7.7 (the feature extractor is set per observation set).
+THESIS_PPO = AgentConfig(
+    "ppo",
+    net_arch=(128, 64),          # Figs 7.5-7.7: 128-64 tanh branches for the policy and the value function
+    activation="tanh",           # Figs 7.5-7.7
+    learning_rate=1e-5,          # §7.5.4
+    n_steps=1000,                # §7.5.4: train batch 1000 (one env)
+    batch_size=300,              # §7.5.4: minibatch 300
+    n_epochs=30,                 # §7.5.4 leaves it open; RLlib's PPO default (30 SGD iterations), which the thesis ran
+    clip_range=0.2,              # §7.5.4
+    gae_lambda=0.99,             # §7.5.4
+    ent_coef=0.005,              # §7.5.4
+    gamma=0.99,                  # §7.5.4 leaves it open; RLlib's default
+    lstm_hidden_size=64,         # §7.5.3 (VISUAL + LSTM) leaves the size open; our choice
+)
+#: ``default``'s PPO: budgets ~40x smaller than the thesis's, so a 30x larger learning rate, fewer epochs and a
+#: minibatch that divides the batch (our choice, stated in the notebook).
+DEFAULT_PPO = dataclasses.replace(THESIS_PPO, learning_rate=3e-4, batch_size=250, n_epochs=10)
+
+
 @dataclass(frozen=True)
 class Ch07Profile:
     """Budgets of one chapter-7 run (steps are 20 Hz control steps of the robot).
@@ -34,8 +60,9 @@ class Ch07Profile:
     fig78_steps: training steps of each single-PPO run of Fig. 7.8. skill_steps: pre-training steps of each
     skill (HRL VISUAL); master_steps: low-level steps of the master's training. The single PPO of Fig. 7.9 and
     HRL SIMUL get the same total, 3·skill_steps + master_steps. train_max_steps / eval_max_steps: episode
-    lengths in training and in the evaluation network. PPO settings: §7.5.4 in ``full``; ``default`` raises the
-    learning rate from 1e-5 to 3e-4 because its budgets are ~40x smaller.
+    lengths in training and in the evaluation network. option_steps: low-level steps per option (§7.4.1);
+    simul_rounds: alternating rounds of HRL SIMUL; master_n_steps: options per master update. ppo: the agent
+    config (``THESIS_PPO`` in ``full``, ``DEFAULT_PPO`` in ``default``).
     """
 
     name: str
@@ -47,24 +74,17 @@ class Ch07Profile:
     eval_max_steps: int = 3000
     option_steps: int = 30
     simul_rounds: int = 3
-    learning_rate: float = 3e-4
-    n_steps: int = 1000
-    batch_size: int = 250
-    n_epochs: int = 10
-    clip_range: float = 0.2
-    gae_lambda: float = 0.99
-    ent_coef: float = 0.005
-    gamma: float = 0.99
     master_n_steps: int = 64
-    workers: int = 2
+    ppo: AgentConfig = DEFAULT_PPO
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
         check_counts(self, ("fig78_steps", "skill_steps", "master_steps", "train_max_steps", "eval_max_steps",
-                            "option_steps", "simul_rounds", "n_steps", "batch_size", "n_epochs", "master_n_steps",
-                            "workers"))
-        if not 0 < self.learning_rate < 1:
-            raise ValueError(f"learning_rate must be in (0, 1), got {self.learning_rate}")
+                            "option_steps", "simul_rounds", "master_n_steps"))
+        if self.ppo.algo != "ppo":
+            raise ValueError(f"ppo must be a PPO AgentConfig, got algo {self.ppo.algo!r}")
+        if not 0 < (self.ppo.learning_rate or 0) < 1:
+            raise ValueError(f"ppo.learning_rate must be in (0, 1), got {self.ppo.learning_rate}")
 
     @property
     def fig79_steps(self) -> int:
@@ -73,11 +93,11 @@ class Ch07Profile:
 
 PROFILES = {
     "smoke": Ch07Profile("smoke", seeds=(0,), fig78_steps=128, skill_steps=64, master_steps=120, train_max_steps=60,
-                         eval_max_steps=150, n_steps=64, batch_size=32, n_epochs=1, master_n_steps=4, simul_rounds=1,
-                         workers=1),
+                         eval_max_steps=150, master_n_steps=4, simul_rounds=1,
+                         ppo=dataclasses.replace(DEFAULT_PPO, n_steps=64, batch_size=32, n_epochs=1)),
     "default": Ch07Profile("default", seeds=(0, 1), fig78_steps=12000, skill_steps=6000, master_steps=9000),
     "full": Ch07Profile("full", seeds=(0, 1, 2, 3), fig78_steps=500_000, skill_steps=200_000, master_steps=300_000,
-                        learning_rate=1e-5, batch_size=300, n_epochs=30, eval_max_steps=4000),
+                        eval_max_steps=4000, ppo=THESIS_PPO),
 }
 
 
@@ -90,26 +110,20 @@ def make_profile(profile: str, seeds: list[int] | None = None, fig78_steps: int 
 
 
 # ---- agents ----------------------------------------------------------------------------------------
+def ppo_config(prof: Ch07Profile, obs: str, recurrent: bool = False, master: bool = False) -> AgentConfig:
+    """The profile's PPO for an observation set ('kinematic' or 'visual'): the Fig. 7.5 / 7.6 feature extractor,
+    an LSTM for VISUAL + LSTM, and for the master option-level rollouts with γ^option_steps per option."""
+    cfg = dataclasses.replace(prof.ppo, recurrent=recurrent,
+                              features_extractor="shared_tanh" if obs == "kinematic" else "depth_and_kinematics")
+    if master:
+        cfg = dataclasses.replace(cfg, n_steps=prof.master_n_steps, batch_size=min(cfg.batch_size, prof.master_n_steps),
+                                  gamma=cfg.gamma ** prof.option_steps)
+    return cfg
+
+
 def _ppo(env, obs: str, seed: int, prof: Ch07Profile, recurrent: bool = False, master: bool = False):
-    """PPO with the thesis's networks: shared 128 tanh layer, then 128-64 tanh branches (Figs 7.5-7.7)."""
-    import torch
-    from stable_baselines3 import PPO
-    from priorlib.agents.extractors import DepthAndKinematics, SharedTanhLayer
-    torch.set_num_threads(1)
-    extractor = SharedTanhLayer if obs == "kinematic" else DepthAndKinematics
-    kw = dict(policy_kwargs=dict(features_extractor_class=extractor, net_arch=dict(pi=[128, 64], vf=[128, 64]),
-                                 activation_fn=torch.nn.Tanh, share_features_extractor=True),
-              learning_rate=prof.learning_rate, n_steps=prof.master_n_steps if master else prof.n_steps,
-              batch_size=min(prof.batch_size, prof.master_n_steps) if master else prof.batch_size,
-              n_epochs=prof.n_epochs, clip_range=prof.clip_range, gae_lambda=prof.gae_lambda,
-              ent_coef=prof.ent_coef, gamma=prof.gamma ** prof.option_steps if master else prof.gamma,
-              seed=seed, device="cpu", verbose=0)
-    if recurrent:
-        from sb3_contrib import RecurrentPPO
-        kw["policy_kwargs"].update(lstm_hidden_size=64, n_lstm_layers=1)
-        return RecurrentPPO("MultiInputLstmPolicy", env, **kw)
-    policy = "MlpPolicy" if obs == "kinematic" else "MultiInputPolicy"
-    return PPO(policy, env, **kw)
+    """PPO with the thesis's networks, built by :func:`~priorlib.agents.deep.make_agent`."""
+    return make_agent(ppo_config(prof, obs, recurrent, master), env, seed=seed)
 
 
 def _env(prof: Ch07Profile, **kw):
@@ -129,47 +143,42 @@ def _training_summary(curves: dict[str, np.ndarray]) -> dict[str, Any]:
     return {"episodes": int(len(d)), "final_mean_distance": float(np.mean(tail))}
 
 
-def rollout(env, act, max_steps: int, options: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Run one episode with ``act(obs, episode_start) -> action``; distance travelled, steps, completion."""
-    obs, _ = env.reset(seed=0, options=options)
-    start = True
-    for k in range(max_steps):
-        obs, _, term, trunc, info = env.step(act(obs, start))
-        start = False
-        if term or trunc:
-            break
-    return {"distance": float(env.s - env.s0), "steps": k + 1, "completed": bool(term)}
+def evaluation(model, env, options: list[dict[str, Any] | None]) -> list[dict[str, Any]]:
+    """The deterministic policy on fixed episodes: distance travelled, steps and completion of each."""
+    ev = evaluate(model, env, options, seed=0, info_keys=("distance",))
+    return [{"distance": float(d), "steps": int(n), "completed": o == "completed"}
+            for d, n, o in zip(ev["distance"], ev["lengths"], ev["outcomes"])]
 
 
-def _policy_actor(model, recurrent: bool):
-    state = {"h": None}
+@dataclass(frozen=True)
+class Fig78Unit:
+    """One single-PPO run of Fig. 7.8: an observation set, a network, a seed and the profile."""
 
-    def act(obs, start):
-        if recurrent:
-            a, state["h"] = model.predict(obs, state=state["h"], episode_start=np.array([start]), deterministic=True)
-            return a
-        return model.predict(obs, deterministic=True)[0]
-    return act
+    obs_set: str
+    network: str
+    seed: int
+    prof: Ch07Profile
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(condition(self.obs_set, self.network), self.seed)
 
 
-def fig78_unit(spec: tuple[str, str, int, dict]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+def fig78_unit(spec: Fig78Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one single PPO (observation set, network, seed) and evaluate it deterministically."""
-    obs_set, network, seed, prof_d = spec
-    prof = Ch07Profile(**prof_d)
+    obs_set, network, seed, prof = spec.obs_set, spec.network, spec.seed, spec.prof
     obs = "kinematic" if obs_set == "kinematic" else "visual"
     env = _env(prof, network=network, obs=obs)
     model = _ppo(env, obs, seed, prof, recurrent=obs_set == "visual_lstm")
     model.learn(prof.fig78_steps)
     curves = _curve(env)
-    evals = []
-    nets = [None] if network == "static3" else list(range(100, 103))
     from priorlib.envs.pirate.env import PirateEnv, make_network
-    for k in nets:        # random networks: three fixed draws, the same for every agent
-        eval_env = PirateEnv(network=network, obs=obs, max_steps=prof.eval_max_steps // 2)
-        opts = None if k is None else {"network": make_network(network, np.random.default_rng(k))}
-        evals.append(rollout(eval_env, _policy_actor(model, obs_set == "visual_lstm"), prof.eval_max_steps // 2,
-                             opts))
-        eval_env.close()
+    nets = [None] if network == "static3" else list(range(100, 103))   # random networks: three fixed draws
+    eval_env = PirateEnv(network=network, obs=obs, max_steps=prof.eval_max_steps // 2)
+    evals = evaluation(model, eval_env, [None if k is None else {"network": make_network(network,
+                                                                                         np.random.default_rng(k))}
+                                         for k in nets])
+    eval_env.close()
     env.close()
     d = curves["episode_distance"]
     return {**_training_summary(curves), "best_distance": float(d.max()) if len(d) else 0.0,
@@ -177,22 +186,23 @@ def fig78_unit(spec: tuple[str, str, int, dict]) -> tuple[dict[str, Any], dict[s
             "eval_completed": int(sum(e["completed"] for e in evals)), "eval_runs": len(evals)}, curves
 
 
-def run_fig78(store: ResultStore, prof: Ch07Profile) -> Any:
+def run_fig78(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """Single PPO, three observation sets, static and randomised 3-junction networks, every seed."""
     rec = store.experiment("fig7.8", _params(prof, "fig78_steps", "train_max_steps", "eval_max_steps"),
                            list(prof.seeds))
-    units = {f"{o}/{n}/seed{s}": (o, n, s, asdict(prof)) for o in OBS_SETS for n in FIG78_NETWORKS for s in prof.seeds}
-    store.run_units_parallel(rec, units, fig78_unit, workers=prof.workers)
-    rec.finish({f"{o}/{n}": {k: float(np.mean([rec.metrics(f"{o}/{n}/seed{s}")[k] for s in prof.seeds]))
-                             for k in ("final_mean_distance", "eval_distance", "eval_completed")}
+    units = [Fig78Unit(o, n, s, prof) for o in OBS_SETS for n in FIG78_NETWORKS for s in prof.seeds]
+    store.run_units_parallel(rec, units, fig78_unit)
+    rec.finish({condition(o, n): {k: rec.mean_over_seeds(condition(o, n), k)
+                                  for k in ("final_mean_distance", "eval_distance", "eval_completed")}
                 for o in OBS_SETS for n in FIG78_NETWORKS})
     return rec
 
 
 def _params(prof: Ch07Profile, *names: str) -> dict[str, Any]:
-    keys = ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range", "gae_lambda", "ent_coef", "gamma",
-            "option_steps") + names
-    return {k: getattr(prof, k) for k in keys}
+    """The experiment's parameters: the PPO settings, option length and the named profile fields."""
+    ppo = {k: getattr(prof.ppo, k) for k in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range",
+                                             "gae_lambda", "ent_coef", "gamma")}
+    return ppo | {k: getattr(prof, k) for k in ("option_steps",) + names}
 
 
 # ---- hierarchical agents ---------------------------------------------------------------------------
@@ -201,26 +211,34 @@ def _skill_models(prof: Ch07Profile, seed: int, envs: dict[str, Any]) -> dict[st
 
 
 def _hrl_eval(prof: Ch07Profile, master, skills: dict[str, Any]) -> dict[str, Any]:
+    """The master over deterministic skills in the evaluation network: distance, steps, completion, options."""
     from priorlib.agents.hrl import OptionsEnv, policy_fn
     from priorlib.envs.pirate.env import PirateEnv
     task = PirateEnv(network="eval5", obs="visual", max_steps=prof.eval_max_steps)
-    env = OptionsEnv(task, SKILLS, [policy_fn(skills[s], True) for s in SKILLS], prof.option_steps, prof.gamma)
-    env.reset(seed=0)
-    obs = task._observe()
-    done = False
-    while not done:
-        obs, _, term, trunc, _ = env.step(master.predict(obs, deterministic=True)[0])
-        done = term or trunc
-    out = {"distance": float(task.s - task.s0), "steps": task.steps, "completed": bool(term),
-           "options": [SKILLS[k] for k in env.chosen]}
+    env = OptionsEnv(task, SKILLS, [policy_fn(skills[s], True) for s in SKILLS], prof.option_steps, prof.ppo.gamma)
+    out = evaluation(master, env, [None])[0]
+    out["steps"] = task.steps                         # low-level steps, not options
+    out["options"] = [SKILLS[k] for k in env.chosen]
     task.close()
     return out
 
 
-def fig79_unit(spec: tuple[str, int, dict]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+@dataclass(frozen=True)
+class Fig79Unit:
+    """One agent of Fig. 7.9 (single PPO, HRL SIMUL or HRL VISUAL) for a seed and the profile."""
+
+    agent: str
+    seed: int
+    prof: Ch07Profile
+
+    @property
+    def key(self) -> UnitKey:
+        return UnitKey(self.agent, self.seed)
+
+
+def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one Fig. 7.9 agent on randomised 5-junction networks and evaluate it in the evaluation network."""
-    agent, seed, prof_d = spec
-    prof = Ch07Profile(**prof_d)
+    agent, seed, prof = spec.agent, spec.seed, spec.prof
     from priorlib.agents.hrl import OptionsEnv, SkillInTaskEnv, policy_fn
     from priorlib.envs.pirate.env import PirateEnv
     task = _env(prof, network="random5", obs="visual")
@@ -228,13 +246,12 @@ def fig79_unit(spec: tuple[str, int, dict]) -> tuple[dict[str, Any], dict[str, n
         model = _ppo(task, "visual", seed, prof)
         model.learn(prof.fig79_steps)
         curves = _curve(task)
-        ev = rollout(PirateEnv(network="eval5", obs="visual", max_steps=prof.eval_max_steps),
-                     _policy_actor(model, False), prof.eval_max_steps)
+        ev = evaluation(model, PirateEnv(network="eval5", obs="visual", max_steps=prof.eval_max_steps), [None])[0]
         extra: dict[str, Any] = {}
     else:
         skill_envs = {sk: _env(prof, obs="visual", skill=sk, **SKILL_TASKS[sk]) for sk in SKILLS}
         skills = _skill_models(prof, seed, skill_envs)
-        opts = OptionsEnv(task, SKILLS, [policy_fn(skills[s]) for s in SKILLS], prof.option_steps, prof.gamma)
+        opts = OptionsEnv(task, SKILLS, [policy_fn(skills[s]) for s in SKILLS], prof.option_steps, prof.ppo.gamma)
         master = _ppo(opts, "visual", seed + 100, prof, master=True)
         if agent == "hrl_visual":       # skills first, each in its specialised environment; then the master
             for sk in SKILLS:
@@ -261,18 +278,17 @@ def fig79_unit(spec: tuple[str, int, dict]) -> tuple[dict[str, Any], dict[str, n
             **extra}, curves
 
 
-def run_fig79(store: ResultStore, prof: Ch07Profile) -> Any:
+def run_fig79(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """Single PPO vs HRL SIMUL vs HRL VISUAL on randomised 5-junction networks, every seed."""
     rec = store.experiment("fig7.9", _params(prof, "skill_steps", "master_steps", "train_max_steps", "eval_max_steps",
                                              "simul_rounds", "master_n_steps"), list(prof.seeds))
-    units = {f"{a}/seed{s}": (a, s, asdict(prof)) for a in AGENTS for s in prof.seeds}
-    store.run_units_parallel(rec, units, fig79_unit, workers=prof.workers)
-    rec.finish({a: {k: float(np.mean([rec.metrics(f"{a}/seed{s}")[k] for s in prof.seeds]))
-                    for k in ("final_mean_distance", "eval_distance", "eval_completed")} for a in AGENTS})
+    store.run_units_parallel(rec, [Fig79Unit(a, s, prof) for a in AGENTS for s in prof.seeds], fig79_unit)
+    rec.finish({a: {k: rec.mean_over_seeds(a, k) for k in ("final_mean_distance", "eval_distance", "eval_completed")}
+                for a in AGENTS})
     return rec
 
 
-def run_expert(store: ResultStore, prof: Ch07Profile) -> dict[str, Any]:
+def run_expert(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """The scripted expert (privileged: it knows the network) in the evaluation network."""
     from priorlib.envs.pirate.env import PirateEnv
     from priorlib.envs.pirate.expert import ScriptedExpert
@@ -286,93 +302,147 @@ def run_expert(store: ResultStore, prof: Ch07Profile) -> dict[str, Any]:
         skills = {s: ex.skill_log.count(s) for s in SKILLS}
         env.close()
         return {**res, "skill_steps": skills}, None
-    store.run_units(rec, {"eval5": None}, unit)
+    store.run_units(rec, {UnitKey("eval5"): None}, unit)
     rec.finish({})
-    return rec.metrics("eval5")
+    return rec
 
 
 # ---- claims ---------------------------------------------------------------------------------------
-def _seeds_metric(rec, key: str, metric: str, seeds) -> list[float]:
-    return [float(rec.metrics(f"{key}/seed{s}")[metric]) for s in seeds]
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("7.setup", "setup", "6 joints + 6 wheels, R^12 action (Table 7.1), PPO, master over 3 skills of 30 steps, "
+              "auxiliary rewards 7.2 and 7.3, kinematic vs visual state sets, §7.5.4 hyperparameters",
+              "J1-6, w1-6; lr 1e-5, clip 0.2, lambda 0.99, entropy 0.005, batch 1000 / 300",
+              "every listed field equals the thesis's (the profile's PPO config)"),
+    ClaimRule("7.fig7.8", "result", "visual state set solves the static 3-junction pipe; kinematic alone does not; "
+              "neither solves the randomised pipe with a single PPO; LSTM gives no gain",
+              "visual solves static; kinematic fails; both fail dynamic; LSTM no gain",
+              "positive check: VISUAL completes the static network's evaluation on >= half the seeds. Negative checks "
+              "(counted only when that positive control holds): KINEMATIC completes it on fewer seeds; no single PPO "
+              "completes a randomised network; VISUAL + LSTM's final training distance is not above VISUAL's at the "
+              "95 % CI level (IQM over seeds, stratified bootstrap)",
+              precondition="some single-PPO learner learned: its last fifth of training episodes travels further than "
+                           "its first fifth (the untrained policy of the same run) by more than 0.4 m, about one robot "
+                           "length (one-sided Welch t-test, p < 0.05), on >= half its seeds"),
+    ClaimRule("7.fig7.9", "result", "in a dynamic 5-junction network both HRL agents beat single PPO; HRL with "
+              "pre-trained sub-policies consistently solves it, simultaneous training struggles",
+              "HRL VISUAL solves; HRL SIMUL struggles; both > PPO",
+              "the IQM over seeds of the final training distance orders HRL VISUAL > single PPO, HRL SIMUL > single "
+              "PPO and HRL VISUAL > HRL SIMUL, and HRL VISUAL completes the evaluation network on every seed; whether "
+              "each ordering holds at the 95 % CI level is reported",
+              precondition="some Fig. 7.9 agent learned: last fifth of its training episodes beyond its first fifth "
+                           "by more than 0.4 m (one-sided Welch t-test, p < 0.05) on >= half its seeds"),
+    ClaimRule("7.table7.4", "result", "distance travelled in the evaluation pipe: SRL VISUAL 2.02 m, HRL SIMUL 4.83 m, "
+              "HRL VISUAL 6.60 m (completes), HUMAN 4.88 m",
+              {"SRL VISUAL": 2.02, "HRL SIMUL": 4.83, "HRL VISUAL": 6.60, "HUMAN": 4.88},
+              "the thesis's ordering (IQM over seeds of the evaluation distance: SRL VISUAL < HRL SIMUL < HRL VISUAL) "
+              "and HRL VISUAL completing on every seed, checked as three conditions",
+              precondition="the scripted expert completes the evaluation network (it is passable in our simulator) and "
+                           "some Fig. 7.9 agent learned (as for 7.fig7.9)"),
+)}
 
 
 def claim_setup(prof: Ch07Profile) -> Claim:
     """7.setup: our configuration against the thesis's, field by field (code, not results)."""
     from priorlib.envs.pirate.env import CONTROL_MODES, active_actuators
     modes = CONTROL_MODES["full"]
+    ppo = prof.ppo
     checks = {
         "12-D action": len(active_actuators("full")) == 12,
         "velocity J1,2,4,5 + wheels, position J3, J6": all(modes[j] == "velocity" for j in ("J1", "J2", "J4", "J5"))
         and modes["J3"] == modes["J6"] == "position",
         "3 skills, 30 steps each": len(SKILLS) == 3 and prof.option_steps == 30,
-        "PPO clip 0.2, lambda 0.99, entropy 0.005": (prof.clip_range, prof.gae_lambda, prof.ent_coef) == (0.2, 0.99, 0.005),
-        "lr 1e-5, batch 1000, minibatch 300": (prof.learning_rate, prof.n_steps, prof.batch_size) == (1e-5, 1000, 300),
+        "PPO clip 0.2, lambda 0.99, entropy 0.005": (ppo.clip_range, ppo.gae_lambda, ppo.ent_coef) == (0.2, 0.99, 0.005),
+        "lr 1e-5, batch 1000, minibatch 300": (ppo.learning_rate, ppo.n_steps, ppo.batch_size) == (1e-5, 1000, 300),
     }
-    return Claim("7.setup", "6 joints + 6 wheels, R^12 action (Table 7.1), PPO, master over 3 skills of 30 steps, "
-                 "auxiliary rewards 7.2 and 7.3, kinematic vs visual state sets, §7.5.4 hyperparameters",
-                 "J1-6, w1-6; lr 1e-5, clip 0.2, lambda 0.99, entropy 0.005, batch 1000 / 300",
-                 {k: v for k, v in checks.items()}, verdict_from_checks(checks), "priorlib/envs/pirate/env.py",
-                 prof.name, list(prof.seeds), "every listed field equals the thesis's")
+    return CLAIM_RULES["7.setup"].judge(dict(checks), checks, "priorlib/envs/pirate/env.py", prof.name, prof.seeds)
 
 
-def claim_fig78(rec, prof: Ch07Profile, evidence: str) -> Claim:
+#: A learner "learned" when its episodes end at least this much further than its untrained start's: about one
+#: robot length (V bars 4 x 0.09 m + middle module 0.08 m = 0.44 m, rounded down), a distance that twitching in
+#: place does not cover.
+MIN_GAIN_M = 0.4
+
+
+def learned(rec: ExperimentRecord, cond: str) -> bool:
+    """Whether ``cond`` improved over its own untrained start by ``MIN_GAIN_M`` on at least half its seeds."""
+    hits = [improved_over_start(c, MIN_GAIN_M) for c in rec.curves(cond, "episode_distance")]
+    return sum(hits) >= len(hits) / 2
+
+
+def _completions(rec: ExperimentRecord, cond: str) -> int:
+    """Seeds on which ``cond`` completed at least one evaluation run."""
+    return sum(int(x) > 0 for x in rec.per_seed(cond, "eval_completed"))
+
+
+def _iqm(rec: ExperimentRecord, cond: str, metric: str) -> Any:
+    return aggregate(np.asarray(rec.per_seed(cond, metric), dtype=float))
+
+
+def claim_fig78(rec: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
     """7.fig7.8: visual solves the static pipe, kinematic does not, nobody solves the random one, LSTM no gain."""
-    s = prof.seeds
-    done = lambda key: sum(int(x > 0) for x in _seeds_metric(rec, key, "eval_completed", s))
-    half = len(s) / 2
-    vis = np.mean(_seeds_metric(rec, "visual/static3", "final_mean_distance", s))
-    lstm = np.mean(_seeds_metric(rec, "visual_lstm/static3", "final_mean_distance", s))
-    checks = {"visual solves static3 (completes in >= half the seeds)": done("visual/static3") >= half,
-              "kinematic completes static3 on fewer seeds than visual": done("kinematic/static3") < done("visual/static3"),
-              "no single PPO solves random3": all(done(f"{o}/random3") == 0 for o in OBS_SETS),
-              "LSTM gives no gain (final distance <= 1.2 x visual)": lstm <= 1.2 * vis + 0.05}
-    ours = {k: v for k, v in checks.items()}
-    ours.update({f"final distance {o}/{n} (m)": round(float(np.mean(_seeds_metric(rec, f"{o}/{n}",
-                 "final_mean_distance", s))), 3) for o in OBS_SETS for n in FIG78_NETWORKS})
-    return Claim("7.fig7.8", "visual state set solves the static 3-junction pipe; kinematic alone does not; "
-                 "neither solves the randomised pipe with a single PPO; LSTM gives no gain",
-                 "visual solves static; kinematic fails; both fail dynamic; LSTM no gain", ours,
-                 verdict_from_checks(checks), evidence, prof.name, list(s),
-                 "all four checks: reproduced; some: partial; none: not_reproduced")
+    conds = [condition(o, n) for o in OBS_SETS for n in FIG78_NETWORKS]
+    learnt = {c: learned(rec, c) for c in conds}
+    pre = {"some single-PPO learner learned (" + (", ".join(c for c, v in learnt.items() if v) or "none") + ")":
+           any(learnt.values())}
+    half = len(prof.seeds) / 2
+    visual_solves = _completions(rec, "visual/static3") >= half
+    lstm = compare(rec.per_seed("visual_lstm/static3", "final_mean_distance"),
+                   rec.per_seed("visual/static3", "final_mean_distance"))
+    checks = {"visual solves static3 (completes on >= half the seeds)": visual_solves}
+    negative = {"kinematic completes static3 on fewer seeds than visual":
+                _completions(rec, "kinematic/static3") < _completions(rec, "visual/static3"),
+                "no single PPO solves random3": all(_completions(rec, condition(o, "random3")) == 0 for o in OBS_SETS),
+                "LSTM gives no gain (not above visual at the 95 % CI level)": not (lstm["ordered"] and lstm["separated"])}
+    ours: dict[str, Any] = {"learned (improved over its start)": learnt}
+    ours.update({f"final distance {c} (m), IQM [95% CI]": str(_iqm(rec, c, "final_mean_distance")) for c in conds})
+    ours.update({f"completed evaluation {c} (seeds)": _completions(rec, c) for c in conds})
+    ours["checks"] = checks | negative
+    return CLAIM_RULES["7.fig7.8"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
+                                         negative=negative, controls={"visual solves static3": visual_solves})
 
 
-def claim_fig79(rec, prof: Ch07Profile, evidence: str) -> Claim:
+def claim_fig79(rec: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
     """7.fig7.9: both HRL agents beat single PPO in training; HRL VISUAL solves it consistently, SIMUL struggles."""
-    s = prof.seeds
-    final = {a: float(np.mean(_seeds_metric(rec, a, "final_mean_distance", s))) for a in AGENTS}
-    solved = {a: sum(bool(x) for x in _seeds_metric(rec, a, "eval_completed", s)) for a in AGENTS}
-    checks = {"HRL VISUAL > single PPO": final["hrl_visual"] > final["srl_visual"],
-              "HRL SIMUL > single PPO": final["hrl_simul"] > final["srl_visual"],
-              "HRL VISUAL completes the evaluation network on every seed": solved["hrl_visual"] == len(s),
-              "HRL VISUAL > HRL SIMUL": final["hrl_visual"] > final["hrl_simul"]}
-    ours = dict(checks, **{f"final training distance {a} (m)": round(v, 3) for a, v in final.items()})
-    return Claim("7.fig7.9", "in a dynamic 5-junction network both HRL agents beat single PPO; HRL with "
-                 "pre-trained sub-policies consistently solves it, simultaneous training struggles",
-                 "HRL VISUAL solves; HRL SIMUL struggles; both > PPO", ours, verdict_from_checks(checks), evidence,
-                 prof.name, list(s), "all four checks: reproduced; some: partial; none: not_reproduced")
+    learnt = {a: learned(rec, a) for a in AGENTS}
+    pre = {"some Fig. 7.9 agent learned (" + (", ".join(a for a, v in learnt.items() if v) or "none") + ")":
+           any(learnt.values())}
+    final = {a: rec.per_seed(a, "final_mean_distance") for a in AGENTS}
+    pairs = {"HRL VISUAL > single PPO": ("hrl_visual", "srl_visual"), "HRL SIMUL > single PPO": ("hrl_simul", "srl_visual"),
+             "HRL VISUAL > HRL SIMUL": ("hrl_visual", "hrl_simul")}
+    cmps = {k: compare(final[a], final[b]) for k, (a, b) in pairs.items()}
+    checks = {k: bool(c["ordered"]) for k, c in cmps.items()}
+    checks["HRL VISUAL completes the evaluation network on every seed"] = \
+        sum(bool(x) for x in rec.per_seed("hrl_visual", "eval_completed")) == len(prof.seeds)
+    ours: dict[str, Any] = {"learned (improved over its start)": learnt}
+    ours.update({f"final training distance {a} (m), IQM [95% CI]": str(_iqm(rec, a, "final_mean_distance"))
+                 for a in AGENTS})
+    ours.update({f"{k}: holds at the 95 % CI level": c["separated"] and c["ordered"] for k, c in cmps.items()})
+    ours["checks"] = checks
+    return CLAIM_RULES["7.fig7.9"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
-def claim_table74(rec, expert: dict[str, Any], prof: Ch07Profile, evidence: str) -> Claim:
+def claim_table74(rec: ExperimentRecord, expert: dict[str, Any], prof: Ch07Profile, evidence: str) -> Claim:
     """7.table7.4: distance in the evaluation network; the ordering SRL < HRL SIMUL < HRL VISUAL and HRL VISUAL done."""
-    s = prof.seeds
-    dist = {a: float(np.mean(_seeds_metric(rec, a, "eval_distance", s))) for a in AGENTS}
-    checks = {"SRL VISUAL < HRL SIMUL": dist["srl_visual"] < dist["hrl_simul"],
-              "HRL SIMUL < HRL VISUAL": dist["hrl_simul"] < dist["hrl_visual"],
-              "HRL VISUAL completes (every seed)": all(_seeds_metric(rec, "hrl_visual", "eval_completed", s))}
-    ours = {f"{a} (m)": round(v, 2) for a, v in dist.items()}
+    dist = {a: _iqm(rec, a, "eval_distance") for a in AGENTS}
+    learnt = {a: learned(rec, a) for a in AGENTS}
+    pre = {"the scripted expert completes the evaluation network": bool(expert["completed"]),
+           "some Fig. 7.9 agent learned (" + (", ".join(a for a, v in learnt.items() if v) or "none") + ")":
+           any(learnt.values())}
+    checks = {"SRL VISUAL < HRL SIMUL": dist["srl_visual"].point < dist["hrl_simul"].point,
+              "HRL SIMUL < HRL VISUAL": dist["hrl_simul"].point < dist["hrl_visual"].point,
+              "HRL VISUAL completes (every seed)": all(rec.per_seed("hrl_visual", "eval_completed"))}
+    ours: dict[str, Any] = {f"{a} (m), IQM [95% CI]": str(v) for a, v in dist.items()}
     ours["scripted expert, privileged (m)"] = round(float(expert["distance"]), 2)
-    ours.update(checks)
-    return Claim("7.table7.4", "distance travelled in the evaluation pipe: SRL VISUAL 2.02 m, HRL SIMUL 4.83 m, "
-                 "HRL VISUAL 6.60 m (completes), HUMAN 4.88 m",
-                 {"SRL VISUAL": 2.02, "HRL SIMUL": 4.83, "HRL VISUAL": 6.60, "HUMAN": 4.88}, ours,
-                 verdict_from_checks(checks), evidence, prof.name, list(s),
-                 "the thesis's ordering and HRL VISUAL's completion, checked as three conditions")
+    ours["checks"] = checks
+    return CLAIM_RULES["7.table7.4"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
-def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78, fig79, expert, figs: dict[str, str]) -> list[Claim]:
+def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78: ExperimentRecord, fig79: ExperimentRecord,
+                    expert: ExperimentRecord, figs: dict[str, str]) -> list[Claim]:
+    """The chapter's four claims, into ``claims.json``."""
     claims = [claim_setup(prof), claim_fig78(fig78, prof, figs["fig7.8"]), claim_fig79(fig79, prof, figs["fig7.9"]),
-              claim_table74(fig79, expert, prof, str(store.dir.relative_to(REPO_ROOT) / "fig7.9.json"))]
-    write_claims(CHAPTER, prof.name, claims, root=store.dir.parent.parent)
+              claim_table74(fig79, expert.metrics("eval5"), prof, evidence_path(store.path("fig7.9")))]
+    store.write_claims(claims)
     return claims
 
 
@@ -380,14 +450,14 @@ def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78, fig79, expert,
 FIGURE_NAMES = {"fig7.2": "fig7.2_pirate_model.png", "fig7.9b": "fig7.9b_evaluation_network.png",
                 "fig7.8": "fig7.8_observation_sets.png", "fig7.9": "fig7.9_hrl_vs_ppo.png",
                 "table7.4": "table7.4_distance.png"}
+FIGURE_SOURCES = {"fig7.2": ("priorlib/envs/pirate/robot.py", "priorlib/envs/pirate/world.py"),
+                  "fig7.9b": ("priorlib/envs/pirate/pipes.py",), "fig7.8": ("fig7.8",), "fig7.9": ("fig7.9",),
+                  "table7.4": ("fig7.9", "expert")}
 
 
 def figure_paths(profile: str) -> dict[str, Path]:
     """Where each chapter-7 figure goes for ``profile``."""
     return figure_files(CHAPTER, profile, FIGURE_NAMES)
-
-
-relative = repo_relative
 
 
 def control_modes_text() -> str:
@@ -401,35 +471,27 @@ def control_modes_text() -> str:
     return "\n".join(lines)
 
 
-def table_7_4_text(fig79, expert: dict[str, Any], prof: Ch07Profile) -> str:
-    lines = [f"{'method':<28} {'thesis (m)':>10} {'ours (m), per seed':>28}"]
+def table_7_4_text(fig79: ExperimentRecord, expert: ExperimentRecord) -> str:
+    """Table 7.4: the thesis's distances beside ours per seed (* = completed the network)."""
     names = {"srl_visual": "SRL VISUAL (single PPO)", "hrl_simul": "HRL SIMUL", "hrl_visual": "HRL VISUAL"}
-    for a in AGENTS:
-        d = [f"{x:.2f}" + ("*" if c else "") for x, c in zip(_seeds_metric(fig79, a, "eval_distance", prof.seeds),
-                                                              _seeds_metric(fig79, a, "eval_completed", prof.seeds))]
-        lines.append(f"{names[a]:<28} {TABLE_7_4_THESIS[a]:>10.2f} {', '.join(d):>28}")
-    lines.append(f"{'HUMAN (thesis) / scripted':<28} {TABLE_7_4_THESIS['human']:>10.2f} "
-                 f"{expert['distance']:>27.2f}{'*' if expert['completed'] else ' '}")
-    lines.append("* completed the network")
-    return "\n".join(lines)
+    rows = [(names[a], TABLE_7_4_THESIS[a], ", ".join(f"{x:.2f}" + ("*" if c else "") for x, c in
+                                                      zip(fig79.per_seed(a, "eval_distance"),
+                                                          fig79.per_seed(a, "eval_completed"))))
+            for a in AGENTS]
+    ex = expert.metrics("eval5")
+    rows.append(("HUMAN (thesis) / scripted", TABLE_7_4_THESIS["human"],
+                 f"{ex['distance']:.2f}" + ("*" if ex["completed"] else "")))
+    return text_table(("method", "thesis (m)", "ours (m), per seed"), rows, ("", ".2f", "")) + \
+        "\n* completed the network"
 
 
-def fig78_text(rec, prof: Ch07Profile) -> str:
-    lines = [f"{'observations':<12} {'network':<8} {'final train distance (m)':>25} {'eval distance (m)':>18} "
-             f"{'completed':>9}"]
+def fig78_text(rec: ExperimentRecord) -> str:
+    """Per observation set and network: final training distance, evaluation distance and completions."""
+    rows = []
     for o in OBS_SETS:
         for n in FIG78_NETWORKS:
-            m = [rec.metrics(f"{o}/{n}/seed{s}") for s in prof.seeds]
-            lines.append(f"{o:<12} {n:<8} {np.mean([x['final_mean_distance'] for x in m]):>25.3f} "
-                         f"{np.mean([x['eval_distance'] for x in m]):>18.3f} "
-                         f"{sum(x['eval_completed'] for x in m):>4}/{sum(x['eval_runs'] for x in m):<4}")
-    return "\n".join(lines)
-
-
-def claims_text(claims: list[Claim]) -> str:
-    out = []
-    for c in claims:
-        out.append(f"{c.id}: {c.verdict}")
-        if isinstance(c.ours, dict):
-            out += [f"    {k}: {v}" for k, v in c.ours.items()]
-    return "\n".join(out)
+            c = condition(o, n)
+            rows.append((o, n, rec.mean_over_seeds(c, "final_mean_distance"), rec.mean_over_seeds(c, "eval_distance"),
+                         f"{sum(rec.per_seed(c, 'eval_completed'))}/{sum(rec.per_seed(c, 'eval_runs'))}"))
+    return text_table(("observations", "network", "final train distance (m)", "eval distance (m)", "completed"),
+                      rows, ("", "", ".3f", ".3f", ""), align="<<>>>")

@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.plotting import PALETTE, savefig, use_house_style
+from priorlib.report.store import UnitKey, condition
 
 LABELS = {"kinematic": "kinematic", "visual": "visual", "visual_lstm": "visual + LSTM", "srl_visual": "SRL VISUAL",
           "hrl_simul": "HRL SIMUL", "hrl_visual": "HRL VISUAL", "expert": "scripted expert"}
@@ -98,9 +99,9 @@ def fig7_8(rec, seeds, total: int, path: Path) -> plt.Figure:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     for ax, net, title in zip(axes, ("static3", "random3"), ("(a) static 3-junction network",
                                                              "(b) randomised 3-junction networks")):
-        _plot_curves(ax, rec, {o: [f"{o}/{net}/seed{s}" for s in seeds] for o in ("kinematic", "visual",
-                                                                                   "visual_lstm")}, total)
-        ax.set_title(title, fontsize=9)
+        _plot_curves(ax, rec, {o: [UnitKey(condition(o, net), s) for s in seeds] for o in ("kinematic", "visual",
+                                                                                             "visual_lstm")}, total)
+        ax.set_title(f"{title}: mean ± 1 sd over {len(seeds)} seeds", fontsize=9)
     axes[0].legend(fontsize=8)
     savefig(fig, path)
     return fig
@@ -110,9 +111,10 @@ def fig7_9(rec, seeds, total: int, path: Path) -> plt.Figure:
     """Fig. 7.9a: training curves in randomised 5-junction networks (steps in the full network)."""
     use_house_style()
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    _plot_curves(ax, rec, {a: [f"{a}/seed{s}" for s in seeds] for a in ("srl_visual", "hrl_simul", "hrl_visual")},
+    _plot_curves(ax, rec, {a: [UnitKey(a, s) for s in seeds] for a in ("srl_visual", "hrl_simul", "hrl_visual")},
                  total)
-    ax.set_title("HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks)", fontsize=9)
+    ax.set_title(f"HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks): mean ± 1 sd over "
+                 f"{len(seeds)} seeds", fontsize=9)
     ax.legend(fontsize=8)
     savefig(fig, path)
     return fig
@@ -124,7 +126,7 @@ def table7_4_bars(rec, seeds, expert_distance: float, thesis: dict[str, float], 
     agents = ["srl_visual", "hrl_simul", "hrl_visual"]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     x = np.arange(len(agents) + 1)
-    ours = [[rec.metrics(f"{a}/seed{s}")["eval_distance"] for s in seeds] for a in agents] + [[expert_distance]]
+    ours = [rec.per_seed(a, "eval_distance", seeds) for a in agents] + [[expert_distance]]
     ax.bar(x - 0.2, [thesis[a] for a in agents] + [thesis["human"]], 0.4, color="0.75", label="thesis")
     ax.bar(x + 0.2, [np.mean(o) for o in ours], 0.4, color=[COLORS[a] for a in agents] + [COLORS["expert"]],
            label="ours (mean over seeds)")

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from priorlib.paths import repo_relative
+from priorlib.paths import REPO_ROOT, repo_relative
 from priorlib.profiles import PROFILE_NAMES
 from priorlib.report.claims import Claim, ClaimRule, claims_text
 from priorlib.report.manifest import record_figures
@@ -34,7 +34,7 @@ from priorlib.report.text import text_table
 from priorlib.report.thesis_claims import thesis_rows
 
 __all__ = ["Claim", "ClaimRule", "ExperimentRecord", "ResultStore", "UnitKey", "check_chapter", "claims_text",
-           "condition", "default_workers", "improved_over_start", "publish_figures", "relative", "text_table"]
+           "condition", "default_workers", "evidence_path", "improved_over_start", "publish_figures", "relative", "text_table"]
 
 #: Names every chapter module defines.
 REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "figure_paths", "FIGURE_SOURCES", "CLAIM_RULES")
@@ -42,10 +42,11 @@ REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "figure_paths
 relative = repo_relative
 
 
-def improved_over_start(curve: Any, fraction: float = 0.2, alpha: float = 0.05) -> bool:
-    """Whether a per-episode training curve ends better than it starts: the mean of its last ``fraction`` of
-    episodes exceeds that of its first ``fraction`` (the untrained policy: a baseline of the same run) in a
-    one-sided Welch t-test at level ``alpha``. Fewer than 2 episodes in either part: False."""
+def improved_over_start(curve: Any, margin: float, fraction: float = 0.2, alpha: float = 0.05) -> bool:
+    """Whether a per-episode training curve ends better than it starts by more than ``margin``: the mean of its
+    last ``fraction`` of episodes exceeds that of its first ``fraction`` (the untrained policy: a baseline of the
+    same run) plus ``margin``, in a one-sided Welch t-test at level ``alpha``. Fewer than 2 episodes in either
+    part: False."""
     from scipy import stats
 
     y = np.asarray(curve, dtype=float)
@@ -54,10 +55,16 @@ def improved_over_start(curve: Any, fraction: float = 0.2, alpha: float = 0.05) 
         raise ValueError(f"fraction must lie in (0, 0.5], got {fraction}")
     if k < 2:
         return False
-    first, last = y[:k], y[-k:]
+    first, last = y[:k], y[-k:] - margin
     if np.all(first == first[0]) and np.all(last == last[0]):
         return bool(last[0] > first[0])
     return bool(stats.ttest_ind(last, first, equal_var=False, alternative="greater").pvalue < alpha)
+
+
+def evidence_path(path: Path) -> str:
+    """A results or figure path as claim evidence: relative to the repository root when it lies inside it."""
+    path = Path(path).resolve()
+    return path.relative_to(REPO_ROOT).as_posix() if path.is_relative_to(REPO_ROOT) else path.as_posix()
 
 
 def publish_figures(module: ModuleType, store: ResultStore, figures: Mapping[str, Path]) -> Path:

@@ -39,8 +39,8 @@ def test_episodes_to_convergence():
 
 
 def test_dense_q_learning_converges_faster_on_one_seed():
-    sparse = ch03.grid_run(("q_learning", "sparse", 0, 300))[0]["episodes_to_convergence"]
-    dense = ch03.grid_run(("q_learning", "dense", 0, 300))[0]["episodes_to_convergence"]
+    sparse = ch03.grid_run(ch03.GridUnit("q_learning", "sparse", 0, 300))[0]["episodes_to_convergence"]
+    dense = ch03.grid_run(ch03.GridUnit("q_learning", "dense", 0, 300))[0]["episodes_to_convergence"]
     assert dense is not None and (sparse is None or dense < sparse)
 
 
@@ -48,17 +48,45 @@ def test_smoke_chapter_writes_claims(tmp_path):
     prof = ch03.make_profile("smoke")
     store = ResultStore("ch03", "smoke", root=tmp_path)
     shaping = ch03.run_reward_shaping(store, prof)
+    control = ch03.run_control(store, prof)
     srl = ch03.run_srl(store, prof)
-    claims = ch03.evaluate_claims(store, prof, ch03.discretisation(25), shaping, srl,
-                                  {"shaping": "x.png", "srl": "y.png"})
+    claims = ch03.evaluate_claims(store, prof, ch03.discretisation(25), shaping, control, srl,
+                                  {"shaping": "x.png", "srl": "y.png", "control": "z.png"})
     ids = {c.id: c for c in claims}
-    assert set(ids) == {"3.ex3.1", "3.ex3.3", "3.priors"}
+    assert set(ids) == {"3.ex3.1", "3.ex3.3", "3.priors", "3.sb3_vs_zoo"}
     assert ids["3.ex3.1"].verdict == "reproduced" and ids["3.priors"].verdict == "reproduced"
+    assert ids["3.ex3.1"].kind == ids["3.priors"].kind == "setup"
+    # smoke budgets teach nothing: both learning claims say they could not be tested, and why
+    for cid in ("3.ex3.3", "3.sb3_vs_zoo"):
+        assert ids[cid].verdict == "inconclusive" and ids[cid].reason.startswith("precondition failed")
     assert (tmp_path / "ch03" / "smoke" / "claims.json").exists()
     assert set(srl.summary) == set(ch03.SRL_METHODS)
-    assert "priors" in ch03.srl_table(srl) and "q_learning" in ch03.shaping_table(shaping, prof.seeds)
+    assert "priors" in ch03.srl_table(srl) and "q_learning" in ch03.shaping_table(shaping)
+    m = control.metrics("dqn/seed0")
+    assert m["eval_episodes"] == prof.eval_episodes and m["eval_random_mean_return"] > 0
+    assert "500.0 ± 0.0" in ch03.control_table(control)
 
 
+class FakeControl:
+    def __init__(self, evals):
+        self.evals, self.seeds = evals, [0, 1, 2]
+
+    def per_seed(self, algo, metric):
+        return self.evals[algo] if metric == "eval_mean_return" else [20.0 if algo in ("dqn", "ppo") else -1200.0] * 3
+
+    def metrics(self, key):
+        return {"steps": 50_000}
+
+
+def test_zoo_rule_matches_within_our_interval_and_shows_collapsed_seeds():
+    good = FakeControl({"dqn": [500.0, 15.7, 500.0], "ppo": [500.0] * 3, "ddpg": [-150.0, -160.0, -140.0],
+                        "td3": [-149.0, -155.0, -151.0]})
+    claim = ch03.claim_sb3_vs_zoo(good, ch03.PROFILES["default"], "e")
+    assert claim.verdict == "reproduced", claim.reason
+    assert claim.ours["dqn"]["per seed (collapsed seeds shown)"] == [500.0, 15.7, 500.0]
+    bad = FakeControl({"dqn": [200.0, 210.0, 190.0], "ppo": [500.0] * 3, "ddpg": [-400.0, -420.0, -380.0],
+                       "td3": [-149.0, -155.0, -151.0]})
+    assert ch03.claim_sb3_vs_zoo(bad, ch03.PROFILES["default"], "e").verdict == "partial"
 def test_profiles_validate():
     with pytest.raises(ValueError, match="srl_steps"):
         ch03.make_profile("smoke", srl_steps=0)

@@ -1,22 +1,42 @@
+import numpy as np
 import pytest
 
 from priorlib.experiments import ch07
 
 
 class FakeRecord:
-    def __init__(self, metrics):
-        self._m = metrics
+    """What the claim rules read from an ExperimentRecord: per-seed metrics and per-seed training curves."""
 
-    def metrics(self, key):
-        return self._m[key]
+    def __init__(self, metrics, curves, seeds=(0, 1)):
+        self._m, self._c, self.seeds = metrics, curves, list(seeds)
+
+    def per_seed(self, cond, metric, seeds=None):
+        return [self._m[cond][metric] for _ in (self.seeds if seeds is None else seeds)]
+
+    def curves(self, cond, name, seeds=None):
+        return [self._c[cond] for _ in self.seeds]
+
+
+LEARNS = np.r_[np.zeros(20) + np.linspace(0, 0.01, 20), np.full(20, 3.0) + np.linspace(0, 0.1, 20)]
+FLAT = np.linspace(0.0, 0.01, 40)
 
 
 def test_profiles_validate_and_the_full_profile_uses_the_thesis_settings():
     with pytest.raises(ValueError, match="fig78_steps"):
         ch07.make_profile("smoke", fig78_steps=0)
-    assert ch07.claim_setup(ch07.PROFILES["full"]).verdict == "reproduced"
+    full = ch07.claim_setup(ch07.PROFILES["full"])
+    assert full.verdict == "reproduced" and full.kind == "setup"
     default = ch07.claim_setup(ch07.PROFILES["default"])
     assert default.verdict == "partial" and default.ours["lr 1e-5, batch 1000, minibatch 300"] is False
+
+
+def test_the_ppo_config_follows_the_observation_set_and_the_master():
+    prof = ch07.PROFILES["default"]
+    assert ch07.ppo_config(prof, "kinematic").features_extractor == "shared_tanh"
+    lstm = ch07.ppo_config(prof, "visual", recurrent=True)
+    assert lstm.features_extractor == "depth_and_kinematics" and lstm.recurrent
+    master = ch07.ppo_config(prof, "visual", master=True)
+    assert master.n_steps == prof.master_n_steps and master.gamma == pytest.approx(prof.ppo.gamma ** 30)
 
 
 def test_control_modes_follow_tables_7_1_and_7_2():
@@ -26,33 +46,52 @@ def test_control_modes_follow_tables_7_1_and_7_2():
     assert text[4].split() == ["exit_turn", "pos", "pos", "pos", "pos", "vel", "pos", "-", "-", "-", "vel", "vel", "vel"]
 
 
-def fig79_record(final, dist, done):
-    m = {}
-    for a in ch07.AGENTS:
-        for s in (0, 1):
-            m[f"{a}/seed{s}"] = {"final_mean_distance": final[a], "eval_distance": dist[a], "eval_completed": done[a]}
-    return FakeRecord(m)
+def fig79_record(final, dist, done, curve):
+    m = {a: {"final_mean_distance": final[a], "eval_distance": dist[a], "eval_completed": done[a]} for a in ch07.AGENTS}
+    return FakeRecord(m, {a: curve for a in ch07.AGENTS})
 
 
 def test_fig79_and_table74_rules():
     prof = ch07.make_profile("smoke", seeds=[0, 1])
     thesis_like = fig79_record({"srl_visual": 1.0, "hrl_simul": 3.0, "hrl_visual": 5.0},
                                {"srl_visual": 2.0, "hrl_simul": 4.8, "hrl_visual": 6.6},
-                               {"srl_visual": False, "hrl_simul": False, "hrl_visual": True})
+                               {"srl_visual": False, "hrl_simul": False, "hrl_visual": True}, LEARNS)
     assert ch07.claim_fig79(thesis_like, prof, "x").verdict == "reproduced"
-    assert ch07.claim_table74(thesis_like, {"distance": 6.0}, prof, "x").verdict == "reproduced"
-    nothing = fig79_record({a: 0.0 for a in ch07.AGENTS}, {a: 0.0 for a in ch07.AGENTS}, {a: False for a in ch07.AGENTS})
-    assert ch07.claim_fig79(nothing, prof, "x").verdict == "not_reproduced"
-    assert ch07.claim_table74(nothing, {"distance": 6.0}, prof, "x").verdict == "not_reproduced"
+    assert ch07.claim_table74(thesis_like, {"distance": 6.0, "completed": True}, prof, "x").verdict == "reproduced"
+    # the same numbers with learning curves that never improve: nothing learned, so nothing to judge
+    flat = fig79_record({"srl_visual": 1.0, "hrl_simul": 3.0, "hrl_visual": 5.0},
+                        {"srl_visual": 2.0, "hrl_simul": 4.8, "hrl_visual": 6.6},
+                        {"srl_visual": False, "hrl_simul": False, "hrl_visual": True}, FLAT)
+    c = ch07.claim_fig79(flat, prof, "x")
+    assert c.verdict == "inconclusive" and "learned (none)" in c.reason
+    # learners that learned but in the wrong order: not reproduced
+    wrong = fig79_record({"srl_visual": 5.0, "hrl_simul": 3.0, "hrl_visual": 1.0},
+                         {"srl_visual": 6.0, "hrl_simul": 4.0, "hrl_visual": 1.0},
+                         {a: False for a in ch07.AGENTS}, LEARNS)
+    assert ch07.claim_fig79(wrong, prof, "x").verdict == "not_reproduced"
+    assert ch07.claim_table74(wrong, {"distance": 6.0, "completed": True}, prof, "x").verdict == "not_reproduced"
+    # an evaluation network the expert cannot pass cannot test the distances
+    assert ch07.claim_table74(thesis_like, {"distance": 0.7, "completed": False}, prof, "x").verdict == "inconclusive"
 
 
-def test_fig78_rule_needs_visual_to_succeed_for_the_contrast():
-    prof = ch07.make_profile("smoke", seeds=[0, 1])
-    m = {}
+def fig78_record(visual_completes, curve=LEARNS, lstm_final=2.0):
+    m, c = {}, {}
     for o in ch07.OBS_SETS:
         for n in ch07.FIG78_NETWORKS:
-            for s in (0, 1):
-                done = int(o == "visual" and n == "static3")
-                m[f"{o}/{n}/seed{s}"] = {"final_mean_distance": 2.0 if done else 0.5, "eval_completed": done}
-    assert ch07.claim_fig78(FakeRecord(m), prof, "x").verdict in ("reproduced", "partial")
-    assert ch07.claim_fig78(FakeRecord(m), prof, "x").ours["visual solves static3 (completes in >= half the seeds)"]
+            done = int(visual_completes and o == "visual" and n == "static3")
+            final = lstm_final if o == "visual_lstm" and n == "static3" else 2.0 if done else 0.5
+            m[f"{o}/{n}"] = {"final_mean_distance": final, "eval_completed": done}
+            c[f"{o}/{n}"] = curve
+    return FakeRecord(m, c)
+
+
+def test_fig78_negative_checks_count_only_with_the_positive_control():
+    prof = ch07.make_profile("smoke", seeds=[0, 1])
+    ok = ch07.claim_fig78(fig78_record(True), prof, "x")
+    assert ok.verdict == "reproduced", ok.reason
+    # visual does not solve the static pipe: the negative checks are not counted, the positive one fails
+    no_control = ch07.claim_fig78(fig78_record(False), prof, "x")
+    assert no_control.verdict == "not_reproduced" and "positive control failed" in no_control.reason
+    # an LSTM clearly above visual is a gain: partial
+    assert ch07.claim_fig78(fig78_record(True, lstm_final=9.0), prof, "x").verdict == "partial"
+    assert ch07.claim_fig78(fig78_record(True, curve=FLAT), prof, "x").verdict == "inconclusive"

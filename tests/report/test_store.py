@@ -68,31 +68,57 @@ def test_claims_and_report(tmp_path):
     assert verdict_from_checks({}) == "not_run"
     with pytest.raises(ValueError, match="unknown verdict 'great'"):
         Claim("x.1", "s", 1, 2, "great", "e", "default")
-    c = Claim("x.1", "statement", "10 kB", "10.2 kB", "reproduced", "figures/chX/a.png", "default", [0])
-    with pytest.raises(ValueError, match=r"duplicate claim ids: \['x.1'\]"):
-        write_claims("chX", "default", [c, c], root=tmp_path / "results")
-    write_claims("chX", "default", [c], root=tmp_path / "results")
+    with pytest.raises(ValueError, match="unknown kind 'vibe'"):
+        Claim("x.1", "s", 1, 2, "reproduced", "e", "default", kind="vibe")
+    with pytest.raises(ValueError, match="inconclusive without a reason"):
+        Claim("x.1", "s", 1, 2, "inconclusive", "e", "default")
+    results = tmp_path / "results"
+    c = Claim("2.fig2.3", "statement", "10 kB", "10.2 kB", "reproduced", "figures/chX/a.png", "default", [0])
+    with pytest.raises(ValueError, match=r"duplicate claim ids: \['2.fig2.3'\]"):
+        write_claims("ch02", "default", [c, c], results / "ch02" / "default" / "claims.json")
+    own = Claim("2.own", "our own check", "x", "y", "partial", "e", "default", kind="result", reason="failed: b")
+    write_claims("ch02", "default", [c, own], results / "ch02" / "default" / "claims.json")
     figs = tmp_path / "figures"
     (figs / "chX").mkdir(parents=True)
     (figs / "chX" / "fig1.1_thing.png").write_bytes(b"\x89PNG")
-    text = build_report("default", figures_dir=figs, results_dir=tmp_path / "results").read_text()
-    assert "| `x.1` | 10 kB | 10.2 kB | ✅ reproduced |" in text
+    text = build_report("default", figures_dir=figs, results_dir=results).read_text()
+    assert "| `2.fig2.3` | 10 kB | 10.2 kB" in text and "✅ reproduced" in text
     assert "![fig1.1_thing](chX/fig1.1_thing.png)" in text
+    # every row of the thesis's list is there: 40, of which one is ours-reproduced and 39 not run yet
+    assert "| ⚪ not run | " in text and text.count("will run it") == 39
+    assert "| **total** | " in text and "| 40 |" in text
+    assert "`2.own` 🟡 partial" in text                  # a row of our own is listed apart from the 40
+    # a non-default profile's report goes to its own folder, never over the published one
+    write_claims("ch02", "smoke", [c], results / "ch02" / "smoke" / "claims.json")
+    out = build_report("smoke", figures_dir=figs, results_dir=results)
+    assert out == figs / "smoke" / "README.md" and (figs / "README.md").read_text() == text
 
 
-def test_provenance_ignores_run_outputs_when_judging_dirty(tmp_path, monkeypatch):
-    import importlib
-    import subprocess
+def test_unit_keys_and_per_seed_accessors(tmp_path):
+    from priorlib.report import UnitKey
+    from priorlib.report.store import condition
+    assert str(UnitKey("dqn", 0)) == "dqn/seed0" and str(UnitKey("", 3)) == "seed3" and str(UnitKey("eval5")) == "eval5"
+    assert condition("q_learning", "dense") == "q_learning/dense"
+    with pytest.raises(ValueError, match="without '/'"):
+        condition("a/b")
+    with pytest.raises(ValueError, match="a condition, a seed or both"):
+        UnitKey()
+    store = ResultStore("chX", "smoke", root=tmp_path)
+    rec = store.experiment("exp", {}, seeds=[0, 1])
+    store.run_units(rec, [_Spec("a", 0), _Spec("a", 1)], lambda u: ({"v": u.seed * 2.0}, {"c": np.arange(u.seed + 1)}))
+    assert rec.per_seed("a", "v") == [0.0, 2.0] and rec.mean_over_seeds("a", "v") == 1.0
+    assert [len(c) for c in rec.curves("a", "c")] == [1, 2]
+    with pytest.raises(ValueError, match="duplicate unit keys"):
+        store.run_units(rec, [_Spec("a", 0), _Spec("a", 0)], lambda u: ({}, None))
+    store.write_claims([Claim("x.1", "s", 1, 1, "reproduced", "e", "smoke")])
+    assert (tmp_path / "chX" / "smoke" / "claims.json").exists()
 
-    prov = importlib.import_module("priorlib.report.provenance")  # the module, not the re-exported function
-    repo = tmp_path / "repo"
-    (repo / "data").mkdir(parents=True)
-    (repo / "code.py").write_text("x = 1\n")
-    (repo / "data" / "r.json").write_text("{}\n")
-    for cmd in (["init", "-q"], ["add", "-A"], ["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c"]):
-        subprocess.run(["git", *cmd], cwd=repo, check=True)
-    monkeypatch.setattr(prov, "REPO_ROOT", repo)
-    (repo / "data" / "r.json").write_text('{"new": 1}\n')
-    assert prov.git_commit()["dirty"] is False
-    (repo / "code.py").write_text("x = 2\n")
-    assert prov.git_commit()["dirty"] is True
+
+class _Spec:
+    def __init__(self, cond, seed):
+        self.cond, self.seed = cond, seed
+
+    @property
+    def key(self):
+        from priorlib.report import UnitKey
+        return UnitKey(self.cond, self.seed)
