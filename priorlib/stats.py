@@ -147,9 +147,24 @@ def _bootstrap(scores: np.ndarray | list[np.ndarray], func: Callable[..., float]
 
 
 # ----------------------------------------------------------------------------- public API
+def expanded_level(level: float, n: int) -> float:
+    """The percentile level that makes a bootstrap interval of ``n`` runs cover about ``level`` (Hesterberg's
+    expanded percentile interval: z at the new level = sqrt(n / (n - 1)) · t_{n-1} at the nominal one). A plain
+    percentile bootstrap covers far less than nominal with few runs (about 74 % for a "95 %" interval at n = 3)."""
+    if n < 2:
+        raise ValueError(f"n must be >= 2, got {n}")
+    z = math.sqrt(n / (n - 1)) * sps.t.ppf(0.5 + level / 2, n - 1)
+    return float(min(1.0 - 1e-9, 2 * sps.norm.cdf(z) - 1))
+
+
 def aggregate(scores: Any, statistic: str = "iqm", level: float = 0.95, reps: int = 2000,
               seed: int = 0) -> Interval:
-    """Aggregate of scores over runs (1-D) or (runs, tasks) with a stratified-bootstrap CI."""
+    """Aggregate of scores over runs (1-D) or (runs, tasks) with a CI that covers ``level`` with few runs too.
+
+    One task: the mean, and the IQM of fewer than 4 runs (which trims nothing and is the mean), get the Student-t
+    interval of the mean (no bootstrap covers 95 % with 3 runs: its interval lies inside the data's range).
+    Otherwise rliable's stratified bootstrap at the expanded level of :func:`expanded_level`.
+    """
     _check_choice("statistic", statistic, STATISTICS)
     level, reps, seed = _check_level(level), _check_reps(reps), _check_seed(seed)
     arr = _as_scores("scores", scores)
@@ -158,9 +173,17 @@ def aggregate(scores: Any, statistic: str = "iqm", level: float = 0.95, reps: in
     if n == 1:
         p = float(func(arr))
         return Interval(p, p, p, 1, statistic, level=level, method=_NO_INTERVAL)
-    point, low, high = _bootstrap(arr, func, level, reps, seed)
+    if arr.shape[1] == 1 and (statistic == "mean" or (statistic == "iqm" and n < 4)):
+        x = arr[:, 0]
+        half = float(sps.t.ppf(0.5 + level / 2, n - 1) * x.std(ddof=1) / math.sqrt(n))
+        p = float(func(arr))
+        return Interval(p, p - half, p + half, n, statistic, level=level,
+                        method=f"Student-t interval of the mean, {n} runs" +
+                               (" (the IQM of fewer than 4 runs is their mean)" if statistic == "iqm" else ""))
+    wide = expanded_level(level, n)
+    point, low, high = _bootstrap(arr, func, wide, reps, seed)
     return Interval(point, low, high, n, statistic, level=level,
-                    method=f"stratified bootstrap, {reps} reps")
+                    method=f"stratified bootstrap, {reps} reps, expanded percentile ({wide:.4f} for {level:g})")
 
 
 def probability_of_improvement(x: Any, y: Any, level: float = 0.95, reps: int = 2000,
@@ -202,7 +225,7 @@ def compare(x: Any, y: Any, statistic: str = "iqm", higher_is_better: bool = Tru
         "y": iy.as_dict(),
         "difference": float(diff),
         "ordered": bool(sign * diff > 0),
-        "separated": not ix.overlaps(iy),
+        "separated": ix.n > 1 and iy.n > 1 and not ix.overlaps(iy),
         "probability_of_improvement": poi.as_dict(),
     }
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
+from priorlib import stats
 from priorlib.stats import Interval, aggregate, band_label, compare, curve_band, probability_of_improvement
 
 SKEWED = np.array([0.0, 1.0, 2.0, 3.0, 10.0, 20.0, 30.0, 100.0])  # IQM keeps 2, 3, 10, 20
@@ -162,3 +163,23 @@ def test_band_label():
     assert band_label(1) == "mean, 1 seed (no band)"
     with pytest.raises(ValueError, match="method must be one of"):
         band_label(3, "sem")
+
+
+@pytest.mark.parametrize("statistic, n, trials", [("iqm", 3, 400), ("mean", 5, 400), ("iqm", 5, 100)])
+def test_intervals_cover_95_percent_with_few_runs_too(statistic, n, trials):
+    # a plain percentile bootstrap covers ~74 % at n = 3 and ~85 % at n = 5; ours must stay near nominal
+    rng = np.random.default_rng(n)
+    hits = 0
+    for k in range(trials):
+        iv = stats.aggregate(rng.normal(1.0, 2.0, n), statistic, reps=1000, seed=k)
+        hits += iv.low <= 1.0 <= iv.high      # the IQM of a normal distribution is its mean
+    assert 0.88 <= hits / trials <= 0.995
+
+
+def test_three_runs_get_the_student_t_interval_and_single_runs_never_separate():
+    iv = stats.aggregate([1.0, 2.0, 4.0], "iqm")
+    half = sps.t.ppf(0.975, 2) * np.std([1.0, 2.0, 4.0], ddof=1) / np.sqrt(3)
+    assert iv.point == pytest.approx(7 / 3) and iv.high - iv.point == pytest.approx(half)
+    assert "Student-t" in iv.method
+    assert stats.compare([1.0], [0.9])["separated"] is False
+    assert stats.expanded_level(0.95, 5) > 0.99 and stats.expanded_level(0.95, 1000) == pytest.approx(0.95, abs=1e-3)

@@ -81,6 +81,8 @@ class AgentConfig:
             raise ValueError(f"unknown action_noise {self.action_noise!r}; available: {', '.join(NOISES)}")
         if self.schedule not in SCHEDULES:
             raise ValueError(f"unknown schedule {self.schedule!r}; available: {', '.join(SCHEDULES)}")
+        if self.schedule == "linear" and self.learning_rate is None:
+            raise ValueError("schedule='linear' needs a learning_rate to start from")
         if self.features_extractor is not None:
             from priorlib.agents.extractors import EXTRACTORS
             if self.features_extractor not in EXTRACTORS:
@@ -228,7 +230,7 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
     kw: dict[str, Any] = {"gamma": cfg.gamma, "seed": seed, "verbose": verbose, "device": "cpu"}
     _set_if(kw, cfg, ("learning_rate", "batch_size"))
     if cfg.schedule == "linear":
-        kw["learning_rate"] = _linear(cfg.learning_rate if cfg.learning_rate is not None else 3e-4)
+        kw["learning_rate"] = _linear(cfg.learning_rate)
     dict_obs = isinstance(env.observation_space, gym.spaces.Dict)
     if cfg.algo == "ppo":
         _set_if(kw, cfg, ("n_steps", "n_epochs", "ent_coef", "clip_range", "gae_lambda"))

@@ -72,6 +72,10 @@ class OptionsEnv(gym.Env):
             if terminated or truncated:
                 break
         info = dict(info, option=self.skills[k])
+        if terminated:
+            info["outcome"] = "completed"
+        elif truncated:
+            info["outcome"] = "timeout"
         return self._obs, float(total), bool(terminated), bool(truncated and not terminated), info
 
 

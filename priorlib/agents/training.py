@@ -13,7 +13,8 @@ from typing import Any, Callable
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
-OUTCOME_CODES = {"reached": 0, "crashed": 1, "timeout": 2, "terminated": 3, "truncated": 4, "map_completed": 5}
+OUTCOME_CODES = {"reached": 0, "crashed": 1, "timeout": 2, "terminated": 3, "truncated": 4, "map_completed": 5,
+                 "completed": 6}
 
 
 def episode_outcome(info: dict[str, Any], truncated: bool) -> str:
@@ -131,6 +132,27 @@ def window_curves(log: dict[str, np.ndarray], window: int) -> dict[str, np.ndarr
         if np.any(log["outcomes"] == code):
             out[f"{name}_ratio"] = (codes == code).mean(axis=1)
     return out
+
+
+class RandomPolicy:
+    """The uniform random policy with SB3's ``predict`` signature (a baseline that learns nothing)."""
+
+    def __init__(self, space: Any, seed: int):
+        self.space = space
+        self.space.seed(seed)
+
+    def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[Any, None]:
+        return self.space.sample(), None
+
+
+class NoopPolicy:
+    """The policy that always sends the zero command, with SB3's ``predict`` signature (a baseline)."""
+
+    def __init__(self, space: Any):
+        self.zero = np.zeros(space.shape, dtype=space.dtype)
+
+    def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[Any, None]:
+        return self.zero.copy(), None
 
 
 def evaluate(model: Any, env: Any, episodes: list[dict[str, Any] | None] | int, seed: int = 0,

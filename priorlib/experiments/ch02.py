@@ -39,7 +39,7 @@ from priorlib.mdp import (
     thesis_gridworld,
     value_iteration,
 )
-from priorlib.experiments.contract import ClaimRule, ExperimentRecord, UnitKey, relative, text_table
+from priorlib.experiments.contract import ClaimRule, ExperimentRecord, Unit, UnitKey, relative, text_table
 from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 from priorlib.report import Claim, ResultStore
@@ -169,15 +169,13 @@ def _v_error(V_true: np.ndarray, nonterminal: np.ndarray) -> Callable[[np.ndarra
 
 
 @dataclass(frozen=True)
-class MethodUnit:
+class MethodUnit(Unit):
     """One learning run: a tabular method and a seed."""
+
+    condition_fields = ("method",)
 
     method: str
     seed: int
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(self.method, self.seed)
 
 
 def _method_experiment(store: ResultStore, name: str, methods: dict[str, Any], prof: Ch02Profile, episodes: int,
@@ -332,6 +330,9 @@ Q_TOL = 0.5
 #: 2.algos: MC / TD(0) "estimate V" when the median over seeds of the final max_s |V − V^π| is at most this
 #: (the same 5 % of the target reward).
 V_TOL = 0.5
+#: 2.algos precondition: a control method learned when its final return beats the random policy's by this much:
+#: one step's reward (every move costs 1), so it reaches the target at least one move sooner on average.
+LEARNED_MARGIN = 1.0
 
 CLAIM_RULES = {r.id: r for r in (
     ClaimRule("2.grid", "setup", "3x3 grid, one obstacle, 8 free cells, 4 actions, success w.p. 0.9; reward +10 on "
@@ -351,10 +352,11 @@ CLAIM_RULES = {r.id: r for r in (
               "and TD(0) estimate V; REINFORCE and actor-critic learn the optimal policy", "all converge",
               f"greedy = pi* on >= {OPTIMAL_FRACTION:.0%} of seeds (every control method); median over seeds of the "
               f"final max|Q-Q*| <= {Q_TOL} (SARSA, Q-learning); median final max|V-V^pi| <= {V_TOL} (MC, TD(0)); "
-              "medians with 95 % stratified-bootstrap CIs (rliable)",
-              precondition="every control method's mean final return (last 10 % of episodes, behaviour policy, "
-                           "mean over seeds) beats the uniform random policy's exact expected return over the same "
-                           "truncated episodes"),
+              "the medians are decided on as they are and reported with their 95 % CIs (expanded stratified "
+              "bootstrap, rliable)",
+              precondition=f"every control method's mean final return (last 10 % of episodes, behaviour policy, "
+                           f"mean over seeds) beats the uniform random policy's exact expected return over the same "
+                           f"truncated episodes by {LEARNED_MARGIN} (one step's cost)"),
 )}
 
 
@@ -416,8 +418,8 @@ def claim_algos(control: ExperimentRecord, prediction: ExperimentRecord, prof: C
     """2.algos: SARSA/Q-learning converge to Q*; MC/TD(0) estimate V^π; every control method learns π*."""
     cs, ps = control.summary, prediction.summary
     baseline = random_policy_return(prof)
-    pre = {f"{m} beats the random policy ({cs[m]['final_return_mean']:.2f} > {baseline:.2f})":
-           cs[m]["final_return_mean"] > baseline for m in CONTROL_METHODS}
+    pre = {f"{m} beats the random policy by {LEARNED_MARGIN} ({cs[m]['final_return_mean']:.2f} vs {baseline:.2f})":
+           cs[m]["final_return_mean"] > baseline + LEARNED_MARGIN for m in CONTROL_METHODS}
     checks, ours = {}, {"random policy's expected return": round(baseline, 4)}
     for m in CONTROL_METHODS:
         checks[f"{m} learns pi*"] = cs[m]["optimal_fraction"] >= OPTIMAL_FRACTION
@@ -470,11 +472,15 @@ def figure_paths(profile: str) -> dict[str, Path]:
 
 
 def control_table(control: ExperimentRecord) -> str:
-    """Per-method text table: fraction of seeds whose greedy policy is π*, final return, Q error."""
-    rows = [(m, s["optimal_fraction"], s["final_return_mean"], s.get("median_final_max_abs_q_error"),
-             s.get("median_final_max_abs_q_error_optimal_actions")) for m, s in control.summary.items()]
-    return text_table(("method", "greedy = pi*", "final return", "max|Q-Q*|", "(optimal a)"), rows,
-                      ("", ".0%", ".3f", ".3f", ".3f"))
+    """Per method: seeds whose greedy policy is π*, final return (mean [95 % CI] over seeds), median Q error."""
+    rows = []
+    for m in CONTROL_METHODS:
+        optimal = control.per_seed(m, "greedy_is_optimal")
+        q = _median(control.per_seed(m, "final_max_abs_q_error")) if m in Q_METHODS else None
+        rows.append((m, f"{sum(optimal)}/{len(optimal)}",
+                     str(aggregate(np.asarray(control.per_seed(m, "final_return_mean")), "mean")), q))
+    return text_table(("method", "greedy = pi* (seeds)", "final return, mean [95% CI]", "max|Q-Q*|, median [95% CI]"),
+                      rows, align="<>>>")
 
 
 def table_2_1_text(table: ExperimentRecord) -> str:

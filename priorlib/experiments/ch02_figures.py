@@ -10,6 +10,7 @@ import numpy as np
 from priorlib.mdp import GridWorld
 from priorlib.mdp.gridworld import MOVES
 from priorlib.plotting import PALETTE, plot_band, savefig, smooth, use_house_style
+from priorlib.stats import band_label
 
 LABELS = {"mc_control": "MC control", "sarsa": "SARSA", "q_learning": "Q-learning", "reinforce": "REINFORCE",
           "actor_critic": "actor-critic", "mc_prediction": "MC prediction", "td0": "TD(0)"}
@@ -62,7 +63,8 @@ def fig2_3_optimal_value_policy(grid: GridWorld, V: np.ndarray, optimal_actions:
 def learning_curves(curves: dict[str, np.ndarray], ylabel: str, title: str, path: Path, window: int = 1,
                     reference: float | None = None, reference_label: str = "", logy: bool = False,
                     logx: bool = False, ylim: tuple[float, float] | None = None) -> plt.Figure:
-    """Mean and 95 % band over seeds of per-episode curves, one line per method (trailing ``window`` average)."""
+    """Mean and 95 % Student-t band over seeds of per-episode curves, one line per method (trailing ``window``
+    average); the title says what the band is."""
     use_house_style()
     fig, ax = plt.subplots()
     for method, c in curves.items():
@@ -79,7 +81,9 @@ def learning_curves(curves: dict[str, np.ndarray], ylabel: str, title: str, path
         ax.set_ylim(*ylim)
     ax.set_xlabel("episode")
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    seeds = {c.shape[0] for c in curves.values()}
+    ax.set_title(f"{title}\n{band_label(seeds.pop()) if len(seeds) == 1 else 'mean ± 95 % Student-t CI over seeds'}",
+                 fontsize=10)
     ax.legend(fontsize=8)
     savefig(fig, path)
     return fig

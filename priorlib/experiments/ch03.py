@@ -18,8 +18,9 @@ import torch as th
 import priorlib.envs  # noqa: F401  (registers the navigation ids)
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.tabular import q_learning
-from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, evaluate, train
-from priorlib.experiments.contract import ClaimRule, ExperimentRecord, UnitKey, condition, relative, text_table
+from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train
+from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition, relative,
+                                           text_table)
 from priorlib.mdp import FiniteMDP, GridWorld, OneHot, greedy_path_length
 from priorlib.mdp import shortest_path as bfs_shortest_path
 from priorlib.mdp.env import FiniteMDPEnv
@@ -144,20 +145,20 @@ def episodes_to_convergence(path_lengths: np.ndarray, optimal: int) -> int | Non
 
 
 @dataclass(frozen=True)
-class GridUnit:
+class GridUnit(Unit):
     """One Example 3.3 run: a learner ('q_learning' or 'dqn') on a reward ('sparse' or 'dense') for a seed and
     budget (episodes for Q-learning, steps for DQN)."""
+
+    condition_fields = ("learner", "reward")
 
     learner: str
     reward: str
     seed: int
     budget: int
 
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(condition(self.learner, self.reward), self.seed)
 
-
+#: Example 3.3's tabular Q-learning (our choice: the thesis gives none): constant step size and ε.
+GRID_Q = {"alpha": 0.5, "epsilon": 0.1}
 #: Example 3.3's DQN (our choice: the thesis gives none): a small net, every-step updates, ε decaying over 30 %.
 GRID_DQN = AgentConfig("dqn", net_arch=(64, 64), learning_rate=1e-3, buffer_size=10_000, learning_starts=200,
                        batch_size=64, train_freq=1, target_update_interval=250, exploration_fraction=0.3,
@@ -174,7 +175,7 @@ def grid_run(spec: GridUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     env = FiniteMDPEnv(mdp, max_steps=100, start_state=start)
     if learner == "q_learning":
         paths: list[float] = []
-        res = q_learning(env, episodes=budget, gamma=GRID.gamma, alpha=0.5, epsilon=0.1, seed=seed,
+        res = q_learning(env, episodes=budget, gamma=GRID.gamma, **GRID_Q, seed=seed,
                          track=lambda Q: greedy_path_length(lambda s: Q[s], P, start, t))
         paths = list(res.tracked)
         returns = res.returns
@@ -206,7 +207,8 @@ def run_reward_shaping(store: ResultStore, prof: Ch03Profile) -> ExperimentRecor
     """Q-learning and DQN with the sparse and the dense reward, every seed."""
     rec = store.experiment("ex3.3_reward_shaping", {"grid": "6x6, two walls", "start": GRID_START,
                                                     "target": GRID.target, "q_episodes": prof.grid_episodes,
-                                                    "dqn_steps": prof.grid_dqn_steps}, seeds=list(prof.seeds))
+                                                    "dqn_steps": prof.grid_dqn_steps, "q_learning": GRID_Q,
+                                                    "dqn": asdict(GRID_DQN)}, seeds=list(prof.seeds))
     units = [GridUnit(lr, kind, s, prof.grid_episodes if lr == "q_learning" else prof.grid_dqn_steps)
              for lr in GRID_LEARNERS for kind in GRID_REWARDS for s in prof.seeds]
     store.run_units_parallel(rec, units, grid_run)
@@ -251,28 +253,15 @@ ZOO_PUBLISHED = {"dqn": {"env": "CartPole-v1", "mean": 500.0, "std": 0.0, "n_tim
 
 
 @dataclass(frozen=True)
-class ControlUnit:
+class ControlUnit(Unit):
     """One SB3 algorithm on its classic-control task, for a seed, a training budget and evaluation episodes."""
+
+    condition_fields = ("algo",)
 
     algo: str
     seed: int
     steps: int
     eval_episodes: int
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(self.algo, self.seed)
-
-
-class RandomPolicy:
-    """The uniform random policy with SB3's ``predict`` signature (an evaluation's baseline)."""
-
-    def __init__(self, space: gym.Space, seed: int):
-        self.space = space
-        self.space.seed(seed)
-
-    def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[Any, None]:
-        return self.space.sample(), None
 
 
 def control_run(spec: ControlUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -324,18 +313,16 @@ def srl_env() -> gym.Env:
 
 
 @dataclass(frozen=True)
-class SRLUnit:
+class SRLUnit(Unit):
     """One SRL objective for a seed: transitions collected, training epochs and the learned state's size."""
+
+    condition_fields = ("method",)
 
     method: str
     seed: int
     steps: int
     epochs: int
     state_dim: int
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(self.method, self.seed)
 
 
 def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -379,11 +366,11 @@ def run_srl(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
 
 
 def srl_table(rec: ExperimentRecord) -> str:
-    """Mean over seeds of GTC, KNN-MSE and LRE of each SRL objective, with the IQM's 95 % CI of KNN-MSE."""
-    rows = [(m, v["gtc_pose"], v["gtc_xy"], v["knn_mse_xy"], str(aggregate(np.asarray(rec.per_seed(m, "knn_mse_xy")))),
-             v["lre_xy"], v["uncorrelated_components"]) for m, v in rec.summary.items()]
-    return text_table(("objective", "GTC (x,y,θ)", "GTC (x,y)", "KNN-MSE (m²)", "KNN-MSE IQM [95% CI]", "LRE (m²)",
-                       "uncorr. PCs"), rows, ("", ".3f", ".3f", ".3f", "", ".3f", ".1f"))
+    """GTC, KNN-MSE, LRE and uncorrelated components of each SRL objective: mean [95 % CI] over seeds."""
+    rows = [(m, *(str(aggregate(np.asarray(rec.per_seed(m, k), dtype=float), "mean")) for k in SRL_METRICS))
+            for m in SRL_METHODS]
+    return text_table(("objective", "GTC (x,y,θ)", "GTC (x,y)", "KNN-MSE (m²)", "LRE (m²)", "uncorr. PCs"), rows) + \
+        f"\nmean [95 % Student-t CI] over {len(rec.seeds)} seeds"
 
 
 def srl_correlations(rec: Any, seed: int) -> str:
@@ -391,13 +378,12 @@ def srl_correlations(rec: Any, seed: int) -> str:
     true x, y, orientation and distance to the target (held-out data, one seed)."""
     from priorlib.srl import correlation_table
 
-    lines = [f"{'objective':<10} {'PC':>3} {'x':>6} {'y':>6} {'theta':>6} {'dist':>6}"]
+    rows = []
     for m in SRL_METHODS:
         pc, true = rec.curve(UnitKey(m, seed), "pc"), rec.curve(UnitKey(m, seed), "true_states")
         table = correlation_table(pc, {n: true[:, i] for i, n in enumerate(("x", "y", "theta", "dist"))})
-        for j in range(pc.shape[1]):
-            lines.append(f"{m:<10} {j + 1:>3} " + " ".join(f"{table[n][j]:>6.2f}" for n in ("x", "y", "theta", "dist")))
-    return "\n".join(lines)
+        rows += [(m, j + 1, *(table[n][j] for n in ("x", "y", "theta", "dist"))) for j in range(pc.shape[1])]
+    return text_table(("objective", "PC", "x", "y", "theta", "dist"), rows, ("", "d", ".2f", ".2f", ".2f", ".2f"))
 
 
 # ---- claims --------------------------------------------------------------------------------------
@@ -455,34 +441,6 @@ CLAIM_RULES = {r.id: r for r in (
               precondition="every algorithm's IQM evaluation return beats the random policy's mean return on the "
                            "same evaluation episodes"),
 )}
-
-
-def prior_checks() -> dict[str, bool]:
-    """Each prior and MDP loss against a value computed by hand on a two-sample batch (the 3.priors setup row)."""
-    s = th.tensor([[0.0, 0.0], [1.0, 0.0]])
-    s2 = th.tensor([[0.0, 1.0], [1.0, 2.0]])
-    pairs = th.tensor([[0, 1]])
-    return {
-        "temporal coherence (3.25)": bool(np.isclose(float(L.temporal_coherence(s, s2)), (1.0 + 4.0) / 2)),
-        "causality (3.26)": bool(np.isclose(float(L.causality(s, pairs)), np.exp(-1.0))),
-        "proportionality (3.27)": bool(np.isclose(float(L.proportionality(s, s2, pairs)), (1.0 - 2.0) ** 2)),
-        "repeatability": bool(np.isclose(float(L.repeatability(s, s2, pairs)), np.exp(-1.0) * 1.0)),
-        "auto-encoder (3.20)": bool(np.isclose(float(L.reconstruction(s, s2)), 2.5)),
-        "forward model (3.21)": bool(np.isclose(float(L.forward_model(s2, s)), 2.5)),
-        "reward model (3.23)": bool(np.isclose(float(L.reward_model(th.tensor([1.0, 0.0]), th.tensor([0.0, 0.0]))),
-                                               0.5)),
-        "pair rules (same action, causality: different reward)": _pair_rules_hold(),
-    }
-
-
-def _pair_rules_hold() -> bool:
-    rng = np.random.default_rng(0)
-    groups = np.array([0, 0, 1, 1, 0, 2])
-    rewards = np.array([1.0, 1.0, 0.0, 2.0, 3.0, 5.0])
-    p = L.sample_pairs(groups, rewards, 200, rng)
-    c = L.sample_pairs(groups, rewards, 200, rng, different_reward=True)
-    return bool(len(p) and len(c) and (groups[p[:, 0]] == groups[p[:, 1]]).all() and (p[:, 0] != p[:, 1]).all()
-                and (rewards[c[:, 0]] != rewards[c[:, 1]]).all() and (groups[c[:, 0]] == groups[c[:, 1]]).all())
 
 
 def claim_ex3_1(ex31: dict[str, Any], prof: Ch03Profile) -> Claim:
@@ -580,8 +538,9 @@ def control_table(rec: ExperimentRecord) -> str:
     """Per algorithm: final training return (last 10 episodes), deterministic evaluation return beside RL-Zoo's."""
     rows = []
     for algo, r in zoo_rows(rec).items():
-        rows.append((algo, r["env"], rec.mean_over_seeds(algo, "final_return_mean10"), f"{r['our_steps'] // 1000}k",
+        rows.append((algo, r["env"], str(aggregate(np.asarray(rec.per_seed(algo, "final_return_mean10"), dtype=float))),
+                     f"{r['our_steps'] // 1000}k",
                      str(r["ours_iqm"]), " ".join(f"{x:.1f}" for x in r["ours_per_seed"]),
                      f"{r['zoo_mean']:.1f} ± {r['zoo_std']:.1f} ({r['zoo_steps'] // 1000}k)", f"{r['random']:.1f}"))
-    return text_table(("algo", "env", "train return", "steps", "eval IQM [95% CI]", "eval per seed",
-                       "RL-Zoo published", "random"), rows, ("", "", ".1f", "", "", "", "", ""), align="<<>>>>>>")
+    return text_table(("algo", "env", "train return, IQM [95% CI]", "steps", "eval IQM [95% CI]", "eval per seed",
+                       "RL-Zoo published", "random"), rows, align="<<>>>>>>")

@@ -66,6 +66,8 @@ def control_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
                 curves.append(np.interp(grid, t, smooth(r, 5)))
             if curves:
                 plot_band(ax, grid, np.array(curves), algo.upper(), PALETTE[k])
+        zoo = ch03.ZOO_PUBLISHED[algos[0]]["mean"]
+        ax.axhline(zoo, color="0.3", ls="--", lw=1, label=f"RL-Zoo published, deterministic eval ({zoo:g})")
         ax.set_xlabel("timesteps")
         ax.set_ylabel("episode return (trailing 5-episode mean)")
         ax.set_title(f"SB3 on {env}: {band_label(len(seeds))}", fontsize=9)

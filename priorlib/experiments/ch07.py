@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from priorlib.agents.deep import AgentConfig, make_agent
-from priorlib.agents.training import evaluate
-from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, UnitKey, condition, evidence_path,
-                                           improved_over_start, relative, text_table)
+from priorlib.agents.training import NoopPolicy, RandomPolicy, evaluate
+from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition, evidence_path,
+                                           beats_baseline, relative, text_table)
 from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 from priorlib.report import Claim, ResultStore
@@ -61,7 +61,8 @@ class Ch07Profile:
     skill (HRL VISUAL); master_steps: low-level steps of the master's training. The single PPO of Fig. 7.9 and
     HRL SIMUL get the same total, 3·skill_steps + master_steps. train_max_steps / eval_max_steps: episode
     lengths in training and in the evaluation network. option_steps: low-level steps per option (§7.4.1);
-    simul_rounds: alternating rounds of HRL SIMUL; master_n_steps: options per master update. ppo: the agent
+    simul_rounds: alternating rounds of HRL SIMUL; master_n_steps: options per master update. baseline_episodes:
+    episodes of the no-op and random policies per network (the baselines a learner must beat). ppo: the agent
     config (``THESIS_PPO`` in ``full``, ``DEFAULT_PPO`` in ``default``).
     """
 
@@ -75,12 +76,13 @@ class Ch07Profile:
     option_steps: int = 30
     simul_rounds: int = 3
     master_n_steps: int = 64
+    baseline_episodes: int = 10
     ppo: AgentConfig = DEFAULT_PPO
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
         check_counts(self, ("fig78_steps", "skill_steps", "master_steps", "train_max_steps", "eval_max_steps",
-                            "option_steps", "simul_rounds", "master_n_steps"))
+                            "option_steps", "simul_rounds", "master_n_steps", "baseline_episodes"))
         if self.ppo.algo != "ppo":
             raise ValueError(f"ppo must be a PPO AgentConfig, got algo {self.ppo.algo!r}")
         if not 0 < (self.ppo.learning_rate or 0) < 1:
@@ -94,7 +96,7 @@ class Ch07Profile:
 PROFILES = {
     "smoke": Ch07Profile("smoke", seeds=(0,), fig78_steps=128, skill_steps=64, master_steps=120, train_max_steps=60,
                          eval_max_steps=150, master_n_steps=4, simul_rounds=1,
-                         ppo=dataclasses.replace(DEFAULT_PPO, n_steps=64, batch_size=32, n_epochs=1)),
+                         baseline_episodes=2, ppo=dataclasses.replace(DEFAULT_PPO, n_steps=64, batch_size=32, n_epochs=1)),
     "default": Ch07Profile("default", seeds=(0, 1), fig78_steps=12000, skill_steps=6000, master_steps=9000),
     "full": Ch07Profile("full", seeds=(0, 1, 2, 3), fig78_steps=500_000, skill_steps=200_000, master_steps=300_000,
                         eval_max_steps=4000, ppo=THESIS_PPO),
@@ -151,17 +153,15 @@ def evaluation(model, env, options: list[dict[str, Any] | None]) -> list[dict[st
 
 
 @dataclass(frozen=True)
-class Fig78Unit:
+class Fig78Unit(Unit):
     """One single-PPO run of Fig. 7.8: an observation set, a network, a seed and the profile."""
+
+    condition_fields = ("obs_set", "network")
 
     obs_set: str
     network: str
     seed: int
     prof: Ch07Profile
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(condition(self.obs_set, self.network), self.seed)
 
 
 def fig78_unit(spec: Fig78Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -224,16 +224,14 @@ def _hrl_eval(prof: Ch07Profile, master, skills: dict[str, Any]) -> dict[str, An
 
 
 @dataclass(frozen=True)
-class Fig79Unit:
+class Fig79Unit(Unit):
     """One agent of Fig. 7.9 (single PPO, HRL SIMUL or HRL VISUAL) for a seed and the profile."""
+
+    condition_fields = ("agent",)
 
     agent: str
     seed: int
     prof: Ch07Profile
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(self.agent, self.seed)
 
 
 def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -307,6 +305,54 @@ def run_expert(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     return rec
 
 
+# ---- baselines ------------------------------------------------------------------------------------
+BASELINE_POLICIES = ("noop", "random")
+#: The networks the learners train in (episodes of train_max_steps) and the evaluation network (eval_max_steps).
+BASELINE_NETWORKS = ("static3", "random3", "random5", "eval5")
+
+
+@dataclass(frozen=True)
+class BaselineUnit(Unit):
+    """A policy that learns nothing — zero commands ('noop') or uniform random ones ('random') — in one network."""
+
+    condition_fields = ("policy", "network")
+
+    policy: str
+    network: str
+    episodes: int
+    max_steps: int
+
+
+def baseline_unit(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Distance travelled in each of ``episodes`` seeded episodes (kinematic observations: the policy ignores them)."""
+    from priorlib.envs.pirate.env import PirateEnv
+
+    env = PirateEnv(network=spec.network, obs="kinematic", max_steps=spec.max_steps)
+    policy = NoopPolicy(env.action_space) if spec.policy == "noop" else RandomPolicy(env.action_space, 0)
+    ev = evaluation(policy, env, [None] * spec.episodes)
+    env.close()
+    d = np.array([e["distance"] for e in ev])
+    return {"mean_distance": float(d.mean()), "completed": int(sum(e["completed"] for e in ev))}, {"distance": d}
+
+
+def run_baselines(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
+    """The no-op and the random policy in every network: the same-run baselines of the learning claims."""
+    rec = store.experiment("baselines", {"episodes": prof.baseline_episodes, "train_max_steps": prof.train_max_steps,
+                                         "eval_max_steps": prof.eval_max_steps}, seeds=[])
+    units = [BaselineUnit(p, n, prof.baseline_episodes if n != "eval5" else 1,
+                          prof.eval_max_steps if n == "eval5" else prof.train_max_steps)
+             for p in BASELINE_POLICIES for n in BASELINE_NETWORKS]
+    store.run_units_parallel(rec, units, baseline_unit)
+    rec.finish({u.key.condition: rec.metrics(u.key)["mean_distance"] for u in units})
+    return rec
+
+
+def baseline_distances(baselines: ExperimentRecord, network: str) -> np.ndarray:
+    """The episode distances of the stronger of the two baselines (the one that travels further) in ``network``."""
+    runs = [baselines.curve(UnitKey(condition(p, network)), "distance") for p in BASELINE_POLICIES]
+    return max(runs, key=lambda d: float(np.mean(d)))
+
+
 # ---- claims ---------------------------------------------------------------------------------------
 CLAIM_RULES = {r.id: r for r in (
     ClaimRule("7.setup", "setup", "6 joints + 6 wheels, R^12 action (Table 7.1), PPO, master over 3 skills of 30 steps, "
@@ -317,27 +363,31 @@ CLAIM_RULES = {r.id: r for r in (
               "neither solves the randomised pipe with a single PPO; LSTM gives no gain",
               "visual solves static; kinematic fails; both fail dynamic; LSTM no gain",
               "positive check: VISUAL completes the static network's evaluation on >= half the seeds. Negative checks "
-              "(counted only when that positive control holds): KINEMATIC completes it on fewer seeds; no single PPO "
-              "completes a randomised network; VISUAL + LSTM's final training distance is not above VISUAL's at the "
-              "95 % CI level (IQM over seeds, stratified bootstrap)",
-              precondition="some single-PPO learner learned: its last fifth of training episodes travels further than "
-                           "its first fifth (the untrained policy of the same run) by more than 0.4 m, about one robot "
-                           "length (one-sided Welch t-test, p < 0.05), on >= half its seeds"),
+              "(counted only when that positive control holds; without it the verdict is at best partial): KINEMATIC "
+              "completes it on fewer seeds; no single PPO completes a randomised network; VISUAL + LSTM's final "
+              "training distance (IQM over seeds) is at most VISUAL's + 0.4 m (one robot length: no gain)",
+              precondition="some single-PPO learner learned: the last fifth of its training episodes travels more than "
+                           "0.4 m (about one robot length) further than the stronger of two baselines of the same run in "
+                           "the same network — a no-op and a uniform random policy — (one-sided Welch t-test, p < "
+                           "0.05) on >= half its seeds"),
     ClaimRule("7.fig7.9", "result", "in a dynamic 5-junction network both HRL agents beat single PPO; HRL with "
               "pre-trained sub-policies consistently solves it, simultaneous training struggles",
               "HRL VISUAL solves; HRL SIMUL struggles; both > PPO",
               "the IQM over seeds of the final training distance orders HRL VISUAL > single PPO, HRL SIMUL > single "
-              "PPO and HRL VISUAL > HRL SIMUL, and HRL VISUAL completes the evaluation network on every seed; whether "
-              "each ordering holds at the 95 % CI level is reported",
-              precondition="some Fig. 7.9 agent learned: last fifth of its training episodes beyond its first fifth "
-                           "by more than 0.4 m (one-sided Welch t-test, p < 0.05) on >= half its seeds"),
+              "PPO and HRL VISUAL > HRL SIMUL (each checked only when one of its two agents learned), and HRL VISUAL "
+              "completes the evaluation network on every seed; whether each ordering holds at the 95 % CI level is "
+              "reported",
+              precondition="some Fig. 7.9 agent learned: the last fifth of its training episodes travels more than 0.4 m "
+                           "further than the stronger baseline (no-op or random policy) in the randomised 5-junction "
+                           "networks (one-sided Welch t-test, p < 0.05) on >= half its seeds"),
     ClaimRule("7.table7.4", "result", "distance travelled in the evaluation pipe: SRL VISUAL 2.02 m, HRL SIMUL 4.83 m, "
               "HRL VISUAL 6.60 m (completes), HUMAN 4.88 m",
               {"SRL VISUAL": 2.02, "HRL SIMUL": 4.83, "HRL VISUAL": 6.60, "HUMAN": 4.88},
               "the thesis's ordering (IQM over seeds of the evaluation distance: SRL VISUAL < HRL SIMUL < HRL VISUAL) "
               "and HRL VISUAL completing on every seed, checked as three conditions",
               precondition="the scripted expert completes the evaluation network (it is passable in our simulator) and "
-                           "some Fig. 7.9 agent learned (as for 7.fig7.9)"),
+                           "some agent's evaluation distance (IQM over seeds) beats the stronger baseline's in the "
+                           "evaluation network by 0.4 m"),
 )}
 
 
@@ -363,9 +413,10 @@ def claim_setup(prof: Ch07Profile) -> Claim:
 MIN_GAIN_M = 0.4
 
 
-def learned(rec: ExperimentRecord, cond: str) -> bool:
-    """Whether ``cond`` improved over its own untrained start by ``MIN_GAIN_M`` on at least half its seeds."""
-    hits = [improved_over_start(c, MIN_GAIN_M) for c in rec.curves(cond, "episode_distance")]
+def learned(rec: ExperimentRecord, cond: str, baseline: np.ndarray) -> bool:
+    """Whether ``cond``'s last fifth of training episodes travels ``MIN_GAIN_M`` further than the stronger baseline
+    of the same run in the same network (one-sided Welch t-test, p < 0.05), on at least half its seeds."""
+    hits = [beats_baseline(c, baseline, MIN_GAIN_M) for c in rec.curves(cond, "episode_distance")]
     return sum(hits) >= len(hits) / 2
 
 
@@ -378,70 +429,85 @@ def _iqm(rec: ExperimentRecord, cond: str, metric: str) -> Any:
     return aggregate(np.asarray(rec.per_seed(cond, metric), dtype=float))
 
 
-def claim_fig78(rec: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
+def _learned_text(learnt: dict[str, bool]) -> str:
+    return ", ".join(c for c, v in learnt.items() if v) or "none"
+
+
+def claim_fig78(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
     """7.fig7.8: visual solves the static pipe, kinematic does not, nobody solves the random one, LSTM no gain."""
-    conds = [condition(o, n) for o in OBS_SETS for n in FIG78_NETWORKS]
-    learnt = {c: learned(rec, c) for c in conds}
-    pre = {"some single-PPO learner learned (" + (", ".join(c for c, v in learnt.items() if v) or "none") + ")":
+    conds = {condition(o, n): n for o in OBS_SETS for n in FIG78_NETWORKS}
+    learnt = {c: learned(rec, c, baseline_distances(baselines, n)) for c, n in conds.items()}
+    pre = {f"some single-PPO learner beats the baselines by {MIN_GAIN_M} m ({_learned_text(learnt)})":
            any(learnt.values())}
     half = len(prof.seeds) / 2
     visual_solves = _completions(rec, "visual/static3") >= half
-    lstm = compare(rec.per_seed("visual_lstm/static3", "final_mean_distance"),
-                   rec.per_seed("visual/static3", "final_mean_distance"))
+    lstm, vis = (_iqm(rec, c, "final_mean_distance") for c in ("visual_lstm/static3", "visual/static3"))
     checks = {"visual solves static3 (completes on >= half the seeds)": visual_solves}
     negative = {"kinematic completes static3 on fewer seeds than visual":
                 _completions(rec, "kinematic/static3") < _completions(rec, "visual/static3"),
                 "no single PPO solves random3": all(_completions(rec, condition(o, "random3")) == 0 for o in OBS_SETS),
-                "LSTM gives no gain (not above visual at the 95 % CI level)": not (lstm["ordered"] and lstm["separated"])}
-    ours: dict[str, Any] = {"learned (improved over its start)": learnt}
+                f"LSTM gives no gain (IQM final distance <= visual's + {MIN_GAIN_M} m)": lstm.point <= vis.point + MIN_GAIN_M}
+    ours: dict[str, Any] = {f"learned (beats the stronger baseline by {MIN_GAIN_M} m)": learnt}
     ours.update({f"final distance {c} (m), IQM [95% CI]": str(_iqm(rec, c, "final_mean_distance")) for c in conds})
+    ours.update({f"baseline distance {n} (m)": round(float(np.mean(baseline_distances(baselines, n))), 3)
+                 for n in FIG78_NETWORKS})
     ours.update({f"completed evaluation {c} (seeds)": _completions(rec, c) for c in conds})
     ours["checks"] = checks | negative
     return CLAIM_RULES["7.fig7.8"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
                                          negative=negative, controls={"visual solves static3": visual_solves})
 
 
-def claim_fig79(rec: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
-    """7.fig7.9: both HRL agents beat single PPO in training; HRL VISUAL solves it consistently, SIMUL struggles."""
-    learnt = {a: learned(rec, a) for a in AGENTS}
-    pre = {"some Fig. 7.9 agent learned (" + (", ".join(a for a, v in learnt.items() if v) or "none") + ")":
+def claim_fig79(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
+    """7.fig7.9: both HRL agents beat single PPO in training; HRL VISUAL solves it consistently, SIMUL struggles.
+
+    An ordering "A > B" is checked only when A or B learned (beats the baselines): two agents that both learned
+    nothing are not ordered."""
+    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in AGENTS}
+    pre = {f"some Fig. 7.9 agent beats the baselines by {MIN_GAIN_M} m ({_learned_text(learnt)})":
            any(learnt.values())}
     final = {a: rec.per_seed(a, "final_mean_distance") for a in AGENTS}
     pairs = {"HRL VISUAL > single PPO": ("hrl_visual", "srl_visual"), "HRL SIMUL > single PPO": ("hrl_simul", "srl_visual"),
              "HRL VISUAL > HRL SIMUL": ("hrl_visual", "hrl_simul")}
     cmps = {k: compare(final[a], final[b]) for k, (a, b) in pairs.items()}
-    checks = {k: bool(c["ordered"]) for k, c in cmps.items()}
+    checks = {k: bool(c["ordered"]) for k, c in cmps.items() if learnt[pairs[k][0]] or learnt[pairs[k][1]]}
     checks["HRL VISUAL completes the evaluation network on every seed"] = \
         sum(bool(x) for x in rec.per_seed("hrl_visual", "eval_completed")) == len(prof.seeds)
-    ours: dict[str, Any] = {"learned (improved over its start)": learnt}
+    ours: dict[str, Any] = {f"learned (beats the stronger baseline by {MIN_GAIN_M} m)": learnt}
     ours.update({f"final training distance {a} (m), IQM [95% CI]": str(_iqm(rec, a, "final_mean_distance"))
                  for a in AGENTS})
-    ours.update({f"{k}: holds at the 95 % CI level": c["separated"] and c["ordered"] for k, c in cmps.items()})
+    ours["baseline distance random5 (m)"] = round(float(np.mean(baseline_distances(baselines, "random5"))), 3)
+    ours.update({f"{k}: holds at the 95 % CI level": c["separated"] and c["ordered"] for k, c in cmps.items()
+                 if k in checks})
+    ours["orderings not checked (neither agent learned)"] = [k for k in pairs if k not in checks] or "none"
     ours["checks"] = checks
     return CLAIM_RULES["7.fig7.9"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
-def claim_table74(rec: ExperimentRecord, expert: dict[str, Any], prof: Ch07Profile, evidence: str) -> Claim:
+def claim_table74(rec: ExperimentRecord, baselines: ExperimentRecord, expert: dict[str, Any], prof: Ch07Profile,
+                  evidence: str) -> Claim:
     """7.table7.4: distance in the evaluation network; the ordering SRL < HRL SIMUL < HRL VISUAL and HRL VISUAL done."""
     dist = {a: _iqm(rec, a, "eval_distance") for a in AGENTS}
-    learnt = {a: learned(rec, a) for a in AGENTS}
+    base = float(np.mean(baseline_distances(baselines, "eval5")))
+    beat = {a: dist[a].point >= base + MIN_GAIN_M for a in AGENTS}
     pre = {"the scripted expert completes the evaluation network": bool(expert["completed"]),
-           "some Fig. 7.9 agent learned (" + (", ".join(a for a, v in learnt.items() if v) or "none") + ")":
-           any(learnt.values())}
+           f"some agent's evaluation distance (IQM) beats the stronger baseline's ({base:.2f} m) by {MIN_GAIN_M} m "
+           f"({_learned_text(beat)})": any(beat.values())}
     checks = {"SRL VISUAL < HRL SIMUL": dist["srl_visual"].point < dist["hrl_simul"].point,
               "HRL SIMUL < HRL VISUAL": dist["hrl_simul"].point < dist["hrl_visual"].point,
               "HRL VISUAL completes (every seed)": all(rec.per_seed("hrl_visual", "eval_completed"))}
     ours: dict[str, Any] = {f"{a} (m), IQM [95% CI]": str(v) for a, v in dist.items()}
     ours["scripted expert, privileged (m)"] = round(float(expert["distance"]), 2)
+    ours["stronger baseline (no-op or random) (m)"] = round(base, 3)
     ours["checks"] = checks
     return CLAIM_RULES["7.table7.4"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
 def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78: ExperimentRecord, fig79: ExperimentRecord,
-                    expert: ExperimentRecord, figs: dict[str, str]) -> list[Claim]:
+                    expert: ExperimentRecord, baselines: ExperimentRecord, figs: dict[str, str]) -> list[Claim]:
     """The chapter's four claims, into ``claims.json``."""
-    claims = [claim_setup(prof), claim_fig78(fig78, prof, figs["fig7.8"]), claim_fig79(fig79, prof, figs["fig7.9"]),
-              claim_table74(fig79, expert.metrics("eval5"), prof, evidence_path(store.path("fig7.9")))]
+    claims = [claim_setup(prof), claim_fig78(fig78, baselines, prof, figs["fig7.8"]),
+              claim_fig79(fig79, baselines, prof, figs["fig7.9"]),
+              claim_table74(fig79, baselines, expert.metrics("eval5"), prof, evidence_path(store.path("fig7.9")))]
     store.write_claims(claims)
     return claims
 
@@ -452,7 +518,7 @@ FIGURE_NAMES = {"fig7.2": "fig7.2_pirate_model.png", "fig7.9b": "fig7.9b_evaluat
                 "table7.4": "table7.4_distance.png"}
 FIGURE_SOURCES = {"fig7.2": ("priorlib/envs/pirate/robot.py", "priorlib/envs/pirate/world.py"),
                   "fig7.9b": ("priorlib/envs/pirate/pipes.py",), "fig7.8": ("fig7.8",), "fig7.9": ("fig7.9",),
-                  "table7.4": ("fig7.9", "expert")}
+                  "table7.4": ("fig7.9", "expert", "baselines")}
 
 
 def figure_paths(profile: str) -> dict[str, Path]:
@@ -464,11 +530,10 @@ def control_modes_text() -> str:
     """Tables 7.1 and 7.2 as our env implements them: control mode of each actuator per policy."""
     from priorlib.envs.pirate.env import CONTROL_MODES
     from priorlib.envs.pirate.robot import ACTUATORS
-    lines = [f"{'policy':<12} " + " ".join(f"{a:>3}" for a in ACTUATORS)]
     short = {"velocity": "vel", "position": "pos", "off": "-"}
-    for skill in ("full", "clamp_drive", "enter_turn", "exit_turn"):
-        lines.append(f"{skill:<12} " + " ".join(f"{short[CONTROL_MODES[skill][a]]:>3}" for a in ACTUATORS))
-    return "\n".join(lines)
+    rows = [(skill, *(short[CONTROL_MODES[skill][a]] for a in ACTUATORS))
+            for skill in ("full", "clamp_drive", "enter_turn", "exit_turn")]
+    return text_table(("policy", *ACTUATORS), rows)
 
 
 def table_7_4_text(fig79: ExperimentRecord, expert: ExperimentRecord) -> str:
@@ -486,12 +551,19 @@ def table_7_4_text(fig79: ExperimentRecord, expert: ExperimentRecord) -> str:
 
 
 def fig78_text(rec: ExperimentRecord) -> str:
-    """Per observation set and network: final training distance, evaluation distance and completions."""
+    """Per observation set and network: final training and evaluation distance (IQM [95 % CI]) and completions."""
     rows = []
     for o in OBS_SETS:
         for n in FIG78_NETWORKS:
             c = condition(o, n)
-            rows.append((o, n, rec.mean_over_seeds(c, "final_mean_distance"), rec.mean_over_seeds(c, "eval_distance"),
+            rows.append((o, n, str(_iqm(rec, c, "final_mean_distance")), str(_iqm(rec, c, "eval_distance")),
                          f"{sum(rec.per_seed(c, 'eval_completed'))}/{sum(rec.per_seed(c, 'eval_runs'))}"))
-    return text_table(("observations", "network", "final train distance (m)", "eval distance (m)", "completed"),
-                      rows, ("", "", ".3f", ".3f", ""), align="<<>>>")
+    return text_table(("observations", "network", "final train distance (m), IQM [95% CI]",
+                       "eval distance (m), IQM [95% CI]", "completed"), rows, align="<<>>>")
+
+
+def baselines_text(baselines: ExperimentRecord) -> str:
+    """Distance per episode of the no-op and the random policy in each network (mean over its episodes)."""
+    rows = [(n, *(baselines.metrics(UnitKey(condition(p, n)))["mean_distance"] for p in BASELINE_POLICIES),
+             len(baselines.curve(UnitKey(condition("noop", n)), "distance"))) for n in BASELINE_NETWORKS]
+    return text_table(("network", "no-op (m)", "random (m)", "episodes"), rows, ("", ".3f", ".3f", "d"))

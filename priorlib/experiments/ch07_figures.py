@@ -3,13 +3,13 @@ of the observation sets (Fig. 7.8) and of HRL vs single PPO (Fig. 7.9), and Tabl
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.plotting import PALETTE, savefig, use_house_style
+from priorlib.stats import aggregate, band_label, curve_band
 from priorlib.report.store import UnitKey, condition
 
 LABELS = {"kinematic": "kinematic", "visual": "visual", "visual_lstm": "visual + LSTM", "srl_visual": "SRL VISUAL",
@@ -84,11 +84,13 @@ def _plot_curves(ax, rec, groups: dict[str, list[str]], total: int, bins: int = 
     x = 0.5 * (grid[1:] + grid[:-1])
     for name, keys in groups.items():
         y = _binned(rec, keys, grid)
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)     # bins without a finished episode stay empty
-            mean, sd = np.nanmean(y, axis=0), np.nanstd(y, axis=0)
-        ax.plot(x, mean, color=COLORS[name], label=LABELS[name])
-        ax.fill_between(x, mean - sd, mean + sd, color=COLORS[name], alpha=0.2)
+        mean, lo, hi = np.full(len(x), np.nan), np.full(len(x), np.nan), np.full(len(x), np.nan)
+        for b in range(len(x)):                      # bins without a finished episode on some seed use the others
+            v = y[:, b][np.isfinite(y[:, b])]
+            if len(v):
+                mean[b], lo[b], hi[b] = (float(a[0]) for a in curve_band(v[:, None]))
+        ax.plot(x, mean, "o-", ms=3, color=COLORS[name], label=LABELS[name])   # markers: bins with episodes
+        ax.fill_between(x, lo, hi, color=COLORS[name], alpha=0.2)
     ax.set_xlabel("training steps (20 Hz)")
     ax.set_ylabel("distance per episode (m) = return of Eq. 7.1")
 
@@ -101,8 +103,9 @@ def fig7_8(rec, seeds, total: int, path: Path) -> plt.Figure:
                                                              "(b) randomised 3-junction networks")):
         _plot_curves(ax, rec, {o: [UnitKey(condition(o, net), s) for s in seeds] for o in ("kinematic", "visual",
                                                                                              "visual_lstm")}, total)
-        ax.set_title(f"{title}: mean ± 1 sd over {len(seeds)} seeds", fontsize=9)
+        ax.set_title(f"{title}\n{band_label(len(seeds))}", fontsize=9)
     axes[0].legend(fontsize=8)
+    axes[1].set_ylabel("")                        # the panels share the y axis
     savefig(fig, path)
     return fig
 
@@ -113,8 +116,8 @@ def fig7_9(rec, seeds, total: int, path: Path) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     _plot_curves(ax, rec, {a: [UnitKey(a, s) for s in seeds] for a in ("srl_visual", "hrl_simul", "hrl_visual")},
                  total)
-    ax.set_title(f"HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks): mean ± 1 sd over "
-                 f"{len(seeds)} seeds", fontsize=9)
+    ax.set_title(f"HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks)\n{band_label(len(seeds))}",
+                 fontsize=9)
     ax.legend(fontsize=8)
     savefig(fig, path)
     return fig
@@ -128,8 +131,8 @@ def table7_4_bars(rec, seeds, expert_distance: float, thesis: dict[str, float], 
     x = np.arange(len(agents) + 1)
     ours = [rec.per_seed(a, "eval_distance", seeds) for a in agents] + [[expert_distance]]
     ax.bar(x - 0.2, [thesis[a] for a in agents] + [thesis["human"]], 0.4, color="0.75", label="thesis")
-    ax.bar(x + 0.2, [np.mean(o) for o in ours], 0.4, color=[COLORS[a] for a in agents] + [COLORS["expert"]],
-           label="ours (mean over seeds)")
+    ax.bar(x + 0.2, [aggregate(np.asarray(o, dtype=float)).point for o in ours], 0.4,
+           color=[COLORS[a] for a in agents] + [COLORS["expert"]], label="ours (IQM over seeds; dots: each seed)")
     for i, o in enumerate(ours):
         ax.scatter(np.full(len(o), x[i] + 0.2), o, color="k", s=10, zorder=3)
     ax.set_xticks(x, [LABELS[a] for a in agents] + ["HUMAN (thesis) /\nscripted expert (ours)"], fontsize=8)

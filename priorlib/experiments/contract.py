@@ -29,12 +29,12 @@ from priorlib.paths import REPO_ROOT, repo_relative
 from priorlib.profiles import PROFILE_NAMES
 from priorlib.report.claims import Claim, ClaimRule, claims_text
 from priorlib.report.manifest import record_figures
-from priorlib.report.store import ExperimentRecord, ResultStore, UnitKey, condition, default_workers
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition, default_workers
 from priorlib.report.text import text_table
 from priorlib.report.thesis_claims import thesis_rows
 
-__all__ = ["Claim", "ClaimRule", "ExperimentRecord", "ResultStore", "UnitKey", "check_chapter", "claims_text",
-           "condition", "default_workers", "evidence_path", "improved_over_start", "publish_figures", "relative", "text_table"]
+__all__ = ["Claim", "ClaimRule", "ExperimentRecord", "ResultStore", "Unit", "UnitKey", "check_chapter", "claims_text",
+           "condition", "default_workers", "evidence_path", "beats_baseline", "publish_figures", "relative", "text_table"]
 
 #: Names every chapter module defines.
 REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "figure_paths", "FIGURE_SOURCES", "CLAIM_RULES")
@@ -42,20 +42,20 @@ REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "figure_paths
 relative = repo_relative
 
 
-def improved_over_start(curve: Any, margin: float, fraction: float = 0.2, alpha: float = 0.05) -> bool:
-    """Whether a per-episode training curve ends better than it starts by more than ``margin``: the mean of its
-    last ``fraction`` of episodes exceeds that of its first ``fraction`` (the untrained policy: a baseline of the
-    same run) plus ``margin``, in a one-sided Welch t-test at level ``alpha``. Fewer than 2 episodes in either
-    part: False."""
+def beats_baseline(curve: Any, baseline: Any, margin: float, fraction: float = 0.2, alpha: float = 0.05) -> bool:
+    """Whether a learner's per-episode training curve ends better than a baseline of the same run (a policy that
+    learns nothing, in the same task) by more than ``margin``: its last ``fraction`` of episodes minus ``margin``
+    exceeds the baseline's episodes in a one-sided Welch t-test at level ``alpha``. Fewer than 2 episodes on
+    either side: False."""
     from scipy import stats
 
-    y = np.asarray(curve, dtype=float)
+    if not 0 < fraction <= 1:
+        raise ValueError(f"fraction must lie in (0, 1], got {fraction}")
+    y, first = np.asarray(curve, dtype=float), np.asarray(baseline, dtype=float)
     k = int(len(y) * fraction)
-    if not 0 < fraction <= 0.5:
-        raise ValueError(f"fraction must lie in (0, 0.5], got {fraction}")
-    if k < 2:
+    if k < 2 or len(first) < 2:
         return False
-    first, last = y[:k], y[-k:] - margin
+    last = y[-k:] - margin
     if np.all(first == first[0]) and np.all(last == last[0]):
         return bool(last[0] > first[0])
     return bool(stats.ttest_ind(last, first, equal_var=False, alternative="greater").pvalue < alpha)
@@ -114,6 +114,9 @@ def check_chapter(module: ModuleType) -> list[str]:
     if set(paths) != set(names):
         problems.append("figure_paths('smoke') does not give every figure of FIGURE_NAMES")
     known = {r.id: r for r in thesis_rows()}
+    mine = {cid for cid, r in known.items() if r.chapter == module.CHAPTER}
+    if mine - set(module.CLAIM_RULES):
+        problems.append(f"rows of claims.md without a rule: {sorted(mine - set(module.CLAIM_RULES))}")
     for cid, rule in module.CLAIM_RULES.items():
         if not isinstance(rule, ClaimRule) or rule.id != cid:
             problems.append(f"CLAIM_RULES[{cid!r}] is not a ClaimRule with that id")

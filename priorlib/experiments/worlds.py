@@ -14,10 +14,10 @@ import numpy as np
 
 import priorlib.envs  # noqa: F401  (registers the ids)
 from priorlib.envs.maps import available_maps, load_map
-from priorlib.paths import figure_files, repo_relative
+from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 from priorlib.report import ExperimentRecord, ResultStore
-from priorlib.report.store import UnitKey
+from priorlib.report.store import Unit, UnitKey
 from priorlib.report.text import text_table
 
 CHAPTER = "worlds"
@@ -121,13 +121,11 @@ def run_maps(store: ResultStore, prof: WorldsProfile) -> ExperimentRecord:
 
 def maps_table(maps: ExperimentRecord) -> str:
     """A fixed-width table of the maps."""
-    lines = [f"{'map':<11} {'size (m)':>10} {'area m²':>8} {'free m²':>8} {'walls':>5} {'obst':>4}  source"]
-    for name, m in maps.units.items():
-        w, h = m["size_m"]
-        lines.append(f"{name:<11} {w:>4.1f} x {h:<4.1f} {m['interior_area_m2']:>8.1f} {m['free_area_m2']:>8.2f} "
-                     f"{m['walls']:>5d} {m['boxes'] + m['cylinders']:>4d}  {m['source']}"
-                     + (" (reconstruction)" if m["reconstruction"] else ""))
-    return "\n".join(lines)
+    rows = [(name, f"{m['size_m'][0]:.1f} x {m['size_m'][1]:.1f}", m["interior_area_m2"], m["free_area_m2"], m["walls"],
+             m["boxes"] + m["cylinders"], m["source"] + (" (reconstruction)" if m["reconstruction"] else ""))
+            for name, m in maps.units.items()]
+    return text_table(("map", "size (m)", "area m²", "free m²", "walls", "obst", "source"), rows,
+                      ("", "", ".1f", ".2f", "d", "d", ""), align="<>>>>><")
 
 
 # ---- the pybullet twin beside the 2-D world -----------------------------------------------------
@@ -143,15 +141,11 @@ def _open_loop_actions(seed: int, steps: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class TwinUnit:
+class TwinUnit(Unit):
     """One open-loop drive in both worlds: a seed (of the commands) and its length in control steps."""
 
     seed: int
     steps: int
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey("", self.seed)
 
 
 def twin_drive(seed: int, steps: int) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -224,5 +218,3 @@ def twin_table(rec: ExperimentRecord) -> str:
                        "LiDAR RMSE median/max (m)", "camera |diff|"), rows, ("", "", ".2f", ".2f", ".3f", "", ".1f"),
                       align=">>>>>>>")
 
-
-relative = repo_relative

@@ -19,7 +19,7 @@ from priorlib.envs.maps import load_map
 from priorlib.planning.frontier import explore
 from priorlib.planning.tour import tour
 from priorlib.report import ExperimentRecord, ResultStore
-from priorlib.report.store import UnitKey, condition
+from priorlib.report.store import Unit, UnitKey, condition
 from priorlib.report.text import text_table
 from priorlib.slam import Mapper, RBPFConfig, SlamConfig
 from priorlib.slam.evaluation import replay
@@ -51,17 +51,15 @@ def slam_config(map_name: str, mode: str, particles: int) -> SlamConfig:
 
 
 @dataclass(frozen=True)
-class DriveUnit:
+class DriveUnit(Unit):
     """One logged drive: a map, a seed, its length in control steps and the RBPF's particles."""
+
+    condition_fields = ("map",)
 
     map: str
     seed: int
     steps: int
     particles: int
-
-    @property
-    def key(self) -> UnitKey:
-        return UnitKey(self.map, self.seed)
 
 
 @dataclass(frozen=True)

@@ -72,11 +72,13 @@ def judge(checks: dict[str, bool], preconditions: dict[str, bool] | None = None,
     if failed_pre:
         return "inconclusive", "precondition failed: " + "; ".join(failed_pre)
     counted, notes = dict(checks), []
+    dropped = False
     if negative:
         failed_ctl = [k for k, v in (controls or {}).items() if not v]
         if controls and not failed_ctl:
             counted.update(negative)
         else:
+            dropped = True
             why = "; ".join(failed_ctl) if failed_ctl else "no positive control"
             notes.append(f"negative checks not counted ({', '.join(negative)}): positive control failed: {why}")
     if not counted:
@@ -84,7 +86,10 @@ def judge(checks: dict[str, bool], preconditions: dict[str, bool] | None = None,
     failed = [k for k, v in counted.items() if not v]
     if failed:
         notes.insert(0, "failed: " + "; ".join(failed))
-    return verdict_from_checks(counted), "; ".join(notes)
+    verdict = verdict_from_checks(counted)
+    if dropped and verdict == "reproduced":      # half of the claim was never tested
+        verdict = "partial"
+    return verdict, "; ".join(notes)
 
 
 @dataclass(frozen=True)
@@ -107,7 +112,10 @@ class ClaimRule:
     def judge(self, ours: Any, checks: dict[str, bool], evidence: str, profile: str, seeds: Any = (),
               preconditions: dict[str, bool] | None = None, negative: dict[str, bool] | None = None,
               controls: dict[str, bool] | None = None) -> Claim:
-        """The evaluated claim (see :func:`judge`); ``ours`` is what we measured."""
+        """The evaluated claim (see :func:`judge`); ``ours`` is what we measured. A result row must be judged with
+        its precondition(s): ValueError otherwise."""
+        if self.kind == "result" and not preconditions:
+            raise ValueError(f"result claim {self.id} judged without its precondition ({self.precondition!r})")
         verdict, reason = judge(checks, preconditions, negative, controls)
         return Claim(self.id, self.statement, self.thesis, ours, verdict, evidence, profile, [int(s) for s in seeds],
                      rule=self.rule, kind=self.kind, precondition=self.precondition, reason=reason)

@@ -62,21 +62,26 @@ def _rows(profile: str, results_dir: Path) -> tuple[list[dict[str, Any]], list[d
     for chapter, doc in docs.items():
         commit = doc.get("provenance", {}).get("git", {}).get("commit", "unknown")[:10]
         for c in doc["claims"]:
+            if "kind" not in c:
+                raise ValueError(f"claims of {chapter} ({profile}) predate claim kinds: rerun the chapter "
+                                 f"(python -m priorlib run {chapter} --profile {profile})")
+            if c["id"] in evaluated:
+                raise ValueError(f"claim {c['id']} is evaluated by both {evaluated[c['id']][0]} and {chapter}")
             evaluated[c["id"]] = (chapter, c, commit)
     thesis = thesis_rows()
     known = {r.id for r in thesis}
     rows = []
     for r in thesis:
         chapter, c, commit = evaluated.get(r.id, (r.chapter, None, ""))
-        kind = (c.get("kind") if c else None) or ("setup" if r.kind == "setup" else "result")
+        kind = c["kind"] if c else ("setup" if r.kind == "setup" else "result")
         rows.append({"id": r.id, "chapter": chapter, "kind": kind, "text": r.text, "claim": c, "commit": commit})
-    own = [{"id": cid, "chapter": ch, "kind": c.get("kind", "result"), "text": c["statement"], "claim": c, "commit": commit}
+    own = [{"id": cid, "chapter": ch, "kind": c["kind"], "text": c["statement"], "claim": c, "commit": commit}
            for cid, (ch, c, commit) in evaluated.items() if cid not in known]
     return rows, own
 
 
 def _table(rows: list[dict[str, Any]], figures_dir: Path, profile: str, results_dir: Path) -> list[str]:
-    out = ["| id | thesis | ours | verdict | why | evidence | profile · commit |", "|---|---|---|---|---|---|---|"]
+    out = ["| id | thesis | ours | verdict | why | evidence | profile · judged at |", "|---|---|---|---|---|---|---|"]
     for r in rows:
         c = r["claim"]
         if c is None:

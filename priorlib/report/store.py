@@ -15,10 +15,12 @@ import io
 import json
 import math
 import os
+import re
 import tempfile
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import ClassVar
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -48,11 +50,26 @@ class UnitKey:
             raise TypeError(f"seed must be an integer or None, got {self.seed!r}")
         if self.seed is None and not self.condition:
             raise ValueError("a unit needs a condition, a seed or both")
+        if re.fullmatch(r"(.*/)?seed\d+", self.condition):
+            raise ValueError(f"condition {self.condition!r} ends like a seed; its key would collide with a seeded unit's")
 
     def __str__(self) -> str:
         if self.seed is None:
             return self.condition
         return f"{self.condition}/seed{self.seed}" if self.condition else f"seed{self.seed}"
+
+
+@dataclass(frozen=True)
+class Unit:
+    """Base of a unit spec (a small frozen dataclass): its ``key`` is the condition made of the fields named in
+    ``condition_fields``, and its ``seed`` field if it has one."""
+
+    condition_fields: ClassVar[tuple[str, ...]] = ()
+
+    @property
+    def key(self) -> UnitKey:
+        parts = tuple(str(getattr(self, f)) for f in self.condition_fields)
+        return UnitKey(condition(*parts) if parts else "", getattr(self, "seed", None))
 
 
 def condition(*parts: str) -> str:
@@ -166,6 +183,7 @@ class ExperimentRecord:
             self.discarded_stale = True  # other parameters: the old units are not results of this run
             return
         self.units = old.get("units", {})
+        self.summary = old.get("summary")
         self.unit_wall_s = old["provenance"].get("unit_wall_time_s", {})
         self.unit_commit = old["provenance"].get("unit_commit", {})
         if self.npz_path.exists():
@@ -294,13 +312,20 @@ class ResultStore:
             return
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
+        failed: BaseException | None = None
         with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
             futures = {k: pool.submit(_timed, fn, spec) for k, spec in todo.items()}
             for key, fut in futures.items():
-                (metrics, curves), wall = fut.result()
+                try:
+                    (metrics, curves), wall = fut.result()
+                except Exception as e:  # noqa: BLE001 - keep the others' results, then raise the first failure
+                    failed = failed or e
+                    continue
                 record.add(key, metrics, curves, wall)
                 if progress is not None:
                     progress.update(1)
+        if failed is not None:
+            raise failed
 
 
 def _timed(fn: Any, spec: Any) -> tuple[Any, float]:

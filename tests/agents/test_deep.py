@@ -87,3 +87,30 @@ def test_bad_agent_configs_are_refused():
         AgentConfig("td3", net_arch=(8, 8), critic_action_layer=2)
     with pytest.raises(ValueError, match="unknown agent parameter"):
         AgentConfig.from_kwargs(algo="ppo", lr=1e-3)
+
+
+def test_ppo_options_schedules_extractors_and_recurrence():
+    import gymnasium as gym
+    from sb3_contrib import RecurrentPPO
+
+    from priorlib.agents.extractors import SharedTanhLayer
+    from priorlib.agents.training import evaluate
+
+    env = gym.make("CartPole-v1")
+    lin = make_agent(AgentConfig("ppo", learning_rate=1e-3, clip_range=0.2, schedule="linear", n_steps=64,
+                                 batch_size=32, features_extractor="shared_tanh"), env, seed=0)
+    assert lin.lr_schedule(1.0) == pytest.approx(1e-3) and lin.lr_schedule(0.25) == pytest.approx(2.5e-4)
+    assert lin.clip_range(0.5) == pytest.approx(0.1)
+    assert isinstance(lin.policy.features_extractor, SharedTanhLayer)
+    rec = make_agent(AgentConfig("ppo", recurrent=True, lstm_hidden_size=16, n_steps=32, batch_size=32), env, seed=0)
+    assert isinstance(rec, RecurrentPPO) and rec.policy.lstm_actor.hidden_size == 16
+    ev = evaluate(rec, env, 2, seed=3, info_keys=())
+    assert ev["episodes"] == 2 and len(ev["outcomes"]) == 2 and len(ev["lengths"]) == 2
+    with pytest.raises(KeyError, match="no 'distance'"):
+        evaluate(rec, env, 1, info_keys=("distance",))
+    with pytest.raises(ValueError, match="unknown features_extractor 'resnet'"):
+        AgentConfig("ppo", features_extractor="resnet")
+    with pytest.raises(ValueError, match="clip_range applies to PPO only"):
+        AgentConfig("dqn", clip_range=0.2)
+    with pytest.raises(ValueError, match="unknown schedule 'cosine'"):
+        AgentConfig("ppo", schedule="cosine")

@@ -17,6 +17,14 @@ class FakeRecord:
         return [self._c[cond] for _ in self.seeds]
 
 
+class FakeBaselines:
+    """The no-op and random policies' episode distances: about 0 m in every network."""
+
+    def curve(self, key, name):
+        return np.array([0.0, 0.01, -0.01, 0.0]) + (0.02 if key.condition.startswith("random") else 0.0)
+
+
+BASE = FakeBaselines()
 LEARNS = np.r_[np.zeros(20) + np.linspace(0, 0.01, 20), np.full(20, 3.0) + np.linspace(0, 0.1, 20)]
 FLAT = np.linspace(0.0, 0.01, 40)
 
@@ -56,22 +64,22 @@ def test_fig79_and_table74_rules():
     thesis_like = fig79_record({"srl_visual": 1.0, "hrl_simul": 3.0, "hrl_visual": 5.0},
                                {"srl_visual": 2.0, "hrl_simul": 4.8, "hrl_visual": 6.6},
                                {"srl_visual": False, "hrl_simul": False, "hrl_visual": True}, LEARNS)
-    assert ch07.claim_fig79(thesis_like, prof, "x").verdict == "reproduced"
-    assert ch07.claim_table74(thesis_like, {"distance": 6.0, "completed": True}, prof, "x").verdict == "reproduced"
+    assert ch07.claim_fig79(thesis_like, BASE, prof, "x").verdict == "reproduced"
+    assert ch07.claim_table74(thesis_like, BASE, {"distance": 6.0, "completed": True}, prof, "x").verdict == "reproduced"
     # the same numbers with learning curves that never improve: nothing learned, so nothing to judge
     flat = fig79_record({"srl_visual": 1.0, "hrl_simul": 3.0, "hrl_visual": 5.0},
                         {"srl_visual": 2.0, "hrl_simul": 4.8, "hrl_visual": 6.6},
                         {"srl_visual": False, "hrl_simul": False, "hrl_visual": True}, FLAT)
-    c = ch07.claim_fig79(flat, prof, "x")
-    assert c.verdict == "inconclusive" and "learned (none)" in c.reason
+    c = ch07.claim_fig79(flat, BASE, prof, "x")
+    assert c.verdict == "inconclusive" and "(none)" in c.reason
     # learners that learned but in the wrong order: not reproduced
     wrong = fig79_record({"srl_visual": 5.0, "hrl_simul": 3.0, "hrl_visual": 1.0},
                          {"srl_visual": 6.0, "hrl_simul": 4.0, "hrl_visual": 1.0},
                          {a: False for a in ch07.AGENTS}, LEARNS)
-    assert ch07.claim_fig79(wrong, prof, "x").verdict == "not_reproduced"
-    assert ch07.claim_table74(wrong, {"distance": 6.0, "completed": True}, prof, "x").verdict == "not_reproduced"
+    assert ch07.claim_fig79(wrong, BASE, prof, "x").verdict == "not_reproduced"
+    assert ch07.claim_table74(wrong, BASE, {"distance": 6.0, "completed": True}, prof, "x").verdict == "not_reproduced"
     # an evaluation network the expert cannot pass cannot test the distances
-    assert ch07.claim_table74(thesis_like, {"distance": 0.7, "completed": False}, prof, "x").verdict == "inconclusive"
+    assert ch07.claim_table74(thesis_like, BASE, {"distance": 0.7, "completed": False}, prof, "x").verdict == "inconclusive"
 
 
 def fig78_record(visual_completes, curve=LEARNS, lstm_final=2.0):
@@ -87,11 +95,22 @@ def fig78_record(visual_completes, curve=LEARNS, lstm_final=2.0):
 
 def test_fig78_negative_checks_count_only_with_the_positive_control():
     prof = ch07.make_profile("smoke", seeds=[0, 1])
-    ok = ch07.claim_fig78(fig78_record(True), prof, "x")
+    ok = ch07.claim_fig78(fig78_record(True), BASE, prof, "x")
     assert ok.verdict == "reproduced", ok.reason
     # visual does not solve the static pipe: the negative checks are not counted, the positive one fails
-    no_control = ch07.claim_fig78(fig78_record(False), prof, "x")
+    no_control = ch07.claim_fig78(fig78_record(False), BASE, prof, "x")
     assert no_control.verdict == "not_reproduced" and "positive control failed" in no_control.reason
     # an LSTM clearly above visual is a gain: partial
-    assert ch07.claim_fig78(fig78_record(True, lstm_final=9.0), prof, "x").verdict == "partial"
-    assert ch07.claim_fig78(fig78_record(True, curve=FLAT), prof, "x").verdict == "inconclusive"
+    assert ch07.claim_fig78(fig78_record(True, lstm_final=9.0), BASE, prof, "x").verdict == "partial"
+    assert ch07.claim_fig78(fig78_record(True, curve=FLAT), BASE, prof, "x").verdict == "inconclusive"
+
+
+def test_fig79_orders_only_pairs_with_a_learner():
+    prof = ch07.make_profile("smoke", seeds=[0, 1])
+    m = {a: {"final_mean_distance": d, "eval_distance": d, "eval_completed": False}
+         for a, d in (("srl_visual", 0.2), ("hrl_simul", 3.0), ("hrl_visual", 0.1))}
+    rec = FakeRecord(m, {"srl_visual": FLAT, "hrl_simul": LEARNS, "hrl_visual": FLAT})
+    c = ch07.claim_fig79(rec, BASE, prof, "x")
+    assert "HRL VISUAL > single PPO" not in c.ours["checks"]          # neither learned: not ordered
+    assert c.ours["checks"]["HRL SIMUL > single PPO"] is True
+    assert c.verdict == "partial"
