@@ -386,8 +386,8 @@ CLAIM_RULES = {r.id: r for r in (
               "the thesis's ordering (IQM over seeds of the evaluation distance: SRL VISUAL < HRL SIMUL < HRL VISUAL) "
               "and HRL VISUAL completing on every seed, checked as three conditions",
               precondition="the scripted expert completes the evaluation network (it is passable in our simulator) and "
-                           "some agent's evaluation distance (IQM over seeds) beats the stronger baseline's in the "
-                           "evaluation network by 0.4 m"),
+                           "some Fig. 7.9 agent learned in training, as for 7.fig7.9 (an evaluation is one deterministic "
+                           "episode per seed: on its own it cannot show learning)"),
 )}
 
 
@@ -488,10 +488,10 @@ def claim_table74(rec: ExperimentRecord, baselines: ExperimentRecord, expert: di
     """7.table7.4: distance in the evaluation network; the ordering SRL < HRL SIMUL < HRL VISUAL and HRL VISUAL done."""
     dist = {a: _iqm(rec, a, "eval_distance") for a in AGENTS}
     base = float(np.mean(baseline_distances(baselines, "eval5")))
-    beat = {a: dist[a].point >= base + MIN_GAIN_M for a in AGENTS}
+    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in AGENTS}
     pre = {"the scripted expert completes the evaluation network": bool(expert["completed"]),
-           f"some agent's evaluation distance (IQM) beats the stronger baseline's ({base:.2f} m) by {MIN_GAIN_M} m "
-           f"({_learned_text(beat)})": any(beat.values())}
+           f"some Fig. 7.9 agent beats the baselines by {MIN_GAIN_M} m in training ({_learned_text(learnt)})":
+           any(learnt.values())}
     checks = {"SRL VISUAL < HRL SIMUL": dist["srl_visual"].point < dist["hrl_simul"].point,
               "HRL SIMUL < HRL VISUAL": dist["hrl_simul"].point < dist["hrl_visual"].point,
               "HRL VISUAL completes (every seed)": all(rec.per_seed("hrl_visual", "eval_completed"))}

@@ -114,3 +114,11 @@ def test_fig79_orders_only_pairs_with_a_learner():
     assert "HRL VISUAL > single PPO" not in c.ours["checks"]          # neither learned: not ordered
     assert c.ours["checks"]["HRL SIMUL > single PPO"] is True
     assert c.verdict == "partial"
+
+
+def test_table74_needs_learning_in_training_not_one_lucky_evaluation():
+    prof = ch07.make_profile("smoke", seeds=[0, 1])
+    lucky = fig79_record({a: 0.0 for a in ch07.AGENTS}, {"srl_visual": 1.45, "hrl_simul": 0.3, "hrl_visual": -0.3},
+                         {a: False for a in ch07.AGENTS}, FLAT)
+    c = ch07.claim_table74(lucky, BASE, {"distance": 6.0, "completed": True}, prof, "x")
+    assert c.verdict == "inconclusive" and "in training (none)" in c.reason
