@@ -27,7 +27,7 @@ from priorlib.mdp.env import FiniteMDPEnv
 from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 from priorlib.report import Claim, ResultStore
-from priorlib.stats import aggregate, compare
+from priorlib.stats import Interval, aggregate, compare
 from priorlib.srl import SRLConfig, collect_random, encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
 from priorlib.srl import losses as L
 
@@ -463,7 +463,8 @@ def claim_ex3_3(shaping: ExperimentRecord, prof: Ch03Profile, evidence: str) -> 
         checks[f"{lr}: dense IQM < sparse IQM"] = bool(cmp["ordered"])
         ours[lr] = {"episodes to convergence, IQM [95% CI]": {k: str(aggregate(conv[k])) for k in GRID_REWARDS},
                     "per seed": {k: conv[k].tolist() for k in GRID_REWARDS},
-                    "CIs separate": cmp["separated"], "P(dense faster)": cmp["probability_of_improvement"]}
+                    "CIs separate": cmp["separated"],
+                    "P(dense faster) [95% CI]": str(Interval(**cmp["probability_of_improvement"]))}
     return CLAIM_RULES["3.ex3.3"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
