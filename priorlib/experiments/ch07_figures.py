@@ -90,9 +90,17 @@ def _plot_curves(ax, rec, groups: dict[str, list[str]], total: int, bins: int = 
             if len(v):
                 mean[b], lo[b], hi[b] = (float(a[0]) for a in curve_band(v[:, None]))
         ax.plot(x, mean, "o-", ms=3, color=COLORS[name], label=LABELS[name])   # markers: bins with episodes
-        ax.fill_between(x, lo, hi, color=COLORS[name], alpha=0.2)
+        if len(keys) >= 3:
+            ax.fill_between(x, lo, hi, color=COLORS[name], alpha=0.2)
+        else:       # a 95 % interval from 2 seeds spans ±12.7 standard errors: show the seeds instead
+            for row in y:
+                ax.plot(x, row, "-", lw=0.7, alpha=0.5, color=COLORS[name])
     ax.set_xlabel("training steps (20 Hz)")
     ax.set_ylabel("distance per episode (m) = return of Eq. 7.1")
+
+
+def _band_text(n: int) -> str:
+    return band_label(n) if n >= 3 else f"mean (thick) and each of the {n} seeds (thin)"
 
 
 def fig7_8(rec, seeds, total: int, path: Path) -> plt.Figure:
@@ -103,7 +111,7 @@ def fig7_8(rec, seeds, total: int, path: Path) -> plt.Figure:
                                                              "(b) randomised 3-junction networks")):
         _plot_curves(ax, rec, {o: [UnitKey(condition(o, net), s) for s in seeds] for o in ("kinematic", "visual",
                                                                                              "visual_lstm")}, total)
-        ax.set_title(f"{title}\n{band_label(len(seeds))}", fontsize=9)
+        ax.set_title(f"{title}\n{_band_text(len(seeds))}", fontsize=9)
     axes[0].legend(fontsize=8)
     axes[1].set_ylabel("")                        # the panels share the y axis
     savefig(fig, path)
@@ -116,7 +124,7 @@ def fig7_9(rec, seeds, total: int, path: Path) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     _plot_curves(ax, rec, {a: [UnitKey(a, s) for s in seeds] for a in ("srl_visual", "hrl_simul", "hrl_visual")},
                  total)
-    ax.set_title(f"HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks)\n{band_label(len(seeds))}",
+    ax.set_title(f"HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks)\n{_band_text(len(seeds))}",
                  fontsize=9)
     ax.legend(fontsize=8)
     savefig(fig, path)
