@@ -23,7 +23,7 @@ def _padded(curves: list[np.ndarray]) -> np.ndarray:
 def shaping_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
     """Fig. 3.13: reward along the optimal path for both rewards; and greedy path length against episodes."""
     use_house_style()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), layout="constrained")
     ax = axes[0]
     for kind, colour in (("sparse", PALETTE[0]), ("dense", PALETTE[1])):
         r = ch03.optimal_path_rewards(kind)
@@ -53,7 +53,7 @@ def shaping_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
 def control_figure(path: Path, rec: Any, seeds: tuple[int, ...]) -> plt.Figure:
     """Episode return against timesteps for DQN and PPO on CartPole-v1 and DDPG and TD3 on Pendulum-v1."""
     use_house_style()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), layout="constrained")
     for ax, algos, env in ((axes[0], ("dqn", "ppo"), "CartPole-v1"), (axes[1], ("ddpg", "td3"), "Pendulum-v1")):
         for k, algo in enumerate(algos):
             steps = max(rec.per_seed(algo, "steps", seeds))
