@@ -39,7 +39,7 @@ from priorlib.mdp import (
     thesis_gridworld,
     value_iteration,
 )
-from priorlib.experiments.contract import ClaimRule, ExperimentRecord, Unit, UnitKey, relative, text_table
+from priorlib.experiments.contract import ClaimRule, ExperimentRecord, Unit, UnitKey, text_table
 from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 from priorlib.report import Claim, ResultStore

@@ -19,7 +19,7 @@ import priorlib.envs  # noqa: F401  (registers the navigation ids)
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.tabular import q_learning
 from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train
-from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition, relative,
+from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition,
                                            text_table)
 from priorlib.mdp import FiniteMDP, GridWorld, OneHot, greedy_path_length
 from priorlib.mdp import shortest_path as bfs_shortest_path

@@ -15,7 +15,7 @@ import numpy as np
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.training import NoopPolicy, RandomPolicy, evaluate
 from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition, evidence_path,
-                                           beats_baseline, relative, text_table)
+                                           beats_baseline, text_table)
 from priorlib.paths import figure_files
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 from priorlib.report import Claim, ResultStore

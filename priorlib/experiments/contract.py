@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -51,14 +51,14 @@ def beats_baseline(curve: Any, baseline: Any, margin: float, fraction: float = 0
 
     if not 0 < fraction <= 1:
         raise ValueError(f"fraction must lie in (0, 1], got {fraction}")
-    y, first = np.asarray(curve, dtype=float), np.asarray(baseline, dtype=float)
+    y, base = np.asarray(curve, dtype=float), np.asarray(baseline, dtype=float)
     k = int(len(y) * fraction)
-    if k < 2 or len(first) < 2:
+    if k < 2 or len(base) < 2:
         return False
     last = y[-k:] - margin
-    if np.all(first == first[0]) and np.all(last == last[0]):
-        return bool(last[0] > first[0])
-    return bool(stats.ttest_ind(last, first, equal_var=False, alternative="greater").pvalue < alpha)
+    if np.all(base == base[0]) and np.all(last == last[0]):     # no spread on either side: compare the values
+        return bool(last[0] > base[0])
+    return bool(stats.ttest_ind(last, base, equal_var=False, alternative="greater").pvalue < alpha)
 
 
 def evidence_path(path: Path) -> str:

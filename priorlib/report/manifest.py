@@ -10,7 +10,6 @@ profile go to ``figures/manifest.json``; other profiles to ``figures/<profile>/m
 from __future__ import annotations
 
 import hashlib
-import threading
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -18,9 +17,6 @@ from typing import Any
 from priorlib.paths import FIGURES_DIR, PUBLISHED_PROFILE, REPO_ROOT
 from priorlib.report.provenance import git_commit
 from priorlib.report.store import ResultStore, read_json, write_json
-
-_LOCK = threading.Lock()
-
 
 def manifest_path(profile: str, figures_dir: Path = FIGURES_DIR) -> Path:
     """Where the manifest of ``profile``'s figures lives."""
@@ -67,12 +63,11 @@ def record_figures(store: ResultStore, figures: Mapping[str, Path], sources: Map
                               "sources": [_source(store, s) for s in sources[key]],
                               "drawn_at_commit": commit["commit"], "code_dirty": commit["dirty"],
                               "sha256": hashlib.sha256(png.read_bytes()).hexdigest()}
-    path = manifest_path(store.profile, figures_dir)
-    with _LOCK:
-        doc = read_json(path) if path.exists() else {"figures": {}}
-        doc["figures"].update(entries)
-        doc["figures"] = dict(sorted(doc["figures"].items()))
-        write_json(path, doc)
+    path = manifest_path(store.profile, figures_dir)     # chapters run one after another: read, update, replace
+    doc = read_json(path) if path.exists() else {"figures": {}}
+    doc["figures"].update(entries)
+    doc["figures"] = dict(sorted(doc["figures"].items()))
+    write_json(path, doc)
     return path
 
 
