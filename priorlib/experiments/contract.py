@@ -96,6 +96,20 @@ def _profile_problems(module: ModuleType) -> list[str]:
     return problems
 
 
+def _chapter_modules(module: ModuleType) -> list[ModuleType]:
+    """The chapter module and its helper modules beside it (``<chapter>_*.py``, e.g. ``worlds_slam``)."""
+    import importlib
+    import pkgutil
+
+    out = [module]
+    package = module.__name__.rpartition(".")[0]
+    if package and hasattr(module, "__file__") and module.__file__:
+        for info in pkgutil.iter_modules([str(Path(module.__file__).parent)]):
+            if info.name.startswith(f"{module.CHAPTER}_"):
+                out.append(importlib.import_module(f"{package}.{info.name}"))
+    return out
+
+
 def check_chapter(module: ModuleType) -> list[str]:
     """Every way ``module`` breaks the chapter contract (empty when it keeps it)."""
     missing = [n for n in REQUIRED if not hasattr(module, n)]
@@ -128,10 +142,10 @@ def check_chapter(module: ModuleType) -> list[str]:
             problems.append(f"claim {cid!r} belongs to {chapter}, not {module.CHAPTER}")
         if rule.kind == "result" and not rule.precondition:
             problems.append(f"result claim {cid!r} states no precondition")
-    runs = [n for n, f in inspect.getmembers(module, inspect.isfunction)
-            if n.startswith("run_") and f.__module__ == module.__name__]
-    for n in runs:
-        sig = inspect.signature(getattr(module, n))
+    runs = [(n, f) for m in _chapter_modules(module) for n, f in inspect.getmembers(m, inspect.isfunction)
+            if n.startswith("run_") and f.__module__ == m.__name__]
+    for n, f in runs:
+        sig = inspect.signature(f)
         params = list(sig.parameters)
         if params[:2] != ["store", "prof"]:
             problems.append(f"{n} takes {params}, not (store, prof, ...)")
