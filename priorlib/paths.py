@@ -35,7 +35,13 @@ def figure_files(chapter: str, profile: str, names: dict[str, str]) -> dict[str,
     return {k: d / v for k, v in names.items()}
 
 
+def repo_path(path: str | Path) -> str:
+    """A path as a string relative to the repository root when it lies inside it (else absolute), e.g. evidence."""
+    path = Path(path).resolve()
+    return path.relative_to(REPO_ROOT).as_posix() if path.is_relative_to(REPO_ROOT) else path.as_posix()
+
+
 def repo_relative(paths: dict[str, Path]) -> dict[str, str]:
-    """Paths relative to the repository root, as evidence strings."""
-    return {k: p.relative_to(REPO_ROOT).as_posix() for k, p in paths.items()}
+    """Each path of ``paths`` as :func:`repo_path` gives it (evidence strings)."""
+    return {k: repo_path(p) for k, p in paths.items()}
 

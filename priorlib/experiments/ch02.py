@@ -31,6 +31,7 @@ from priorlib.mdp import (
     ACTIONS,
     FiniteMDP,
     GridWorld,
+    finite_horizon_evaluation,
     GridWorldEnv,
     optimal_action_mask,
     policy_evaluation,
@@ -247,16 +248,9 @@ def random_policy_return(prof: Ch02Profile) -> float:
     """Expected undiscounted return of the uniform random policy over an episode truncated at ``max_steps``, from
     the uniform start distribution (exact, by finite-horizon policy evaluation): the learners' baseline."""
     mdp = grid_for(prof).to_mdp()
-    P = mdp.dense_P()                                        # (A, S, S)
-    R = np.asarray(mdp.transition_reward).reshape(P.shape)   # r(s, a, s')
-    pi = uniform_policy(mdp)
-    P_pi = np.einsum("sa,ast->st", pi, P)
-    r_pi = np.einsum("sa,ast,ast->s", pi, P, R)
-    live = ~mdp.terminal
-    V = np.zeros(mdp.n_states)
-    for _ in range(prof.max_steps):
-        V = np.where(live, r_pi + P_pi @ V, 0.0)
-    return float(V[live].mean())
+    episodic = FiniteMDP(mdp.dense_P(), mdp.reward, 1.0, terminal=mdp.terminal)   # undiscounted, as the returns
+    V = finite_horizon_evaluation(episodic, uniform_policy(mdp), prof.max_steps)
+    return float(V[~mdp.terminal].mean())
 
 
 def run_prediction(store: ResultStore, prof: Ch02Profile, progress: bool = True) -> ExperimentRecord:

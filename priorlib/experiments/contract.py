@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from priorlib.paths import REPO_ROOT, repo_relative
+from priorlib.paths import repo_path, repo_relative
 from priorlib.profiles import PROFILE_NAMES
 from priorlib.report.claims import Claim, ClaimRule, claims_text
 from priorlib.report.manifest import record_figures
@@ -40,6 +40,7 @@ __all__ = ["Claim", "ClaimRule", "ExperimentRecord", "ResultStore", "Unit", "Uni
 REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "figure_paths", "FIGURE_SOURCES", "CLAIM_RULES")
 
 relative = repo_relative
+evidence_path = repo_path
 
 
 def beats_baseline(curve: Any, baseline: Any, margin: float, fraction: float = 0.2, alpha: float = 0.05) -> bool:
@@ -59,12 +60,6 @@ def beats_baseline(curve: Any, baseline: Any, margin: float, fraction: float = 0
     if np.all(base == base[0]) and np.all(last == last[0]):     # no spread on either side: compare the values
         return bool(last[0] > base[0])
     return bool(stats.ttest_ind(last, base, equal_var=False, alternative="greater").pvalue < alpha)
-
-
-def evidence_path(path: Path) -> str:
-    """A results or figure path as claim evidence: relative to the repository root when it lies inside it."""
-    path = Path(path).resolve()
-    return path.relative_to(REPO_ROOT).as_posix() if path.is_relative_to(REPO_ROOT) else path.as_posix()
 
 
 def publish_figures(module: ModuleType, store: ResultStore, figures: Mapping[str, Path]) -> Path:

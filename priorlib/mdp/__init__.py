@@ -3,6 +3,7 @@
 from priorlib.mdp.dp import (
     DPResult,
     bellman_residual,
+    finite_horizon_evaluation,
     greedy_policy,
     optimal_action_mask,
     policy_evaluation,
@@ -17,6 +18,6 @@ from priorlib.mdp.paths import greedy_path_length, shortest_path
 
 __all__ = [
     "ACTIONS", "ARROWS", "DPResult", "FiniteMDP", "FiniteMDPEnv", "GRIDWORLD_ID", "GridWorld", "GridWorldEnv", "OneHot",
-    "as_stochastic_policy", "bellman_residual", "greedy_path_length", "shortest_path", "greedy_policy", "open_gridworld", "optimal_action_mask",
+    "as_stochastic_policy", "bellman_residual", "finite_horizon_evaluation", "greedy_path_length", "shortest_path", "greedy_policy", "open_gridworld", "optimal_action_mask",
     "policy_evaluation", "policy_is_optimal", "policy_iteration", "random_mdp", "thesis_gridworld", "value_iteration",
 ]

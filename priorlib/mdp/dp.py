@@ -79,6 +79,19 @@ def policy_evaluation(
     return V
 
 
+def finite_horizon_evaluation(mdp: FiniteMDP, policy: np.ndarray, horizon: int) -> np.ndarray:
+    """Expected (γ-discounted) return of a policy over at most ``horizon`` steps from each state (0 on terminal
+    states): an episode truncated at ``horizon``."""
+    if not isinstance(horizon, (int, np.integer)) or horizon < 0:
+        raise ValueError(f"horizon must be an integer >= 0, got {horizon!r}")
+    P_pi, r_pi = mdp.policy_matrix(policy)
+    live = ~mdp.terminal
+    V = np.zeros(mdp.n_states)
+    for _ in range(horizon):
+        V = np.where(live, r_pi + mdp.gamma * (P_pi @ V), 0.0)
+    return V
+
+
 def value_iteration(
     mdp: FiniteMDP, *, tol: float = 1e-10, max_sweeps: int = 1_000_000, V0: np.ndarray | None = None
 ) -> DPResult:

@@ -4,11 +4,12 @@ sources from ``figures/manifest.json``."""
 
 from __future__ import annotations
 
+import os
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from priorlib.paths import FIGURES_DIR, PUBLISHED_PROFILE, REPO_ROOT, RESULTS_DIR
+from priorlib.paths import FIGURES_DIR, PUBLISHED_PROFILE, REPO_ROOT, RESULTS_DIR, repo_path
 from priorlib.report.claims import VERDICTS, load_claims
 from priorlib.report.manifest import load_manifest
 from priorlib.report.store import atomic_write_bytes
@@ -40,13 +41,7 @@ def _cell(x: Any, limit: int | None = None) -> str:
 
 def _link(path: str, figures_dir: Path) -> str:
     """A repository path as a markdown link relative to the report's folder."""
-    target = REPO_ROOT / path
-    try:
-        rel = target.resolve().relative_to(figures_dir.resolve()).as_posix()
-    except ValueError:
-        depth = len(figures_dir.resolve().relative_to(REPO_ROOT.resolve()).parts) \
-            if figures_dir.resolve().is_relative_to(REPO_ROOT.resolve()) else 0
-        rel = Path(*([".."] * depth), path).as_posix() if depth else target.as_posix()
+    rel = Path(os.path.relpath((REPO_ROOT / path).resolve(), figures_dir.resolve())).as_posix()
     return f"[{Path(path).name}]({rel})"
 
 
@@ -88,9 +83,8 @@ def _table(rows: list[dict[str, Any]], figures_dir: Path, profile: str, results_
             out.append(f"| `{r['id']}` | {_cell(r['text'], OURS_MAX)} | – | {VERDICT_MARK['not_run']} | "
                        f"{r['chapter']} will run it | – | – |")
             continue
-        claims_json = (results_dir / r["chapter"] / profile / "claims.json").resolve()
-        src = claims_json.relative_to(REPO_ROOT).as_posix() if claims_json.is_relative_to(REPO_ROOT) else ""
-        ours = _cell(c["ours"], OURS_MAX) + (f" ({_link(src, figures_dir)})" if src else "")
+        src = repo_path(results_dir / r["chapter"] / profile / "claims.json")
+        ours = _cell(c["ours"], OURS_MAX) + f" ({_link(src, figures_dir)})"
         why = _cell(c.get("reason", "")) or "–"
         out.append(f"| `{r['id']}` | {_cell(c['thesis'])} | {ours} | {VERDICT_MARK[c['verdict']]} | {why} | "
                    f"{_evidence(c['evidence'], figures_dir)} | `{c['profile']}` · `{r['commit']}` |")
@@ -149,8 +143,7 @@ def build_report(profile: str = PUBLISHED_PROFILE, figures_dir: Path = FIGURES_D
         lines += [f"### {chdir.name}", ""]
         for png in pngs:
             rel = png.relative_to(figures_dir).as_posix()
-            entry = manifest.get(png.resolve().relative_to(REPO_ROOT).as_posix()) if png.resolve().is_relative_to(
-                REPO_ROOT) else None
+            entry = manifest.get(repo_path(png))
             lines.append(f"**{png.stem}**")
             if entry:
                 srcs = [_link(s["results"], figures_dir) if "results" in s else _link(s["file"], figures_dir)

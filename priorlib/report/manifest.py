@@ -14,21 +14,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from priorlib.paths import FIGURES_DIR, PUBLISHED_PROFILE, REPO_ROOT
+from priorlib.paths import FIGURES_DIR, PUBLISHED_PROFILE, REPO_ROOT, repo_path
 from priorlib.report.provenance import git_commit
 from priorlib.report.store import ResultStore, read_json, write_json
 
 def manifest_path(profile: str, figures_dir: Path = FIGURES_DIR) -> Path:
     """Where the manifest of ``profile``'s figures lives."""
     return figures_dir / "manifest.json" if profile == PUBLISHED_PROFILE else figures_dir / profile / "manifest.json"
-
-
-def _rel(path: Path) -> str:
-    path = Path(path).resolve()
-    try:
-        return path.relative_to(REPO_ROOT).as_posix()
-    except ValueError:
-        return path.as_posix()
 
 
 def _source(store: ResultStore, name: str) -> dict[str, Any]:
@@ -44,7 +36,7 @@ def _source(store: ResultStore, name: str) -> dict[str, Any]:
         raise FileNotFoundError(f"figure source {name!r}: no results file at {path}")
     prov = read_json(path).get("provenance", {})
     commits = sorted(set(prov.get("unit_commit", {}).values()))
-    return {"results": _rel(path), "unit_commits": commits}
+    return {"results": repo_path(path), "unit_commits": commits}
 
 
 def record_figures(store: ResultStore, figures: Mapping[str, Path], sources: Mapping[str, Sequence[str]],
@@ -59,7 +51,7 @@ def record_figures(store: ResultStore, figures: Mapping[str, Path], sources: Map
         png = Path(png)
         if not png.exists():
             raise FileNotFoundError(f"figure {key!r} was not drawn: no file at {png}")
-        entries[_rel(png)] = {"chapter": store.chapter, "profile": store.profile, "figure": key,
+        entries[repo_path(png)] = {"chapter": store.chapter, "profile": store.profile, "figure": key,
                               "sources": [_source(store, s) for s in sources[key]],
                               "drawn_at_commit": commit["commit"], "code_dirty": commit["dirty"],
                               "sha256": hashlib.sha256(png.read_bytes()).hexdigest()}
