@@ -21,7 +21,7 @@ def test_unknown_chapter_and_profile(capsys):
     with pytest.raises(SystemExit) as e:
         main(["run", "ch99"])
     err = capsys.readouterr().err
-    assert e.value.code != 0 and "unknown chapter 'ch99'; available: worlds, ch02" in err
+    assert e.value.code != 0 and "unknown chapter 'ch99'; available: worlds, agents, ch02" in err
     with pytest.raises(SystemExit) as e:
         main(["run", "ch02", "--profile", "fast"])
     assert e.value.code != 0 and "invalid choice: 'fast'" in capsys.readouterr().err

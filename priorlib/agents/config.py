@@ -39,9 +39,14 @@ class AgentConfig:
     target_update_interval: int | None = None      # DQN
     exploration_fraction: float | None = None      # DQN
     exploration_final_eps: float | None = None     # DQN
+    replay_ratio: float | None = None              # DQN / DDPG / TD3: gradient steps per env step over all envs
+                                                   # (sets train_freq and gradient_steps from the env count)
+    n_step_return: int = 1                         # DQN / DDPG / TD3: SB3's n-step returns (NStepReplayBuffer)
     action_noise: str = "normal"                   # DDPG / TD3: none | normal | ou
     noise_sigma: float = 0.1
     noise_theta: float = 0.15                      # OU only
+    noise_dt: float = 1e-2                         # OU only: SB3's default 0.01; DDPG's (and the thesis's) OU is dt = 1
+    optimizer_foreach: bool = False                # Adam's multi-tensor (foreach) kernels: the same maths, faster
     n_steps: int | None = None                     # PPO: steps per env between updates
     n_epochs: int | None = None                    # PPO
     ent_coef: float | None = None                  # PPO
@@ -75,6 +80,19 @@ class AgentConfig:
                     raise ValueError(f"{name} applies to PPO only, not {self.algo}")
             if self.recurrent:
                 raise ValueError(f"recurrent applies to PPO only, not {self.algo}")
+        if self.replay_ratio is not None:
+            if self.algo == "ppo":
+                raise ValueError("replay_ratio applies to DQN, DDPG and TD3, not ppo")
+            if not self.replay_ratio > 0:
+                raise ValueError(f"replay_ratio must be > 0, got {self.replay_ratio}")
+            if self.train_freq is not None or self.gradient_steps is not None:
+                raise ValueError("give replay_ratio or train_freq / gradient_steps, not both")
+        if self.n_step_return < 1:
+            raise ValueError(f"n_step_return must be >= 1, got {self.n_step_return}")
+        if self.n_step_return > 1 and self.algo == "ppo":
+            raise ValueError("n_step_return applies to DQN, DDPG and TD3, not ppo (PPO's n_steps is its rollout)")
+        if not self.noise_dt > 0:
+            raise ValueError(f"noise_dt must be > 0, got {self.noise_dt}")
         if not self.net_arch or min(self.net_arch) < 1:
             raise ValueError(f"net_arch needs positive layer sizes, got {self.net_arch}")
         arch = self.critic_arch or self.net_arch

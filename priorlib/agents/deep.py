@@ -132,10 +132,28 @@ def _linear(start: float) -> Any:
 
 def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
     kw: dict[str, Any] = {"net_arch": list(cfg.net_arch), "activation_fn": ACTIVATION_MODULES[cfg.activation]}
+    if cfg.optimizer_foreach:
+        kw["optimizer_kwargs"] = {"foreach": True}
     if cfg.features_extractor is not None:
         from priorlib.agents.extractors import EXTRACTORS
         kw["features_extractor_class"] = EXTRACTORS[cfg.features_extractor]
     return kw
+
+
+def replay_schedule(replay_ratio: float, n_envs: int) -> tuple[int, int]:
+    """SB3's (train_freq, gradient_steps) for ``replay_ratio`` gradient steps per env step with ``n_envs`` envs
+    stepped together: one call to ``train`` every ``train_freq`` vector steps. ValueError when no whole schedule
+    gives that ratio within 1 %."""
+    per_vec_step = replay_ratio * n_envs
+    if per_vec_step >= 1:
+        freq, grad = 1, round(per_vec_step)
+    else:
+        freq, grad = round(1 / per_vec_step), 1
+    achieved = grad / (freq * n_envs)
+    if abs(achieved - replay_ratio) > 0.01 * replay_ratio:
+        raise ValueError(f"replay_ratio {replay_ratio} with {n_envs} envs has no whole schedule "
+                         f"(nearest: {grad} gradient step(s) every {freq} vector step(s) = {achieved:g})")
+    return freq, grad
 
 
 def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int = 0) -> Any:
@@ -145,6 +163,10 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
     act = ACTIVATION_MODULES[cfg.activation]
     kw: dict[str, Any] = {"gamma": cfg.gamma, "seed": seed, "verbose": verbose, "device": "cpu"}
     _set_if(kw, cfg, ("learning_rate", "batch_size"))
+    if cfg.replay_ratio is not None:
+        kw["train_freq"], kw["gradient_steps"] = replay_schedule(cfg.replay_ratio, getattr(env, "num_envs", 1))
+    if cfg.n_step_return > 1:
+        kw["n_steps"] = cfg.n_step_return
     if cfg.schedule == "linear":
         kw["learning_rate"] = _linear(cfg.learning_rate)
     dict_obs = isinstance(env.observation_space, gym.spaces.Dict)
@@ -171,14 +193,17 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
             kw["action_noise"] = NormalActionNoise(np.zeros(n), cfg.noise_sigma * np.ones(n))
         elif cfg.action_noise == "ou":
             kw["action_noise"] = OrnsteinUhlenbeckActionNoise(np.zeros(n), cfg.noise_sigma * np.ones(n),
-                                                              theta=cfg.noise_theta)
+                                                              theta=cfg.noise_theta, dt=cfg.noise_dt)
         kw["policy_kwargs"] = {"net_arch": {"pi": list(cfg.net_arch), "qf": list(cfg.critic_arch or cfg.net_arch)},
                                "activation_fn": act, "critic_action_layer": cfg.critic_action_layer}
+        if cfg.optimizer_foreach:
+            kw["policy_kwargs"]["optimizer_kwargs"] = {"foreach": True}
         cls = ThesisDDPG if cfg.algo == "ddpg" else ThesisTD3
         model = cls(ThesisTD3Policy, env, **kw, **cfg.extra)
         model.critic_learning_rate = cfg.critic_learning_rate
         if cfg.critic_l2 or cfg.critic_learning_rate is not None:
             lr = cfg.critic_learning_rate if cfg.critic_learning_rate is not None else model.lr_schedule(1.0)
-            model.critic.optimizer = th.optim.Adam(model.critic.parameters(), lr=lr, weight_decay=cfg.critic_l2)
+            model.critic.optimizer = th.optim.Adam(model.critic.parameters(), lr=lr, weight_decay=cfg.critic_l2,
+                                                   foreach=cfg.optimizer_foreach or None)
     return model
 

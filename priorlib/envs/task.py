@@ -62,6 +62,7 @@ class NavConfig:
     d_min: float = 0.3
     target_terminates: bool = True          # False: reaching the target neither pays nor ends (exploration)
     min_target_distance: float = 1.0
+    max_target_distance: float | None = None  # targets at most this far from the start (None: anywhere)
     start_clearance: float = 0.1            # extra clearance beyond the footprint radius when sampling starts
     map_starts: bool = False                # sample starts / targets from the map's fixed sets when it has them
     map_targets: bool = False
@@ -103,6 +104,9 @@ class NavConfig:
             raise ValueError(f"light must be in [0, 1], got {self.light}")
         if self.distractors < 0:
             raise ValueError(f"distractors must be >= 0, got {self.distractors}")
+        if self.max_target_distance is not None and not self.max_target_distance > self.min_target_distance:
+            raise ValueError(f"max_target_distance must be > min_target_distance ({self.min_target_distance}), "
+                             f"got {self.max_target_distance}")
         if not self.wheel_friction > 0:
             raise ValueError(f"wheel_friction must be > 0, got {self.wheel_friction}")
         if min(self.actuation_noise) < 0:
@@ -232,8 +236,13 @@ class NavTask:
             return start, np.asarray(self.spec.targets[int(rng.integers(len(self.spec.targets)))], dtype=float)
         cand = self.spec.sample_free(rng, 32, max(self.cfg.target_radius, self.robot.radius))
         dist = np.hypot(*(cand - start[:2]).T)
-        far = np.flatnonzero(dist >= self.cfg.min_target_distance)
-        return start, cand[far[0]] if far.size else cand[int(np.argmax(dist))]
+        if self.cfg.max_target_distance is None:
+            far = np.flatnonzero(dist >= self.cfg.min_target_distance)
+            return start, cand[far[0]] if far.size else cand[int(np.argmax(dist))]
+        ok = np.flatnonzero((dist >= self.cfg.min_target_distance) & (dist <= self.cfg.max_target_distance))
+        if ok.size:
+            return start, cand[ok[0]]
+        return start, cand[int(np.argmin(np.abs(dist - self.cfg.min_target_distance)))]
 
     def reset(self, idx: np.ndarray, rng: np.random.Generator, options: dict[str, Any] | None = None) -> None:
         """Start new episodes for robots ``idx`` (options 'start' / 'target' fix them, for a single robot)."""

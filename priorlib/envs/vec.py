@@ -1,4 +1,4 @@
-"""An SB3 VecEnv that steps N robots of the 2-D world with one set of array operations."""
+"""An SB3 VecEnv that steps N robots of the 2-D world with one set of array operations, and its flattening wrapper."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+from gymnasium import spaces
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvWrapper
 
 from priorlib.envs.task import NavConfig, NavTask
 
@@ -87,3 +88,83 @@ class BatchedNavVecEnv(VecEnv):
         if indices is None:
             return range(self.num_envs)
         return [indices] if isinstance(indices, int) else list(indices)
+
+
+class BoxEntries:
+    """Entries ``keys`` of a Dict space flattened side by side, raw or scaled from their Box bounds to [-1, 1]."""
+
+    def __init__(self, space: spaces.Dict, keys: Sequence[str], scale: bool):
+        bad = [k for k in keys if k not in space.spaces]
+        if bad:
+            raise ValueError(f"unknown observation key(s) {bad}; available: {', '.join(space.spaces)}")
+        self.keys, self.scale = tuple(keys), scale
+        self.lo, self.span, lows, highs = [], [], [], []
+        for k in self.keys:
+            sp = space[k]
+            lo = np.broadcast_to(sp.low, sp.shape).astype(np.float64).ravel()
+            hi = np.broadcast_to(sp.high, sp.shape).astype(np.float64).ravel()
+            if scale and not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
+                raise ValueError(f"observation {k!r} has unbounded or empty bounds; pass scale=False to keep it raw")
+            self.lo.append(lo.astype(np.float32))
+            self.span.append(((hi - lo) / 2).astype(np.float32))
+            lows.append(np.full(lo.shape, -1, np.float32) if scale else lo.astype(np.float32))
+            highs.append(np.full(hi.shape, 1, np.float32) if scale else hi.astype(np.float32))
+        self.low = np.concatenate(lows) if lows else np.zeros(0, np.float32)
+        self.high = np.concatenate(highs) if highs else np.zeros(0, np.float32)
+
+    def __call__(self, obs: dict[str, np.ndarray], n: int) -> np.ndarray:
+        """(n, Σ sizes) float32 from a batch of ``n`` Dict observations."""
+        parts = [np.zeros((n, 0), np.float32)]
+        for k, lo, span in zip(self.keys, self.lo, self.span):
+            x = np.asarray(obs[k], dtype=np.float32).reshape(n, -1)
+            parts.append((x - lo) / span - 1 if self.scale else x)
+        return np.concatenate(parts, axis=1)
+
+
+class DictToVectorVecEnv(VecEnvWrapper):
+    """Base of the wrappers that turn a VecEnv's Dict observations into one float32 vector per env: subclasses
+    define :meth:`convert`; the ``terminal_observation`` SB3 auto-reset puts in a finished episode's info is
+    converted the same way, so off-policy agents bootstrap from the right state."""
+
+    def __init__(self, venv: VecEnv, low: np.ndarray, high: np.ndarray):
+        if not isinstance(venv.observation_space, spaces.Dict):
+            raise ValueError(f"{type(self).__name__} needs Dict observations, got "
+                             f"{type(venv.observation_space).__name__}")
+        super().__init__(venv, observation_space=spaces.Box(low, high, dtype=np.float32))
+
+    def convert(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        raise NotImplementedError
+
+    def reset(self) -> np.ndarray:
+        return self.convert(self.venv.reset())
+
+    def step_wait(self):
+        obs, reward, done, infos = self.venv.step_wait()
+        for info in infos:
+            if "terminal_observation" in info:
+                term = info["terminal_observation"]
+                info["terminal_observation"] = self.convert({k: np.asarray(v)[None] for k, v in term.items()})[0]
+        return self.convert(obs), reward, done, infos
+
+
+class FlattenVecObs(DictToVectorVecEnv):
+    """The Dict observations of a VecEnv as one float32 vector per env, each entry scaled from its Box bounds
+    to [-1, 1] (``scale=True``; a camera from [0, 255]) or left as it is (``scale=False``).
+
+    The batched counterpart of :class:`priorlib.envs.wrappers.FlattenObs`.
+    """
+
+    def __init__(self, venv: VecEnv, keys: Sequence[str] | None = None, scale: bool = True):
+        space = venv.observation_space
+        if not isinstance(space, spaces.Dict):
+            raise ValueError(f"FlattenVecObs needs Dict observations, got {type(space).__name__}")
+        self.keys = tuple(keys) if keys is not None else tuple(space.spaces)
+        if not self.keys:
+            raise ValueError(f"unknown observation key(s) []; available: {', '.join(space.spaces)}")
+        self.scale = scale
+        self.entries = BoxEntries(space, self.keys, scale)
+        super().__init__(venv, self.entries.low, self.entries.high)
+
+    def convert(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        """(n, D) float32 from a batch of Dict observations."""
+        return self.entries(obs, len(obs[self.keys[0]]))

@@ -7,13 +7,15 @@ import torch as th
 
 import priorlib.envs  # noqa: F401
 from priorlib.agents.deep import AgentConfig, LateActionCritic, make_agent
-from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, evaluate, train, window_curves
+from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train, window_curves
 from priorlib.report import ResultStore
 
 
 @pytest.mark.parametrize("algo, env_id", [("dqn", "CartPole-v1"), ("ppo", "CartPole-v1"), ("ddpg", "Pendulum-v1"),
                                           ("td3", "Pendulum-v1")])
-def test_each_config_trains_and_its_curve_lands_in_the_store(tmp_path, algo, env_id):
+def test_each_configs_training_curve_lands_in_the_store(tmp_path, algo, env_id):
+    """Steps and the store only; that DQN, DDPG and TD3 *learn* is asserted on the navigation presets
+    (tests/agents/test_nav_learning.py) and PPO's below."""
     cfg = AgentConfig(algo, net_arch=(16, 16), learning_starts=100 if algo != "ppo" else None,
                       n_steps=128 if algo == "ppo" else None)
     model = make_agent(cfg, gym.make(env_id), seed=7)
@@ -26,6 +28,22 @@ def test_each_config_trains_and_its_curve_lands_in_the_store(tmp_path, algo, env
     again = store.experiment("curves", {"algo": algo}, seeds=[7])
     assert again.done(f"{algo}/seed7") and again.metrics(f"{algo}/seed7")["seed"] == 7
     np.testing.assert_array_equal(again.curve(f"{algo}/seed7", "returns"), arr["returns"])
+
+
+def test_ppo_learns_cartpole_within_seconds():
+    """Learning, not only steps: the greedy policy's return on 10 seeded episodes after 5k, 10k, 15k steps of PPO
+    on 4 CartPole envs, against the random policy's on the same episodes."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    model = make_agent(AgentConfig("ppo", net_arch=(32, 32), n_steps=128, batch_size=128, n_epochs=4,
+                                   learning_rate=3e-3), make_vec_env("CartPole-v1", n_envs=4, seed=0), seed=0)
+    returns = []
+    for _ in range(3):
+        model.learn(5000, reset_num_timesteps=False)
+        returns.append(evaluate(model, gym.make("CartPole-v1"), 10, seed=1000)["mean_return"])
+    env = gym.make("CartPole-v1")
+    random = evaluate(RandomPolicy(env.action_space, 0), env, 10, seed=1000)["mean_return"]
+    assert random < 40 and max(returns) >= 150 and min(returns) > 3 * random, (returns, random)
 
 
 def test_one_seed_gives_the_same_learning_curve():

@@ -51,7 +51,8 @@ def test_one_robot_batch_equals_the_single_env_dynamics():
         assert r1 == pytest.approx(float(r2[0]), abs=1e-4)
 
 
-def test_sb3_ppo_trains_on_the_batched_env():
+def test_sb3_ppo_runs_on_the_batched_env():
+    """API only; learning on the batched env is asserted in tests/agents/test_nav_learning.py."""
     from stable_baselines3 import PPO
     venv = BatchedNavVecEnv(4, seed=0, lidar_beams=20, max_steps=50)
     model = PPO("MultiInputPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
@@ -62,3 +63,28 @@ def test_sb3_ppo_trains_on_the_batched_env():
 def test_pybullet_backend_is_refused():
     with pytest.raises(ValueError, match="2-D world only"):
         BatchedNavVecEnv(2, backend="pybullet")
+
+
+def test_flattened_batch_is_scaled_to_its_bounds_and_flattens_terminal_observations():
+    from gymnasium import spaces
+    from priorlib.envs.vec import FlattenVecObs
+
+    keys = ("lidar", "target_rel", "prev_action")
+    venv = BatchedNavVecEnv(3, seed=0, actions="continuous", max_steps=5, obs_keys=keys)
+    flat = FlattenVecObs(venv, keys)
+    assert flat.observation_space == spaces.Box(-1, 1, (104,), np.float32)
+    obs = flat.reset()
+    assert obs.shape == (3, 104) and obs.dtype == np.float32 and np.all(np.abs(obs) <= 1)
+    lid = venv.observation_space["lidar"]
+    raw = venv.task.world.scan(venv.task.lidar_cfg, venv.rng)
+    np.testing.assert_allclose((obs[:, :100] + 1) / 2 * (lid.high - lid.low) + lid.low, raw, rtol=1e-5)
+    for _ in range(5):
+        obs, _, done, infos = flat.step(np.tile([0.0, 1.0], (3, 1)).astype(np.float32))
+    assert done.all()
+    for info in infos:
+        term = info["terminal_observation"]
+        assert term.shape == (104,) and np.all(np.abs(term) <= 1)
+    raw_flat = FlattenVecObs(BatchedNavVecEnv(2, seed=0, obs_keys=keys), scale=False)
+    assert raw_flat.reset()[:, :100].max() > 1                 # metres, unscaled
+    with pytest.raises(ValueError, match="unknown observation key"):
+        FlattenVecObs(venv, ("sonar",))

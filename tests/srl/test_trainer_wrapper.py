@@ -67,3 +67,35 @@ def test_bad_srl_input_is_refused(data):
     with pytest.raises(ValueError, match="not in the env's observations"):
         cam = gym.make("priorlib/NavDiscrete-v0", camera=True, obs_keys=("camera", "lidar"))
         FrozenEncoderObs(nav_env(), make_encoder(cam.observation_space, ("camera",), 3))
+
+
+def test_frozen_encoder_on_a_batched_env_matches_the_single_env_wrapper():
+    from priorlib.envs.vec import BatchedNavVecEnv
+    from priorlib.srl import FrozenEncoderVecObs
+
+    kw = dict(map="ch4_env1", max_steps=15, obs_keys=("lidar", "target", "prev_action"))
+    venv = BatchedNavVecEnv(4, seed=0, **kw)
+    enc = make_encoder(venv.observation_space, ("lidar",), 4)
+    wrapped = FrozenEncoderVecObs(venv, enc, extra_keys=("target", "prev_action"))
+    single = FrozenEncoderObs(nav_env(), enc, extra_keys=("target", "prev_action"))
+    assert wrapped.observation_space == single.observation_space
+    raw = venv.task.observe(venv.rng)
+    obs = wrapped.reset()
+    assert obs.shape == (4, 8)
+    for i in range(4):                                   # the batch encodes row by row as the single wrapper does
+        row = single.observation({k: v[i] for k, v in venv.task.observe(venv.rng).items()})
+        np.testing.assert_allclose(obs[i], row, rtol=1e-5, atol=1e-6)
+    del raw
+    ends = 0
+    for _ in range(20):
+        obs, _, done, infos = wrapped.step(np.zeros(4, dtype=np.int64))
+        for i in np.flatnonzero(done):
+            ends += 1
+            assert infos[i]["terminal_observation"].shape == (8,)
+    assert ends >= 4
+    model = make_agent(AgentConfig("dqn", net_arch=(8,), learning_starts=20, buffer_size=500, replay_ratio=0.25),
+                       wrapped, seed=0)
+    model.learn(80)
+    assert model.num_timesteps == 80 and model._n_updates > 0
+    scaled = FrozenEncoderVecObs(BatchedNavVecEnv(2, seed=0, **kw), enc, extra_keys=("target",), scale_extras=True)
+    assert np.all(np.abs(scaled.reset()[:, 4:]) <= 1)

@@ -1,0 +1,130 @@
+"""Navigation learners: batched off-policy training, fixed test sets, presets that learn, throughput probes."""
+
+import numpy as np
+import pytest
+
+from priorlib.agents.config import AgentConfig
+from priorlib.agents.deep import make_agent, replay_schedule
+from priorlib.agents.nav_learning import agent_config, build, learning_curve
+from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
+from priorlib.agents.nav_tasks import TASKS, fixed_pairs, make_train_env, success_on_pairs, timeout_is_terminal
+
+
+class Wait:
+    """Sends the zero command to every env (a batched baseline that neither reaches nor crashes)."""
+
+    def predict(self, obs, deterministic=True):
+        return np.zeros((len(obs), 2), np.float32), None
+
+
+class GoToTarget:
+    """A scripted controller: turn towards the target (robot-frame angle from the scaled observation), then drive."""
+
+    def __init__(self, env):
+        self.env = env
+        self.rel = slice(TASKS["small_room"]["lidar_beams"], TASKS["small_room"]["lidar_beams"] + 2)
+
+    def predict(self, obs, deterministic=True):
+        rel = obs[:, self.rel]
+        angle = np.arctan2(rel[:, 1], rel[:, 0])
+        v = np.where(np.abs(angle) < 0.3, 1.0, 0.0)
+        return np.column_stack([v, np.clip(2 * angle, -1, 1)]).astype(np.float32), None
+
+
+# ---- schedules and configs ---------------------------------------------------------------------------
+def test_replay_ratio_becomes_a_whole_train_schedule():
+    assert replay_schedule(0.25, 8) == (1, 2)          # 2 gradient steps after every step of 8 envs
+    assert replay_schedule(0.25, 1) == (4, 1)          # 1 gradient step every 4 steps of one env
+    assert replay_schedule(1.0, 1) == (1, 1)
+    assert replay_schedule(2.0, 4) == (1, 8)
+    with pytest.raises(ValueError, match="replay_ratio 0.3 with 8 envs has no whole schedule"):
+        replay_schedule(0.3, 8)
+
+
+def test_replay_ratio_reaches_the_sb3_model_and_is_checked():
+    env = make_train_env("small_room", 8, seed=0)
+    model = make_agent(AgentConfig("td3", net_arch=(8,), replay_ratio=0.25, learning_starts=16), env, seed=0)
+    assert model.train_freq.frequency == 1 and model.gradient_steps == 2
+    model.learn(160)
+    assert model._n_updates == pytest.approx(0.25 * (160 - 16), abs=2)
+    with pytest.raises(ValueError, match="replay_ratio or train_freq"):
+        AgentConfig("td3", replay_ratio=0.5, gradient_steps=2)
+    with pytest.raises(ValueError, match="replay_ratio applies to DQN, DDPG and TD3"):
+        AgentConfig("ppo", replay_ratio=0.5)
+    with pytest.raises(ValueError, match="replay_ratio must be > 0"):
+        AgentConfig("dqn", replay_ratio=0.0)
+
+
+def test_ou_noise_dt_and_foreach_adam_are_passed_to_sb3():
+    env = make_train_env("small_room", 1, seed=0)
+    model = make_agent(AgentConfig("ddpg", net_arch=(8,), action_noise="ou", noise_dt=1.0, optimizer_foreach=True,
+                                   critic_l2=1e-2), env, seed=0)
+    assert model.action_noise._dt == 1.0
+    assert model.actor.optimizer.defaults["foreach"] is True and model.critic.optimizer.defaults["foreach"] is True
+    plain = make_agent(AgentConfig("ddpg", net_arch=(8,), action_noise="ou"), env, seed=0)
+    assert plain.action_noise._dt == 0.01 and not plain.actor.optimizer.defaults["foreach"]
+
+
+# ---- tasks, test sets, batched tests -----------------------------------------------------------------
+def test_fixed_pairs_are_one_set_per_seed_and_respect_the_task():
+    a, b = fixed_pairs("small_room"), fixed_pairs("small_room")
+    assert a == b and len(a) == 50 and fixed_pairs("small_room", seed=1) != a
+    for p in a:
+        d = np.hypot(p["start"][0] - p["target"][0], p["start"][1] - p["target"][1])
+        assert 0.5 <= d <= 1.2
+    assert len({p["target"] for p in fixed_pairs("ch8_env1", n=20)}) == 20
+    with pytest.raises(ValueError, match="unknown navigation task 'nowhere'"):
+        fixed_pairs("nowhere")
+
+
+def test_success_on_pairs_tells_a_controller_that_reaches_from_one_that_waits():
+    pairs = fixed_pairs("small_room", n=20)
+    env = make_train_env("small_room", 1, seed=0)
+    wait = success_on_pairs(Wait(), "small_room", pairs)
+    assert wait["timeout_ratio"] == 1.0 and wait["success"] == 0.0
+    assert set(wait["lengths"]) == {TASKS["small_room"]["max_steps"]}
+    go = success_on_pairs(GoToTarget(env), "small_room", pairs)
+    assert go["success"] >= 0.9 and max(go["lengths"]) < TASKS["small_room"]["max_steps"]
+    assert go["reached_ratio"] + go["crashed_ratio"] + go["timeout_ratio"] == pytest.approx(1.0)
+
+
+def test_timeouts_are_terminal_where_the_reward_pays_them():
+    assert timeout_is_terminal("ch5_env1") and timeout_is_terminal("ch8_env1") and timeout_is_terminal("small_room")
+    assert not timeout_is_terminal("ch4_env1")
+    cfg = agent_config(preset("ch5_env1/td3"))
+    assert cfg.extra["replay_buffer_kwargs"] == {"handle_timeout_termination": False}
+    assert "replay_buffer_kwargs" not in agent_config(preset("ch4_env1/dqn")).extra
+
+
+# ---- presets -------------------------------------------------------------------------------------------
+def test_presets_state_their_deviations_and_build():
+    for p in PRESETS.values():
+        assert p.thesis == (not p.deviations), p.name
+    for task in ("ch4_env1", "ch5_env1", "ch8_env1"):
+        assert any(p.task == task and p.thesis for p in PRESETS.values()), task
+        assert any(p.task == task and not p.thesis for p in PRESETS.values()), task
+    model = build(preset("ch8_env1/ddpg-thesis"), seed=0)
+    assert model.tau == 1e-3 and model.batch_size == 64 and model.critic.optimizer.defaults["weight_decay"] == 1e-2
+    with pytest.raises(ValueError, match="unknown navigation preset 'x'"):
+        preset("x")
+    agent = AgentConfig("td3")
+    with pytest.raises(ValueError, match="says nothing about how"):
+        NavPreset("g", "p", "small_room", agent, 1, 10)
+    with pytest.raises(ValueError, match="thesis=True but lists deviations"):
+        NavPreset("g", "p", "small_room", agent, 1, 10, thesis=True, deviations=("x",))
+    with pytest.raises(ValueError, match="unknown task"):
+        NavPreset("g", "p", "nowhere", agent, 1, 10, thesis=True)
+
+
+@pytest.mark.parametrize("name", ["small_room/dqn", "small_room/ddpg", "small_room/td3"])
+def test_each_learner_preset_learns_to_reach_near_targets(name):
+    """Learning, not only steps: ≥ 80 % of the 50 fixed (start, target) pairs reached after the preset's budget
+    (about 20–40 s on one core), from a policy that reaches almost none before training."""
+    p = preset(name)
+    pairs = fixed_pairs(p.task)
+    before = success_on_pairs(build(p, seed=0), p.task, pairs)["success"]
+    model, curve = learning_curve(p, seed=0, checkpoints=(0.5, 1.0), pairs=pairs)
+    final = curve["checkpoints"][-1]
+    assert final["env_steps"] >= p.env_steps and final["grad_steps"] > 0
+    assert before <= 0.3, before
+    assert final["success"] >= 0.8, curve["checkpoints"]
