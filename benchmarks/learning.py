@@ -30,7 +30,7 @@ from dataclasses import replace
 import priorlib  # noqa: F401  (pins the numerics)
 from priorlib.agents.config import AgentConfig
 from priorlib.agents.nav_presets import PRESETS, TABLE_8_1, NavPreset
-from priorlib.experiments.agents_profile import LEARNING, THESIS
+from priorlib.experiments.agents_profile import LEARNING, MORE_LEARNERS, THESIS
 
 CHECKPOINTS = (0.25, 0.5, 1.0)
 THROUGHPUT_STEPS = 4000     # env steps timed per set-up (after learning_starts)
@@ -81,7 +81,7 @@ def learn(name: str, seed: int, scale: float) -> dict:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--presets", default=",".join(LEARNING + THESIS), help="comma-separated preset names")
+    ap.add_argument("--presets", default=",".join(LEARNING + MORE_LEARNERS + THESIS), help="comma-separated preset names")
     ap.add_argument("--seeds", default="0", help="comma-separated seeds")
     ap.add_argument("--budget-scale", type=float, default=1.0, help="multiple of each preset's env-step budget")
     ap.add_argument("--jobs", type=int, default=1, help="presets trained at once, one core each")
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.jobs < 1 or args.budget_scale <= 0:
         sys.exit("--jobs must be >= 1 and --budget-scale > 0")
     speed = {"before": throughput(_before()), "one_env_256x256": throughput(_wide_single()),
-             "after": [throughput(PRESETS[n]) for n in LEARNING if PRESETS[n].task == "ch8_env1"]}
+             "after": [throughput(PRESETS[n]) for n in LEARNING + MORE_LEARNERS if PRESETS[n].task == "ch8_env1"]}
     out: dict = {"benchmark": "learning", "throughput_ch8_env1": speed,
                  "baseline": "before = the probe's one-env 64-64 DDPG; roofline = plain torch fwd/bwd of the same "
                              "shapes, timed in the same process"}

@@ -45,7 +45,7 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
 
     Returns the model and ``{"checkpoints": [...], "episodes": EpisodeLogger arrays}``; each checkpoint holds
     ``fraction``, ``env_steps``, ``grad_steps``, ``wall_s`` (training only, tests excluded), ``success``,
-    ``crashed``, ``timeout`` on the fixed pairs (the task's 50 by default)."""
+    ``crashed``, ``timeout`` on the fixed pairs (the task's 50 by default) and each pair's ``outcomes``."""
     budget = preset.env_steps if env_steps is None else env_steps
     if budget < preset.n_envs:
         raise ValueError(f"env_steps must be >= n_envs ({preset.n_envs}), got {budget}")
@@ -70,5 +70,5 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
         test = success_on_pairs(model, preset.task, pairs)
         points.append({"fraction": f, "env_steps": int(model.num_timesteps), "grad_steps": int(model._n_updates),
                        "wall_s": wall, "success": test["success"], "crashed": test["crashed_ratio"],
-                       "timeout": test["timeout_ratio"]})
+                       "timeout": test["timeout_ratio"], "outcomes": test["outcomes"]})
     return model, {"checkpoints": points, "episodes": log.arrays()}

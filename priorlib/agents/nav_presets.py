@@ -57,7 +57,8 @@ class NavPreset:
     task: str
     agent: AgentConfig
     n_envs: int
-    env_steps: int                 # the default budget (sized to about 10 minutes on one core)
+    env_steps: int                 # the default budget: about 10 minutes of one core (measured; smaller where the
+                                   # preset has learnt long before, e.g. ch4 / ch5)
     thesis: bool = False           # True: the thesis's settings, unchanged
     deviations: tuple[str, ...] = ()
 
@@ -92,7 +93,7 @@ PRESETS: dict[str, NavPreset] = {p.name: p for p in (
               _agent("dqn", net_arch=(64, 64), learning_rate=1e-3, batch_size=64, buffer_size=50_000,
                      learning_starts=1000, target_update_interval=1000, replay_ratio=1.0,
                      exploration_fraction=1e-6, exploration_final_eps=0.1, extra={"exploration_initial_eps": 0.1}),
-              n_envs=1, env_steps=100_000, thesis=True),
+              n_envs=1, env_steps=360_000, thesis=True),
     NavPreset("ch4_env1", "dqn", "ch4_env1", _agent("dqn", **_DISCRETE), n_envs=8, env_steps=160_000,
               deviations=SHARED_DEVIATIONS[:3] + (
                   "soft target updates (τ = 0.005 every step) instead of a hard copy every 1000 steps",
@@ -100,14 +101,14 @@ PRESETS: dict[str, NavPreset] = {p.name: p for p in (
     # ---- chapter 5 Env-1: continuous commands, DDPG (TD3 beside it) ------------------------------------
     NavPreset("ch5_env1", "ddpg-thesis", "ch5_env1", _agent("ddpg", net_arch=(512, 512, 512), critic_action_layer=1,
                                                         **TABLE_8_1),
-              n_envs=1, env_steps=25_000, thesis=True),
-    NavPreset("ch5_env1", "ddpg", "ch5_env1", _agent("ddpg", **_CONTINUOUS), n_envs=8, env_steps=100_000,
+              n_envs=1, env_steps=14_000, thesis=True),
+    NavPreset("ch5_env1", "ddpg", "ch5_env1", _agent("ddpg", **_CONTINUOUS), n_envs=8, env_steps=80_000,
               deviations=DDPG_DEVIATIONS),
-    NavPreset("ch5_env1", "td3", "ch5_env1", _agent("td3", **_CONTINUOUS), n_envs=8, env_steps=100_000,
+    NavPreset("ch5_env1", "td3", "ch5_env1", _agent("td3", **_CONTINUOUS), n_envs=8, env_steps=80_000,
               deviations=TD3_DEVIATIONS),
     # ---- chapter 8 Env-1: Husarion, 100 beams at 3 m, target-driven reward ---------------------------
     NavPreset("ch8_env1", "ddpg-thesis", "ch8_env1", _agent("ddpg", net_arch=(256, 128), **TABLE_8_1),
-              n_envs=1, env_steps=60_000, thesis=True),
+              n_envs=1, env_steps=140_000, thesis=True),
     NavPreset("ch8_env1", "ddpg", "ch8_env1", _agent("ddpg", **_CONTINUOUS), n_envs=8, env_steps=200_000,
               deviations=DDPG_DEVIATIONS),
     NavPreset("ch8_env1", "td3", "ch8_env1", _agent("td3", **_CONTINUOUS), n_envs=8, env_steps=200_000,

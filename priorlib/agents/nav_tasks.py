@@ -97,6 +97,23 @@ def fixed_pairs(task: str, n: int = TEST_PAIRS, seed: int = TEST_SEED, **overrid
     return pairs
 
 
+def straight_line_clear(task: str, pairs: list[dict[str, Any]], samples: int = 200) -> list[bool]:
+    """Per pair, whether the straight segment from start to target keeps the robot's footprint clear of every
+    wall and obstacle: pairs where it does not need a detour, which a greedy distance-reducing policy (the
+    local minima chapter 8's Env-1 is built with) does not find."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.robots import robot_profile
+
+    kw = task_kwargs(task)
+    spec, radius = load_map(kw["map"]), robot_profile(kw["robot"]).radius
+    t = np.linspace(0.0, 1.0, samples)[:, None]
+    out = []
+    for p in pairs:
+        a, b = np.asarray(p["start"][:2], dtype=float), np.asarray(p["target"], dtype=float)
+        out.append(bool(spec.geometry.clearance(a + t * (b - a)).min() >= radius))
+    return out
+
+
 def success_on_pairs(model: Any, task: str, pairs: list[dict[str, Any]], deterministic: bool = True,
                      **overrides: Any) -> dict[str, Any]:
     """Run ``model`` (SB3 ``predict``) once from every pair, all pairs stepped together; returns the outcome

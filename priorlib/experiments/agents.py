@@ -16,7 +16,7 @@ import numpy as np
 
 from priorlib.agents.nav_learning import agent_config, learning_curve
 from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
-from priorlib.agents.nav_tasks import TASKS, TEST_SEED, fixed_pairs
+from priorlib.agents.nav_tasks import TASKS, TEST_SEED, fixed_pairs, straight_line_clear
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, text_table
 from priorlib.report import ResultStore
 from priorlib.experiments.agents_profile import PROFILES, AgentsProfile, make_profile  # noqa: F401  (profiles live there)
@@ -69,8 +69,10 @@ def learn_run(spec: LearnUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train the unit's preset and test its greedy policy on the task's fixed pairs after each checkpoint."""
     p = spec.preset
     pairs = fixed_pairs(p.task, n=spec.test_pairs)
+    clear = np.asarray(straight_line_clear(p.task, pairs))
     _, curve = learning_curve(p, spec.seed, env_steps=spec.env_steps, checkpoints=spec.checkpoints, pairs=pairs)
     pts, eps = curve["checkpoints"], curve["episodes"]
+    reached = np.asarray([[o == "reached" for o in c["outcomes"]] for c in pts])
     metrics = {"preset": p.name, "task": p.task, "algo": p.agent.algo, "thesis": p.thesis, "seed": spec.seed,
                "n_envs": p.n_envs, "replay_ratio": p.agent.replay_ratio, "env_steps": spec.env_steps,
                "episodes": int(len(eps["returns"])),
@@ -78,7 +80,11 @@ def learn_run(spec: LearnUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                "checkpoint_env_steps": [c["env_steps"] for c in pts],
                "checkpoint_grad_steps": [c["grad_steps"] for c in pts],
                "success": [c["success"] for c in pts], "crashed": [c["crashed"] for c in pts],
-               "timeout": [c["timeout"] for c in pts], "final_success": pts[-1]["success"],
+               "timeout": [c["timeout"] for c in pts],
+               "straight_pairs": int(clear.sum()),
+               "success_straight": [float(r[clear].mean()) if clear.any() else None for r in reached],
+               "success_detour": [float(r[~clear].mean()) if (~clear).any() else None for r in reached],
+               "final_outcomes": pts[-1]["outcomes"], "final_success": pts[-1]["success"],
                "final_crashed": pts[-1]["crashed"], "final_timeout": pts[-1]["timeout"]}
     return metrics, {"episode_return": eps["returns"], "episode_outcome": eps["outcomes"],
                      "episode_end_step": eps["end_steps"]}
@@ -123,14 +129,18 @@ def learning_table(rec: ExperimentRecord, prof: AgentsProfile) -> str:
         succ = np.mean([rec.metrics(k)["success"] for k in keys], axis=0)
         walls = [seconds(rec, k) for k in keys]
         s = rec.summary[name]
+        m0 = rec.metrics(keys[0])
+        split = [np.mean([rec.metrics(k)[f"success_{w}"][-1] for k in keys]) if m0[f"success_{w}"][-1] is not None
+                 else None for w in ("straight", "detour")]
         rows.append((name, "thesis" if u.preset.thesis else "ours", f"{u.env_steps:,}", len(keys),
                      " ".join(f"{v:.2f}" for v in succ), f"{s['final_success_min']:.2f}-{s['final_success_max']:.2f}",
+                     " / ".join("-" if v is None else f"{v:.2f}" for v in split) + f" ({m0['straight_pairs']})",
                      "yes" if s["learns"] else "no",
                      f"{np.mean([w for w in walls if w is not None]):.0f}" if any(w is not None for w in walls) else "-"))
     cp = " ".join(f"{c:g}" for c in prof.checkpoints)
     return "Greedy success on the fixed test pairs\n" + text_table(
         ("preset", "settings", "env steps", "seeds", f"success at {cp} of budget", "final min-max",
-         f">= {LEARNS_AT:.0%}", "wall s/seed"), rows)
+         "final straight / detour (# straight)", f">= {LEARNS_AT:.0%}", "wall s/seed"), rows)
 
 
 def deviations_text(names: tuple[str, ...]) -> str:

@@ -65,8 +65,8 @@ def outcomes_figure(path: Path, rec: Any, units: list[Any]) -> plt.Figure:
             "success", "reached"))
         bottom += share
     ax.set_xticks(range(len(names)), [n.replace("/", "\n") for n in names], fontsize=7)
-    ax.set(ylabel="share of test pairs (%)", ylim=(0, 100), title="Outcome on the fixed test pairs at the end of "
-           "the budget (mean over seeds)")
+    ax.set(ylabel="share of test pairs (%)", ylim=(0, 100), title="Test pairs at the end of the budget\n"
+           "(greedy policy, mean over seeds)")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.tight_layout()
     savefig(fig, path)

@@ -55,7 +55,10 @@ class AgentsProfile:
             raise ValueError(f"checkpoints must be increasing fractions in (0, 1] ending at 1, got {cp}")
 
 
-LEARNING = ("ch4_env1/dqn", "ch5_env1/ddpg", "ch8_env1/ddpg", "ch8_env1/td3")
+#: default: one learner per chapter task (chapter 8's DDPG learner and chapter 5's TD3 are in full only: a default
+#: run of every learner on two seeds and every thesis preset would take about 40 minutes)
+LEARNING = ("ch4_env1/dqn", "ch5_env1/ddpg", "ch8_env1/td3")
+MORE_LEARNERS = ("ch8_env1/ddpg", "ch5_env1/td3")
 THESIS = ("ch4_env1/dqn-thesis", "ch5_env1/ddpg-thesis", "ch8_env1/ddpg-thesis")
 
 PROFILES = {
@@ -63,7 +66,7 @@ PROFILES = {
                            budget_scale=0.1, thesis_scale=0.02, checkpoints=(0.5, 1.0), test_pairs=10,
                            roofline_steps=20),
     "default": AgentsProfile("default", seeds=(0, 1), presets=LEARNING, thesis_presets=THESIS),
-    "full": AgentsProfile("full", seeds=(0, 1, 2, 3, 4), presets=LEARNING + ("ch5_env1/td3",), thesis_presets=THESIS,
+    "full": AgentsProfile("full", seeds=(0, 1, 2, 3, 4), presets=LEARNING + MORE_LEARNERS, thesis_presets=THESIS,
                           thesis_seeds=3, thesis_scale=5.0),
 }
 

@@ -128,3 +128,14 @@ def test_each_learner_preset_learns_to_reach_near_targets(name):
     assert final["env_steps"] >= p.env_steps and final["grad_steps"] > 0
     assert before <= 0.3, before
     assert final["success"] >= 0.8, curve["checkpoints"]
+
+
+def test_straight_line_clear_tells_pairs_behind_a_wall():
+    from priorlib.agents.nav_tasks import straight_line_clear
+
+    assert all(straight_line_clear("small_room", fixed_pairs("small_room", n=10)))
+    through_wall = {"start": (2.0, 1.5, 0.0), "target": (2.0, 2.5)}      # ch8 Env-1's wall runs along y = 2
+    beside_box = {"start": (0.4, 0.4, 0.0), "target": (0.4, 3.5)}         # the box spans x 0.75-1.25
+    assert straight_line_clear("ch8_env1", [through_wall, beside_box]) == [False, True]
+    mixed = straight_line_clear("ch8_env1", fixed_pairs("ch8_env1"))
+    assert 0 < sum(mixed) < len(mixed)

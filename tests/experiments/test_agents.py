@@ -36,11 +36,11 @@ def test_default_covers_every_chapter_task_with_a_learner_and_the_thesis_setting
 
 
 def test_learning_runs_records_curves_and_resumes(tmp_path, monkeypatch):
-    prof = dataclasses.replace(agents.PROFILES["smoke"], budget_scale=0.02, thesis_scale=0.005, test_pairs=4)
+    prof = dataclasses.replace(agents.PROFILES["smoke"], budget_scale=0.02, thesis_scale=0.002, test_pairs=4)
     store = ResultStore("agents", "smoke", root=tmp_path)
     rec = agents.run_learning(store, prof)
     units = agents.learn_units(prof)
-    assert [u.env_steps for u in units] == [400, 300]
+    assert [u.env_steps for u in units] == [400, 280]
     assert agents.scaled(PRESETS["small_room/td3"], 0.0101) == 200   # whole vector steps of its 8 robots
     for u in units:
         m = rec.metrics(u.key)
