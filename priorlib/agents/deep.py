@@ -15,6 +15,8 @@ expressible here:
 
 from __future__ import annotations
 
+import copy
+from fractions import Fraction
 from typing import Any
 
 import gymnasium as gym
@@ -142,17 +144,14 @@ def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
 
 def replay_schedule(replay_ratio: float, n_envs: int) -> tuple[int, int]:
     """SB3's (train_freq, gradient_steps) for ``replay_ratio`` gradient steps per env step with ``n_envs`` envs
-    stepped together: one call to ``train`` every ``train_freq`` vector steps. ValueError when no whole schedule
-    gives that ratio within 1 %."""
-    per_vec_step = replay_ratio * n_envs
-    if per_vec_step >= 1:
-        freq, grad = 1, round(per_vec_step)
-    else:
-        freq, grad = round(1 / per_vec_step), 1
+    stepped together: ``gradient_steps`` updates every ``train_freq`` vector steps, the smallest whole pair (up to
+    64 vector steps) within 1 % of the ratio. ValueError names the ratio when there is none."""
+    per_vec_step = Fraction(replay_ratio * n_envs).limit_denominator(64)
+    grad, freq = per_vec_step.numerator, per_vec_step.denominator
     achieved = grad / (freq * n_envs)
-    if abs(achieved - replay_ratio) > 0.01 * replay_ratio:
-        raise ValueError(f"replay_ratio {replay_ratio} with {n_envs} envs has no whole schedule "
-                         f"(nearest: {grad} gradient step(s) every {freq} vector step(s) = {achieved:g})")
+    if grad < 1 or abs(achieved - replay_ratio) > 0.01 * replay_ratio:
+        raise ValueError(f"replay_ratio {replay_ratio} with {n_envs} envs has no whole schedule of at most 64 vector "
+                         f"steps per update round")
     return freq, grad
 
 
@@ -160,12 +159,19 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
     """The SB3 model for ``cfg`` on ``env``; one ``seed`` seeds Python, NumPy, torch, the env and SB3."""
     set_random_seed(seed)
     th.set_num_threads(1)
+    extra = copy.deepcopy(cfg.extra)            # SB3 updates replay_buffer_kwargs in place; the config stays frozen
+    if cfg.algo != "ppo" and getattr(env, "timeouts_terminal", False):
+        rb = extra.setdefault("replay_buffer_kwargs", {})
+        rb.setdefault("handle_timeout_termination", False)     # the reward ends timeouts like crashes (Eq. 5.6, 8.14)
     act = ACTIVATION_MODULES[cfg.activation]
     kw: dict[str, Any] = {"gamma": cfg.gamma, "seed": seed, "verbose": verbose, "device": "cpu"}
     _set_if(kw, cfg, ("learning_rate", "batch_size"))
     if cfg.replay_ratio is not None:
         kw["train_freq"], kw["gradient_steps"] = replay_schedule(cfg.replay_ratio, getattr(env, "num_envs", 1))
     if cfg.n_step_return > 1:
+        if isinstance(env.observation_space, gym.spaces.Dict):
+            raise ValueError("n_step_return > 1 needs flat observations (SB3's n-step buffer has no Dict version); "
+                             "flatten them, e.g. with priorlib.envs.vec.FlattenVecObs")
         kw["n_steps"] = cfg.n_step_return
     if cfg.schedule == "linear":
         kw["learning_rate"] = _linear(cfg.learning_rate)
@@ -178,14 +184,14 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
         if cfg.recurrent:
             from sb3_contrib import RecurrentPPO
             kw["policy_kwargs"].update(lstm_hidden_size=cfg.lstm_hidden_size, n_lstm_layers=1)
-            model = RecurrentPPO("MultiInputLstmPolicy" if dict_obs else "MlpLstmPolicy", env, **kw, **cfg.extra)
+            model = RecurrentPPO("MultiInputLstmPolicy" if dict_obs else "MlpLstmPolicy", env, **kw, **extra)
         else:
-            model = PPO("MultiInputPolicy" if dict_obs else "MlpPolicy", env, **kw, **cfg.extra)
+            model = PPO("MultiInputPolicy" if dict_obs else "MlpPolicy", env, **kw, **extra)
     elif cfg.algo == "dqn":
         _set_if(kw, cfg, ("buffer_size", "learning_starts", "tau", "train_freq", "gradient_steps",
                           "target_update_interval", "exploration_fraction", "exploration_final_eps"))
         kw["policy_kwargs"] = _policy_kwargs(cfg)
-        model = DQN("MultiInputPolicy" if dict_obs else "MlpPolicy", env, **kw, **cfg.extra)
+        model = DQN("MultiInputPolicy" if dict_obs else "MlpPolicy", env, **kw, **extra)
     else:
         _set_if(kw, cfg, ("buffer_size", "learning_starts", "tau", "train_freq", "gradient_steps"))
         n = int(np.prod(env.action_space.shape))
@@ -199,7 +205,7 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
         if cfg.optimizer_foreach:
             kw["policy_kwargs"]["optimizer_kwargs"] = {"foreach": True}
         cls = ThesisDDPG if cfg.algo == "ddpg" else ThesisTD3
-        model = cls(ThesisTD3Policy, env, **kw, **cfg.extra)
+        model = cls(ThesisTD3Policy, env, **kw, **extra)
         model.critic_learning_rate = cfg.critic_learning_rate
         if cfg.critic_l2 or cfg.critic_learning_rate is not None:
             lr = cfg.critic_learning_rate if cfg.critic_learning_rate is not None else model.lr_schedule(1.0)

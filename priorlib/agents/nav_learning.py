@@ -9,25 +9,44 @@ env steps and gradient steps done, wall seconds, and the success / crash / timeo
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 from typing import Any
 
-from priorlib.agents.config import AgentConfig
 from priorlib.agents.nav_presets import NavPreset
-from priorlib.agents.nav_tasks import fixed_pairs, make_train_env, success_on_pairs, timeout_is_terminal
+from priorlib.agents.nav_tasks import fixed_pairs, make_train_env, success_on_pairs
 from priorlib.agents.training import EpisodeLogger
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 CHECKPOINTS = (0.25, 0.5, 1.0)
 
 
-def agent_config(preset: NavPreset) -> AgentConfig:
-    """The preset's agent, with the replay buffer told whether timeouts end episodes (Eq. 5.6 pays them)."""
-    cfg = preset.agent
-    if timeout_is_terminal(preset.task):
-        extra = dict(cfg.extra)
-        extra["replay_buffer_kwargs"] = {**extra.get("replay_buffer_kwargs", {}), "handle_timeout_termination": False}
-        cfg = replace(cfg, extra=extra)
-    return cfg
+class CheckpointTests(BaseCallback):
+    """Inside one ``model.learn``: each time the env-step count reaches the next checkpoint, run the greedy policy
+    on the fixed pairs and record the result. One ``learn`` call keeps SB3's schedules (DQN's ε, a linear learning
+    rate) over the whole budget and the exploration noise running; the tests use an env of their own and leave
+    every global random generator alone, so they do not change the training."""
+
+    def __init__(self, task: str, pairs: list[dict[str, Any]], targets: list[tuple[float, int]]):
+        super().__init__()
+        self.task, self.pairs, self.targets = task, pairs, list(targets)
+        self.points: list[dict[str, Any]] = []
+        self._t0 = 0.0
+        self._tests_s = 0.0
+
+    def _on_training_start(self) -> None:
+        self._t0 = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        while self.targets and self.num_timesteps >= self.targets[0][1]:
+            fraction, _ = self.targets.pop(0)
+            t0 = time.perf_counter()
+            test = success_on_pairs(self.model, self.task, self.pairs)
+            self.points.append({"fraction": fraction, "env_steps": int(self.num_timesteps),
+                                "grad_steps": int(self.model._n_updates),
+                                "wall_s": t0 - self._t0 - self._tests_s, "success": test["success"],
+                                "crashed": test["crashed_ratio"], "timeout": test["timeout_ratio"],
+                                "outcomes": test["outcomes"]})
+            self._tests_s += time.perf_counter() - t0
+        return True
 
 
 def build(preset: NavPreset, seed: int) -> Any:
@@ -35,7 +54,7 @@ def build(preset: NavPreset, seed: int) -> Any:
     from priorlib.agents.deep import make_agent   # torch loads only when an agent is built
 
     env = make_train_env(preset.task, preset.n_envs, seed=seed)
-    return make_agent(agent_config(preset), env, seed=seed)
+    return make_agent(preset.agent, env, seed=seed)
 
 
 def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
@@ -43,7 +62,9 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
                    progress: bool = False) -> tuple[Any, dict[str, Any]]:
     """Train ``preset`` for ``env_steps`` (default: its budget) and test it after each checkpoint fraction.
 
-    Returns the model and ``{"checkpoints": [...], "episodes": EpisodeLogger arrays}``; each checkpoint holds
+    Training is one ``model.learn`` call (:class:`CheckpointTests` tests inside it), so the checkpoints do not
+    change what is learnt. Returns the model and ``{"checkpoints": [...], "episodes": EpisodeLogger arrays}``;
+    each checkpoint holds
     ``fraction``, ``env_steps``, ``grad_steps``, ``wall_s`` (training only, tests excluded), ``success``,
     ``crashed``, ``timeout`` on the fixed pairs (the task's 50 by default) and each pair's ``outcomes``."""
     budget = preset.env_steps if env_steps is None else env_steps
@@ -54,21 +75,14 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
         raise ValueError(f"checkpoints must be increasing fractions in (0, 1], got {checkpoints}")
     pairs = fixed_pairs(preset.task) if pairs is None else pairs
     model = build(preset, seed)
-    log = EpisodeLogger()
-    points, done, wall = [], 0, 0.0
-    for f in fr:
-        target = max(preset.n_envs, int(round(f * budget)))
-        if target > done:
-            callbacks: list[Any] = [log]
-            if progress:
-                from priorlib.agents.training import TqdmProgress
-                callbacks.append(TqdmProgress(target - done, desc=f"{preset.name} seed {seed} to {f:.0%}"))
-            t0 = time.perf_counter()
-            model.learn(target - done, reset_num_timesteps=done == 0, callback=callbacks)
-            wall += time.perf_counter() - t0
-            done = model.num_timesteps
-        test = success_on_pairs(model, preset.task, pairs)
-        points.append({"fraction": f, "env_steps": int(model.num_timesteps), "grad_steps": int(model._n_updates),
-                       "wall_s": wall, "success": test["success"], "crashed": test["crashed_ratio"],
-                       "timeout": test["timeout_ratio"], "outcomes": test["outcomes"]})
+    n = preset.n_envs
+    budget = max(n, int(round(budget / n)) * n)                 # whole vector steps
+    targets = [(f, max(n, int(round(f * budget / n)) * n)) for f in fr]
+    log, tests = EpisodeLogger(), CheckpointTests(preset.task, pairs, targets)
+    callbacks: list[Any] = [log, tests]
+    if progress:
+        from priorlib.agents.training import TqdmProgress
+        callbacks.append(TqdmProgress(budget, desc=f"{preset.name} seed {seed}"))
+    model.learn(budget, callback=CallbackList(callbacks))
+    points = tests.points
     return model, {"checkpoints": points, "episodes": log.arrays()}

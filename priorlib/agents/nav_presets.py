@@ -36,7 +36,7 @@ BATCHED = "8 robots stepped together (BatchedNavVecEnv) instead of one: 8 × mor
 REPLAY = ("replay ratio 0.25 at batch 256 instead of 1 at 64: the same 64 samples per env step in a quarter of the "
           "updates, each on a larger batch")
 WIDTH = "networks 256-256 (instead of 3 × 512 in ch5, 256-128 in ch8, unstated in ch4)"
-TAU = "τ = 0.005 instead of 1e-3: the target networks follow within ~200 instead of ~1000 updates"
+TAU = "τ = 0.005 instead of 1e-3: the target networks follow within ~200 instead of ~1000 target updates"
 SHARED_DEVIATIONS = (BATCHED, REPLAY, WIDTH, TAU)
 NOISE_LR = ("Gaussian exploration noise σ = 0.2 instead of OU (σ 0.2, θ 0.15)",
             "one learning rate 1e-3 and no L2 for the critic instead of 1e-4 with L2 1e-2")
@@ -102,7 +102,7 @@ PRESETS: dict[str, NavPreset] = {p.name: p for p in (
               n_envs=1, env_steps=360_000, thesis=True),
     NavPreset("ch4_env1", "dqn", "ch4_env1", _agent("dqn", **_DISCRETE), n_envs=8, env_steps=160_000,
               deviations=(BATCHED, REPLAY, "networks 256-256 instead of the spec's 64-64") + (
-                  "soft target updates (τ = 0.005 every step) instead of a hard copy every 1000 steps",
+                  "soft target updates (τ = 0.005 after every step of the 8 robots) instead of a hard copy every 1000 steps",
                   "ε falls from 1 to 0.05 over the first 20 % of training instead of a constant 0.1")),
     # ---- chapter 5 Env-1: continuous commands, DDPG (TD3 beside it) ------------------------------------
     NavPreset("ch5_env1", "ddpg-thesis", "ch5_env1", _agent("ddpg", net_arch=(512, 512, 512), critic_action_layer=1,

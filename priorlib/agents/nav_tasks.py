@@ -71,12 +71,16 @@ def timeout_is_terminal(task: str, **overrides: Any) -> bool:
 
 def make_train_env(task: str, n_envs: int, seed: int, **overrides: Any) -> Any:
     """``n_envs`` robots of ``task`` stepped together (a :class:`~priorlib.envs.vec.BatchedNavVecEnv`),
-    observations flattened and scaled to [-1, 1] (:class:`~priorlib.envs.vec.FlattenVecObs`)."""
+    observations flattened and scaled to [-1, 1] (:class:`~priorlib.envs.vec.FlattenVecObs`). Its
+    ``timeouts_terminal`` says whether the reward pays a timeout as a terminal value; ``make_agent`` then tells the
+    replay buffer not to bootstrap through timeouts."""
     from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs   # SB3 (and torch) load only here
     if n_envs < 1:
         raise ValueError(f"n_envs must be >= 1, got {n_envs}")
     kw = task_kwargs(task, **overrides)
-    return FlattenVecObs(BatchedNavVecEnv(n_envs, seed=seed, **kw), keys=kw["obs_keys"])
+    env = FlattenVecObs(BatchedNavVecEnv(n_envs, seed=seed, **kw), keys=kw["obs_keys"])
+    env.timeouts_terminal = timeout_is_terminal(task, **overrides)   # make_agent's replay buffer reads it
+    return env
 
 
 def fixed_pairs(task: str, n: int = TEST_PAIRS, seed: int = TEST_SEED, **overrides: Any

@@ -5,14 +5,15 @@
 buffer writes, callbacks.
 
 :func:`roofline` times the update two ways in the same process: SB3's own ``model.train`` on the filled
-buffer, and a plain torch forward/backward of MLPs of the same shapes on one fixed batch (no sampling, no
-optimiser, no target update: only the arithmetic the update cannot avoid). Both are turned into GFLOP/s
+buffer, and a plain torch forward/backward through copies of the same networks on one fixed batch (no sampling,
+no feature extractor, no optimiser, no target update: only the arithmetic the update cannot avoid). Both are turned into GFLOP/s
 with the same flop count (:func:`update_flops`: 2 flops per multiply-add of every linear layer, a backward
 pass twice a forward one), so the ratio is the share of the roofline SB3 reaches.
 """
 
 from __future__ import annotations
 
+import copy
 import time
 from typing import Any
 
@@ -73,56 +74,48 @@ def update_flops(model: Any) -> float:
     return 2.0 * b * per_step
 
 
-def _mlp_like(module: nn.Module) -> list[nn.Sequential]:
-    """Plain ReLU MLPs with the shapes of the linear layers of each Q head / actor in ``module``."""
-    heads = getattr(module, "q_networks", None) or [module]
-    out = []
-    for head in heads:
-        layers: list[nn.Module] = []
-        for lin in _linears(head):
-            layers += [nn.Linear(lin.in_features, lin.out_features), nn.ReLU()]
-        out.append(nn.Sequential(*layers[:-1]))
-    return out
+def _q(head: nn.Module, obs: th.Tensor, act: th.Tensor) -> th.Tensor:
+    """One critic head on (obs, action): SB3's heads take them concatenated, a late-action head both apart."""
+    from priorlib.agents.deep import LateActionQ
+
+    return head(obs, act) if isinstance(head, LateActionQ) else head(th.cat([obs, act], dim=1))
 
 
 def _plain_step_time(model: Any, steps: int) -> float:
-    """Seconds per gradient step of a plain torch forward/backward with the update's shapes."""
+    """Seconds per gradient step of a plain torch forward/backward through copies of the update's own networks
+    (the Q / actor MLPs without SB3's feature extractors, buffer, optimiser or target update) on one fixed batch."""
     b = model.batch_size
     algo = _algo(model)
     g = th.Generator().manual_seed(0)
+    obs = th.randn(b, int(np.prod(model.observation_space.shape)), generator=g)
     if algo == "dqn":
-        (q,), (qt,) = _mlp_like(model.q_net), _mlp_like(model.q_net_target)
-        x = th.randn(b, q[0].in_features, generator=g)
+        q, qt = copy.deepcopy(model.q_net.q_net), copy.deepcopy(model.q_net_target.q_net)
 
         def step(_k: int) -> None:
             with th.no_grad():
-                y = qt(x).max(dim=1).values
-            loss = ((q(x)[:, 0] - y) ** 2).mean()
+                y = qt(obs).max(dim=1).values
+            loss = ((q(obs)[:, 0] - y) ** 2).mean()
             for p in q.parameters():
                 p.grad = None
             loss.backward()
     else:
-        heads, targets = _mlp_like(model.critic), _mlp_like(model.critic_target)
-        (actor,), (actor_t,) = _mlp_like(model.actor), _mlp_like(model.actor_target)
-        obs = th.randn(b, actor[0].in_features, generator=g)
-        act_dim = actor[-1].out_features
-        q_in = heads[0][0].in_features
-        x = th.randn(b, q_in, generator=g)
+        heads = [copy.deepcopy(h) for h in model.critic.q_networks]
+        targets = [copy.deepcopy(h) for h in model.critic_target.q_networks]
+        actor, actor_t = copy.deepcopy(model.actor.mu), copy.deepcopy(model.actor_target.mu)
+        act = th.rand(b, int(np.prod(model.action_space.shape)), generator=g) * 2 - 1
         delay = getattr(model, "policy_delay", 1)
         params = [p for h in heads for p in h.parameters()]
 
         def step(k: int) -> None:
             with th.no_grad():
-                a2 = th.tanh(actor_t(obs))
-                x2 = th.cat([x[:, :q_in - act_dim], a2], dim=1)
-                y = th.min(th.cat([t(x2) for t in targets], dim=1), dim=1, keepdim=True).values
-            loss = sum(((h(x) - y) ** 2).mean() for h in heads)
+                a2 = actor_t(obs)
+                y = th.min(th.cat([_q(t, obs, a2) for t in targets], dim=1), dim=1, keepdim=True).values
+            loss = sum(((_q(h, obs, act) - y) ** 2).mean() for h in heads)
             for p in params:
                 p.grad = None
             loss.backward()
             if k % delay == 0:
-                a = th.tanh(actor(obs))
-                actor_loss = -heads[0](th.cat([x[:, :q_in - act_dim], a], dim=1)).mean()
+                actor_loss = -_q(heads[0], obs, actor(obs)).mean()
                 for p in actor.parameters():
                     p.grad = None
                 actor_loss.backward()

@@ -242,7 +242,8 @@ class NavTask:
         ok = np.flatnonzero((dist >= self.cfg.min_target_distance) & (dist <= self.cfg.max_target_distance))
         if ok.size:
             return start, cand[ok[0]]
-        return start, cand[int(np.argmin(np.abs(dist - self.cfg.min_target_distance)))]
+        outside = np.maximum(self.cfg.min_target_distance - dist, 0) + np.maximum(dist - self.cfg.max_target_distance, 0)
+        return start, cand[int(np.argmin(outside))]                 # the candidate nearest the allowed interval
 
     def reset(self, idx: np.ndarray, rng: np.random.Generator, options: dict[str, Any] | None = None) -> None:
         """Start new episodes for robots ``idx`` (options 'start' / 'target' fix them, for a single robot)."""

@@ -97,6 +97,9 @@ class BoxEntries:
         bad = [k for k in keys if k not in space.spaces]
         if bad:
             raise ValueError(f"unknown observation key(s) {bad}; available: {', '.join(space.spaces)}")
+        not_box = [k for k in keys if not isinstance(space[k], spaces.Box)]
+        if not_box:
+            raise ValueError(f"observation entries {not_box} are not Boxes; only Box entries can be flattened")
         self.keys, self.scale = tuple(keys), scale
         self.lo, self.span, lows, highs = [], [], [], []
         for k in self.keys:
@@ -104,7 +107,8 @@ class BoxEntries:
             lo = np.broadcast_to(sp.low, sp.shape).astype(np.float64).ravel()
             hi = np.broadcast_to(sp.high, sp.shape).astype(np.float64).ravel()
             if scale and not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
-                raise ValueError(f"observation {k!r} has unbounded or empty bounds; pass scale=False to keep it raw")
+                raise ValueError(f"observation {k!r} has unbounded or empty bounds, so it cannot be scaled to [-1, 1]; "
+                                 f"keep it raw")
             self.lo.append(lo.astype(np.float32))
             self.span.append(((hi - lo) / 2).astype(np.float32))
             lows.append(np.full(lo.shape, -1, np.float32) if scale else lo.astype(np.float32))
@@ -151,7 +155,8 @@ class FlattenVecObs(DictToVectorVecEnv):
     """The Dict observations of a VecEnv as one float32 vector per env, each entry scaled from its Box bounds
     to [-1, 1] (``scale=True``; a camera from [0, 255]) or left as it is (``scale=False``).
 
-    The batched counterpart of :class:`priorlib.envs.wrappers.FlattenObs`.
+    Unlike :class:`priorlib.envs.wrappers.FlattenObs` (raw values, images / 255), it scales by default: a policy
+    trained on it needs the same scaling at test time (:func:`priorlib.agents.nav_tasks.success_on_pairs` uses it).
     """
 
     def __init__(self, venv: VecEnv, keys: Sequence[str] | None = None, scale: bool = True):

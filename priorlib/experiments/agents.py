@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from priorlib.agents.nav_learning import agent_config, learning_curve
+from priorlib.agents.nav_learning import learning_curve
 from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
 from priorlib.agents.nav_tasks import TASKS, TEST_SEED, fixed_pairs, straight_line_clear
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, text_table
@@ -95,7 +95,7 @@ def run_learning(store: ResultStore, prof: AgentsProfile) -> ExperimentRecord:
     names = prof.presets + prof.thesis_presets
     rec = store.experiment("learning", {
         "presets": {n: {"task": PRESETS[n].task, "task_config": TASKS[PRESETS[n].task], "n_envs": PRESETS[n].n_envs,
-                        "agent": asdict(agent_config(PRESETS[n])), "thesis": PRESETS[n].thesis,
+                        "agent": asdict(PRESETS[n].agent), "thesis": PRESETS[n].thesis,
                         "deviations": list(PRESETS[n].deviations)} for n in names},
         "budget_scale": prof.budget_scale, "thesis_scale": prof.thesis_scale, "thesis_seeds": prof.thesis_seeds,
         "checkpoints": list(prof.checkpoints), "test_pairs": prof.test_pairs, "test_seed": TEST_SEED},

@@ -20,7 +20,6 @@ class AgentsProfile:
     tasks (the first ``thesis_seeds`` seeds). budget_scale / thesis_scale: multiples of each preset's own
     env-step budget (1: the ~10-minute budget of :mod:`priorlib.agents.nav_presets`). checkpoints: the budget
     fractions after which the greedy policy is tested on the task's ``test_pairs`` fixed (start, target) pairs.
-    roofline_steps: gradient steps timed for the update-versus-roofline measurement of each learning preset.
     """
 
     name: str
@@ -32,11 +31,10 @@ class AgentsProfile:
     thesis_scale: float = 1.0
     checkpoints: tuple[float, ...] = (0.125, 0.25, 0.5, 0.75, 1.0)
     test_pairs: int = 50
-    roofline_steps: int = 200
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
-        check_counts(self, ("thesis_seeds", "test_pairs", "roofline_steps"))
+        check_counts(self, ("thesis_seeds", "test_pairs"))
         for name in self.presets + self.thesis_presets:
             if name not in PRESETS:
                 raise ValueError(f"unknown navigation preset {name!r}; available: {', '.join(PRESETS)}")
@@ -63,8 +61,7 @@ THESIS = ("ch4_env1/dqn-thesis", "ch5_env1/ddpg-thesis", "ch8_env1/ddpg-thesis")
 
 PROFILES = {
     "smoke": AgentsProfile("smoke", seeds=(0,), presets=("small_room/td3",), thesis_presets=("ch8_env1/ddpg-thesis",),
-                           budget_scale=0.1, thesis_scale=0.02, checkpoints=(0.5, 1.0), test_pairs=10,
-                           roofline_steps=20),
+                           budget_scale=0.15, thesis_scale=0.02, checkpoints=(0.5, 1.0), test_pairs=10),
     "default": AgentsProfile("default", seeds=(0, 1), presets=LEARNING, thesis_presets=THESIS),
     "full": AgentsProfile("full", seeds=(0, 1, 2, 3, 4), presets=LEARNING + MORE_LEARNERS, thesis_presets=THESIS,
                           thesis_seeds=3, thesis_scale=5.0),

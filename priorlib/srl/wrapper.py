@@ -56,7 +56,7 @@ class FrozenEncoderVecObs(DictToVectorVecEnv):
     def __init__(self, venv: VecEnv, encoder: FusionEncoder, extra_keys: Sequence[str] = (), scale_extras: bool = False):
         space = venv.observation_space
         if not isinstance(space, spaces.Dict):
-            raise ValueError("FrozenEncoderVecObs needs Dict observations")
+            raise ValueError(f"FrozenEncoderVecObs needs Dict observations, got {type(space).__name__}")
         missing = [k for k in tuple(encoder.keys) + tuple(extra_keys) if k not in space.spaces]
         if missing:
             raise ValueError(f"observation key(s) {missing} are not in the env's observations "

@@ -5,7 +5,7 @@ import pytest
 
 from priorlib.agents.config import AgentConfig
 from priorlib.agents.deep import make_agent, replay_schedule
-from priorlib.agents.nav_learning import agent_config, build, learning_curve
+from priorlib.agents.nav_learning import build, learning_curve
 from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
 from priorlib.agents.nav_tasks import TASKS, fixed_pairs, make_train_env, success_on_pairs, timeout_is_terminal
 
@@ -37,8 +37,10 @@ def test_replay_ratio_becomes_a_whole_train_schedule():
     assert replay_schedule(0.25, 1) == (4, 1)          # 1 gradient step every 4 steps of one env
     assert replay_schedule(1.0, 1) == (1, 1)
     assert replay_schedule(2.0, 4) == (1, 8)
-    with pytest.raises(ValueError, match="replay_ratio 0.3 with 8 envs has no whole schedule"):
-        replay_schedule(0.3, 8)
+    assert replay_schedule(0.3, 8) == (5, 12)          # 12 gradient steps every 5 steps of 8 envs
+    assert replay_schedule(1.5, 1) == (2, 3)
+    with pytest.raises(ValueError, match="replay_ratio 0.001 with 1 envs has no whole schedule"):
+        replay_schedule(0.001, 1)
 
 
 def test_replay_ratio_reaches_the_sb3_model_and_is_checked():
@@ -91,15 +93,21 @@ def test_success_on_pairs_tells_a_controller_that_reaches_from_one_that_waits():
 def test_timeouts_are_terminal_where_the_reward_pays_them():
     assert timeout_is_terminal("ch5_env1") and timeout_is_terminal("ch8_env1") and timeout_is_terminal("small_room")
     assert not timeout_is_terminal("ch4_env1")
-    cfg = agent_config(preset("ch5_env1/td3"))
-    assert cfg.extra["replay_buffer_kwargs"] == {"handle_timeout_termination": False}
-    assert "replay_buffer_kwargs" not in agent_config(preset("ch4_env1/dqn")).extra
+    assert build(preset("ch5_env1/td3"), seed=0).replay_buffer.handle_timeout_termination is False
+    assert build(preset("ch4_env1/dqn"), seed=0).replay_buffer.handle_timeout_termination is True
+    assert preset("ch5_env1/td3").agent.extra == {}          # the frozen config is not changed by SB3
+    n_step = preset("ch8_env1/td3").agent
+    from dataclasses import replace
+    model = make_agent(replace(n_step, n_step_return=3), make_train_env("ch8_env1", 8, seed=0), seed=0)
+    assert type(model.replay_buffer).__name__ == "NStepReplayBuffer" and model.replay_buffer.n_steps == 3
+    assert model.replay_buffer.handle_timeout_termination is False
+    from priorlib.envs.vec import BatchedNavVecEnv
+    with pytest.raises(ValueError, match="n_step_return > 1 needs flat observations"):
+        make_agent(replace(n_step, n_step_return=3), BatchedNavVecEnv(2, seed=0, actions="continuous"), seed=0)
 
 
 # ---- presets -------------------------------------------------------------------------------------------
 def test_presets_state_their_deviations_and_build():
-    for p in PRESETS.values():
-        assert p.thesis == (not p.deviations), p.name
     for task in ("ch4_env1", "ch5_env1", "ch8_env1"):
         assert any(p.task == task and p.thesis for p in PRESETS.values()), task
         assert any(p.task == task and not p.thesis for p in PRESETS.values()), task
@@ -114,6 +122,23 @@ def test_presets_state_their_deviations_and_build():
         NavPreset("g", "p", "small_room", agent, 1, 10, thesis=True, deviations=("x",))
     with pytest.raises(ValueError, match="unknown task"):
         NavPreset("g", "p", "nowhere", agent, 1, 10, thesis=True)
+
+
+def test_checkpoints_do_not_change_what_is_learnt_and_a_seed_repeats():
+    """One learn call with tests inside it: the final policy and the training episodes are the same whatever the
+    checkpoints (DQN's ε schedule runs over the whole budget), and the same seed gives the same curve."""
+    from dataclasses import replace
+
+    p = replace(preset("small_room/dqn"), env_steps=3200)
+    pairs = fixed_pairs(p.task, n=10)
+    _, a = learning_curve(p, seed=1, checkpoints=(0.25, 0.5, 1.0), pairs=pairs)
+    model, b = learning_curve(p, seed=1, checkpoints=(1.0,), pairs=pairs)
+    assert a["checkpoints"][-1]["outcomes"] == b["checkpoints"][-1]["outcomes"]
+    np.testing.assert_array_equal(a["episodes"]["returns"], b["episodes"]["returns"])
+    assert [c["env_steps"] for c in a["checkpoints"]] == [800, 1600, 3200]
+    assert model.exploration_rate == pytest.approx(0.05)              # ε reached its final value once
+    _, c = learning_curve(p, seed=1, checkpoints=(0.25, 0.5, 1.0), pairs=pairs)
+    assert [x["outcomes"] for x in c["checkpoints"]] == [x["outcomes"] for x in a["checkpoints"]]
 
 
 @pytest.mark.parametrize("name", ["small_room/dqn", "small_room/ddpg", "small_room/td3"])

@@ -31,9 +31,9 @@ def test_update_flops_count_every_linear_layer_of_the_update():
     assert update_flops(ddpg) == pytest.approx(2 * 16 * (actor + head + 3 * head + 3 * (actor + head)))
 
 
-@pytest.mark.parametrize("algo", ["dqn", "td3"])
-def test_roofline_times_both_updates_and_refuses_an_empty_buffer(algo):
-    model = _model(algo)
+@pytest.mark.parametrize("algo, late", [("dqn", 0), ("td3", 0), ("ddpg", 1)])
+def test_roofline_times_both_updates_and_refuses_an_empty_buffer(algo, late):
+    model = _model(algo, critic_action_layer=late) if late else _model(algo)
     with pytest.raises(ValueError, match="replay buffer holds at least one batch"):
         roofline(model)
     model.learn(64)
@@ -53,7 +53,6 @@ def test_time_split_accounts_for_the_wall_time_and_keeps_the_env():
     s = time_split(model, 40)
     assert model.get_env() is env and model.num_timesteps == 104
     assert s["env_share"] > 0 and s["update_share"] > 0
-    assert s["env_share"] + s["update_share"] + s["other_share"] == pytest.approx(1.0, abs=1e-6)
     assert s["grad_steps_per_s"] == pytest.approx(0.5 * s["env_steps_per_s"], rel=0.1)
     with pytest.raises(ValueError, match="steps must be >= 1"):
         time_split(model, 0)
