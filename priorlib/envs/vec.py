@@ -11,6 +11,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvWrapper
 
 from priorlib.envs.task import NavConfig, NavTask
+from priorlib.envs.wrappers import BoxEntries  # noqa: F401  (re-exported for the batched wrappers)
 
 
 class BatchedNavVecEnv(VecEnv):
@@ -88,41 +89,6 @@ class BatchedNavVecEnv(VecEnv):
         if indices is None:
             return range(self.num_envs)
         return [indices] if isinstance(indices, int) else list(indices)
-
-
-class BoxEntries:
-    """Entries ``keys`` of a Dict space flattened side by side, raw or scaled from their Box bounds to [-1, 1]."""
-
-    def __init__(self, space: spaces.Dict, keys: Sequence[str], scale: bool):
-        bad = [k for k in keys if k not in space.spaces]
-        if bad:
-            raise ValueError(f"unknown observation key(s) {bad}; available: {', '.join(space.spaces)}")
-        not_box = [k for k in keys if not isinstance(space[k], spaces.Box)]
-        if not_box:
-            raise ValueError(f"observation entries {not_box} are not Boxes; only Box entries can be flattened")
-        self.keys, self.scale = tuple(keys), scale
-        self.lo, self.span, lows, highs = [], [], [], []
-        for k in self.keys:
-            sp = space[k]
-            lo = np.broadcast_to(sp.low, sp.shape).astype(np.float64).ravel()
-            hi = np.broadcast_to(sp.high, sp.shape).astype(np.float64).ravel()
-            if scale and not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
-                raise ValueError(f"observation {k!r} has unbounded or empty bounds, so it cannot be scaled to [-1, 1]; "
-                                 f"keep it raw")
-            self.lo.append(lo.astype(np.float32))
-            self.span.append(((hi - lo) / 2).astype(np.float32))
-            lows.append(np.full(lo.shape, -1, np.float32) if scale else lo.astype(np.float32))
-            highs.append(np.full(hi.shape, 1, np.float32) if scale else hi.astype(np.float32))
-        self.low = np.concatenate(lows) if lows else np.zeros(0, np.float32)
-        self.high = np.concatenate(highs) if highs else np.zeros(0, np.float32)
-
-    def __call__(self, obs: dict[str, np.ndarray], n: int) -> np.ndarray:
-        """(n, Σ sizes) float32 from a batch of ``n`` Dict observations."""
-        parts = [np.zeros((n, 0), np.float32)]
-        for k, lo, span in zip(self.keys, self.lo, self.span):
-            x = np.asarray(obs[k], dtype=np.float32).reshape(n, -1)
-            parts.append((x - lo) / span - 1 if self.scale else x)
-        return np.concatenate(parts, axis=1)
 
 
 class DictToVectorVecEnv(VecEnvWrapper):

@@ -53,10 +53,11 @@ class AgentsProfile:
             raise ValueError(f"checkpoints must be increasing fractions in (0, 1] ending at 1, got {cp}")
 
 
-#: default: one learner per chapter task (chapter 8's DDPG learner and chapter 5's TD3 are in full only: a default
-#: run of every learner on two seeds and every thesis preset would take about 40 minutes)
-LEARNING = ("ch4_env1/dqn", "ch5_env1/ddpg", "ch8_env1/td3")
-MORE_LEARNERS = ("ch8_env1/ddpg", "ch5_env1/td3")
+#: default: the learners of each chapter task (chapter 5 has DDPG, its algorithm, and TD3 beside it: one of two
+#: DDPG seeds fell from 1.0 to 0.1 success between 40k and 80k env steps in a first default run); chapter 8's DDPG
+#: learner is in full only (two more seeds of ~10 minutes each would take the default run past 30 minutes)
+LEARNING = ("ch4_env1/dqn", "ch5_env1/ddpg", "ch5_env1/td3", "ch8_env1/td3")
+MORE_LEARNERS = ("ch8_env1/ddpg",)
 THESIS = ("ch4_env1/dqn-thesis", "ch5_env1/ddpg-thesis", "ch8_env1/ddpg-thesis")
 
 PROFILES = {

@@ -88,3 +88,29 @@ def test_flattened_batch_is_scaled_to_its_bounds_and_flattens_terminal_observati
     assert raw_flat.reset()[:, :100].max() > 1                 # metres, unscaled
     with pytest.raises(ValueError, match="unknown observation key"):
         FlattenVecObs(venv, ("sonar",))
+
+
+def test_one_env_scaled_flattening_matches_the_batched_one():
+    """A policy trained on FlattenVecObs sees the same numbers on one env (e.g. the twin) through FlattenObs(scale=True)."""
+    import gymnasium as gym
+    import priorlib.envs  # noqa: F401
+    from priorlib.envs.vec import FlattenVecObs
+    from priorlib.envs.wrappers import FlattenObs
+
+    keys = ("lidar", "target_rel", "prev_action")
+    opts = {"start": (0.7, 0.7, 0.3), "target": (3.2, 3.1)}
+    single = FlattenObs(gym.make("priorlib/NavContinuous-v0", map="ch4_env1", obs_keys=keys), keys, scale=True)
+    batched = FlattenVecObs(BatchedNavVecEnv(1, map="ch4_env1", actions="continuous", obs_keys=keys), keys)
+    assert single.observation_space == batched.observation_space
+    o1, _ = single.reset(seed=0, options=opts)
+    batched.set_options([opts])
+    o2 = batched.reset()
+    np.testing.assert_allclose(o1, o2[0], rtol=1e-6)
+    for a in np.random.default_rng(0).uniform([0, -1], [1, 1], (10, 2)).astype(np.float32):
+        o1, *_ = single.step(a)
+        o2, *_ = batched.step(a[None])
+        np.testing.assert_allclose(o1, o2[0], rtol=1e-5, atol=1e-6)
+    with pytest.raises(ValueError, match="not Boxes"):
+        from gymnasium import spaces
+        from priorlib.envs.wrappers import BoxEntries
+        BoxEntries(spaces.Dict({"a": spaces.Discrete(3)}), ("a",), True)
