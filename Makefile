@@ -21,7 +21,7 @@ figures: $(STAMP)
 	$(PY) -m priorlib figures all
 
 ## recompute every published result from scratch into data/verify/recomputed-<commit>/ (never over the
-## published ones) and compare: data/verify/README.md (~45 min on 2 cores)
+## published ones) and compare: data/verify/README.md (~1.5 h on 2 cores)
 reproduce: $(STAMP)
 	$(PY) -m priorlib reproduce all
 
@@ -43,6 +43,7 @@ benchmarks: $(STAMP)
 	$(PY) benchmarks/pirate.py
 	$(PY) benchmarks/slam.py
 	$(PY) benchmarks/agents.py
+	$(PY) benchmarks/learning.py --throughput-only
 	$(PY) benchmarks/determinism.py --settings native,native_repeat,pinned_compatible,priorlib_default
 
 clean-venv:
