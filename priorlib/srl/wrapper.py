@@ -15,6 +15,20 @@ from priorlib.envs.vec import BoxEntries, DictToVectorVecEnv
 from priorlib.srl.encoders import FusionEncoder
 
 
+def frozen(encoder: FusionEncoder, space: spaces.Space, extra_keys: Sequence[str], wrapper: str) -> FusionEncoder:
+    """``encoder`` in eval mode with its parameters frozen, after checking that ``space`` is a Dict holding its
+    keys and ``extra_keys`` (ValueError names what is missing)."""
+    if not isinstance(space, spaces.Dict):
+        raise ValueError(f"{wrapper} needs Dict observations, got {type(space).__name__}")
+    missing = [k for k in tuple(encoder.keys) + tuple(extra_keys) if k not in space.spaces]
+    if missing:
+        raise ValueError(f"observation key(s) {missing} are not in the env's observations ({', '.join(space.spaces)})")
+    encoder = encoder.eval()
+    for p in encoder.parameters():
+        p.requires_grad_(False)
+    return encoder
+
+
 class FrozenEncoderObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     """Replace the Dict observation by the encoder's state, optionally followed by raw entries (e.g. chapter 5's
     target (x, y) and previous action): a float32 Box of size state_dim + Σ extras."""
@@ -22,15 +36,7 @@ class FrozenEncoderObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     def __init__(self, env: gym.Env, encoder: FusionEncoder, extra_keys: Sequence[str] = ()):
         gym.utils.RecordConstructorArgs.__init__(self, encoder=encoder, extra_keys=tuple(extra_keys))
         gym.ObservationWrapper.__init__(self, env)
-        if not isinstance(env.observation_space, spaces.Dict):
-            raise ValueError("FrozenEncoderObs needs Dict observations")
-        missing = [k for k in tuple(encoder.keys) + tuple(extra_keys) if k not in env.observation_space.spaces]
-        if missing:
-            raise ValueError(f"observation key(s) {missing} are not in the env's observations "
-                             f"({', '.join(env.observation_space.spaces)})")
-        self.encoder = encoder.eval()
-        for p in self.encoder.parameters():
-            p.requires_grad_(False)
+        self.encoder = frozen(encoder, env.observation_space, extra_keys, "FrozenEncoderObs")
         self.extra_keys = tuple(extra_keys)
         lows = [np.full(encoder.state_dim, -np.inf, np.float32)]
         highs = [np.full(encoder.state_dim, np.inf, np.float32)]
@@ -55,15 +61,7 @@ class FrozenEncoderVecObs(DictToVectorVecEnv):
 
     def __init__(self, venv: VecEnv, encoder: FusionEncoder, extra_keys: Sequence[str] = (), scale_extras: bool = False):
         space = venv.observation_space
-        if not isinstance(space, spaces.Dict):
-            raise ValueError(f"FrozenEncoderVecObs needs Dict observations, got {type(space).__name__}")
-        missing = [k for k in tuple(encoder.keys) + tuple(extra_keys) if k not in space.spaces]
-        if missing:
-            raise ValueError(f"observation key(s) {missing} are not in the env's observations "
-                             f"({', '.join(space.spaces)})")
-        self.encoder = encoder.eval()
-        for p in self.encoder.parameters():
-            p.requires_grad_(False)
+        self.encoder = frozen(encoder, space, extra_keys, "FrozenEncoderVecObs")
         self.extra_keys = tuple(extra_keys)
         self.extras = BoxEntries(space, self.extra_keys, scale_extras)
         inf = np.full(encoder.state_dim, np.inf, np.float32)
