@@ -68,10 +68,10 @@ def run_maps(store: ResultStore, prof: WorldsProfile) -> ExperimentRecord:
 
 
 def maps_table(maps: ExperimentRecord) -> str:
-    """A fixed-width table of the maps."""
+    """A fixed-width table of the maps, by name (whatever order a resumed store holds them in)."""
     rows = [(name, f"{m['size_m'][0]:.1f} x {m['size_m'][1]:.1f}", m["interior_area_m2"], m["free_area_m2"], m["walls"],
              m["boxes"] + m["cylinders"], m["source"] + (" (reconstruction)" if m["reconstruction"] else ""))
-            for name, m in maps.units.items()]
+            for name, m in sorted(maps.units.items())]
     return text_table(("map", "size (m)", "area m²", "free m²", "walls", "obst", "source"), rows,
                       ("", "", ".1f", ".2f", "d", "d", ""), align="<>>>>><")
 
