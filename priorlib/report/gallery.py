@@ -136,8 +136,10 @@ def build_report(profile: str = PUBLISHED_PROFILE, figures_dir: Path | None = No
                     figures_dir, profile, results_dir)
     lines += ["", "## Gallery", "", "Each figure with the results files it was drawn from (`figures/manifest.json`) "
               "and the commit it was drawn at.", ""]
-    chapters = sorted(p for p in figures_dir.iterdir() if p.is_dir() and (p.name.startswith("ch") or p.name == "worlds")) \
-        if figures_dir.exists() else []
+    from priorlib.experiments import CHAPTERS
+
+    chapters = sorted(p for p in figures_dir.iterdir()
+                      if p.is_dir() and (p.name in CHAPTERS or p.name.startswith("ch"))) if figures_dir.exists() else []
     for chdir in chapters:
         pngs = sorted(chdir.glob("*.png"))
         if not pngs:
