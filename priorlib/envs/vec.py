@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Sequence
 from typing import Any
 
@@ -102,8 +103,9 @@ class DictToVectorVecEnv(VecEnvWrapper):
                              f"{type(venv.observation_space).__name__}")
         super().__init__(venv, observation_space=spaces.Box(low, high, dtype=np.float32))
 
+    @abstractmethod
     def convert(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        raise NotImplementedError
+        """(n, D) float32 from a batch of ``n`` Dict observations."""
 
     def reset(self) -> np.ndarray:
         return self.convert(self.venv.reset())
