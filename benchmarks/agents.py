@@ -7,7 +7,8 @@ DDPG (continuous actions, the thesis's actor/critic of §9.3.3: three 512-unit l
 the critic's second layer, one gradient step per env step) on ``priorlib/Nav…-v0`` (ch8 Env-1,
 TurtleBot3, 100-beam LiDAR, target in the robot frame and the previous action, flattened by
 ``priorlib.envs.FlattenObs``): the time
-spent inside the env and its wrappers (a timing wrapper outside them all) as a share of the
+spent inside the env and its wrappers (``priorlib.agents.throughput.time_split``: a timer around the VecEnv
+SB3 wraps them in) as a share of the
 wall time of ``model.learn``, and training steps per second. The baseline is the same model's own
 training loop in the same run. Goal: env share ≤ 15 % for the thesis's configurations (the SB3-default
 DQN figure is reported beside it, not judged).
@@ -16,13 +17,13 @@ DQN figure is reported beside it, not judged).
 from __future__ import annotations
 
 import json
-import time
 
 import gymnasium as gym
 import torch as th
 
 import priorlib.envs  # noqa: F401  (registers the ids)
 from priorlib.agents.deep import AgentConfig, make_agent
+from priorlib.agents.throughput import time_split
 from priorlib.envs.wrappers import FlattenObs
 
 STEPS = 4000
@@ -30,38 +31,14 @@ WARMUP = 1200
 GOAL_ENV_SHARE = 0.15
 
 
-class Timed(gym.Wrapper):
-    """Accumulates the seconds spent in reset and step of everything it wraps."""
-
-    def __init__(self, env: gym.Env):
-        super().__init__(env)
-        self.seconds = 0.0
-
-    def reset(self, **kwargs):
-        t0 = time.perf_counter()
-        out = self.env.reset(**kwargs)
-        self.seconds += time.perf_counter() - t0
-        return out
-
-    def step(self, action):
-        t0 = time.perf_counter()
-        out = self.env.step(action)
-        self.seconds += time.perf_counter() - t0
-        return out
-
-
 def measure(env_id: str, cfg: AgentConfig) -> dict:
     """Env share of training time and training steps/s for one agent."""
-    env = Timed(FlattenObs(gym.make(env_id, map="ch8_env1", max_steps=400,
-                                    obs_keys=("lidar", "target_rel", "prev_action"))))
+    env = FlattenObs(gym.make(env_id, map="ch8_env1", max_steps=400, obs_keys=("lidar", "target_rel", "prev_action")))
     model = make_agent(cfg, env, seed=0)
     model.learn(WARMUP)                       # fill the buffer past learning_starts, compile kernels
-    env.seconds = 0.0
-    t0 = time.perf_counter()
-    model.learn(STEPS, reset_num_timesteps=False)
-    wall = time.perf_counter() - t0
-    return {"steps_per_s": round(STEPS / wall, 1), "env_share": round(env.seconds / wall, 4),
-            "env_steps_per_s_inside_training": round(STEPS / max(env.seconds, 1e-9), 1)}
+    split = time_split(model, STEPS)          # the env's time: SB3's DummyVecEnv around it, and everything inside
+    return {"steps_per_s": round(split["env_steps_per_s"], 1), "env_share": round(split["env_share"], 4),
+            "env_steps_per_s_inside_training": round(split["env_steps_per_s"] / max(split["env_share"], 1e-9), 1)}
 
 
 def main() -> None:

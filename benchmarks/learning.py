@@ -34,7 +34,6 @@ from priorlib.agents.config import AgentConfig
 from priorlib.agents.nav_presets import PRESETS, TABLE_8_1, NavPreset
 from priorlib.experiments.agents_profile import LEARNING, MORE_LEARNERS, THESIS
 
-CHECKPOINTS = (0.25, 0.5, 1.0)
 THROUGHPUT_STEPS = 4000     # env steps timed per set-up (after learning_starts)
 
 
@@ -106,12 +105,13 @@ def parse_overrides(text: str) -> dict:
 
 
 def learn(name: str, seed: int, scale: float, overrides: dict | None = None) -> dict:
-    from priorlib.agents.nav_learning import learning_curve
+    from priorlib.agents.nav_learning import CHECKPOINTS, learning_curve
     from priorlib.agents.throughput import roofline
+    from priorlib.experiments.agents import scaled
 
     p = with_agent_overrides(PRESETS[name], overrides or {})
     name = p.name
-    steps = max(p.n_envs, int(round(p.env_steps * scale / p.n_envs)) * p.n_envs)
+    steps = scaled(p, scale)
     t0 = time.perf_counter()
     model, curve = learning_curve(p, seed, env_steps=steps, checkpoints=CHECKPOINTS)
     wall = time.perf_counter() - t0

@@ -48,8 +48,7 @@ def _macs(module: nn.Module) -> int:
 
 
 def _algo(model: Any) -> str:
-    name = type(model).__mro__
-    for cls in name:
+    for cls in type(model).__mro__:
         if cls.__name__ in ("DQN", "DDPG", "TD3"):
             return cls.__name__.lower()
     raise ValueError(f"roofline supports SB3 DQN, DDPG and TD3, got {type(model).__name__}")

@@ -236,13 +236,12 @@ class NavTask:
             return start, np.asarray(self.spec.targets[int(rng.integers(len(self.spec.targets)))], dtype=float)
         cand = self.spec.sample_free(rng, 32, max(self.cfg.target_radius, self.robot.radius))
         dist = np.hypot(*(cand - start[:2]).T)
-        if self.cfg.max_target_distance is None:
-            far = np.flatnonzero(dist >= self.cfg.min_target_distance)
-            return start, cand[far[0]] if far.size else cand[int(np.argmax(dist))]
-        ok = np.flatnonzero((dist >= self.cfg.min_target_distance) & (dist <= self.cfg.max_target_distance))
+        lo = self.cfg.min_target_distance
+        hi = np.inf if self.cfg.max_target_distance is None else self.cfg.max_target_distance
+        ok = np.flatnonzero((dist >= lo) & (dist <= hi))
         if ok.size:
             return start, cand[ok[0]]
-        outside = np.maximum(self.cfg.min_target_distance - dist, 0) + np.maximum(dist - self.cfg.max_target_distance, 0)
+        outside = np.maximum(lo - dist, 0) + np.maximum(dist - hi, 0)
         return start, cand[int(np.argmin(outside))]                 # the candidate nearest the allowed interval
 
     def reset(self, idx: np.ndarray, rng: np.random.Generator, options: dict[str, Any] | None = None) -> None:

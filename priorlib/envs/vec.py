@@ -95,12 +95,10 @@ class BatchedNavVecEnv(VecEnv):
 class DictToVectorVecEnv(VecEnvWrapper):
     """Base of the wrappers that turn a VecEnv's Dict observations into one float32 vector per env: subclasses
     define :meth:`convert`; the ``terminal_observation`` SB3 auto-reset puts in a finished episode's info is
-    converted the same way, so off-policy agents bootstrap from the right state."""
+    converted the same way, so off-policy agents bootstrap from the right state. Subclasses check the Dict space
+    (they read its entries before this constructor runs)."""
 
     def __init__(self, venv: VecEnv, low: np.ndarray, high: np.ndarray):
-        if not isinstance(venv.observation_space, spaces.Dict):
-            raise ValueError(f"{type(self).__name__} needs Dict observations, got "
-                             f"{type(venv.observation_space).__name__}")
         super().__init__(venv, observation_space=spaces.Box(low, high, dtype=np.float32))
 
     @abstractmethod

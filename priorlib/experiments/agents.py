@@ -9,7 +9,7 @@ The presets and tasks themselves live in :mod:`priorlib.agents.nav_presets` and
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -65,6 +65,14 @@ def learn_units(prof: AgentsProfile) -> list[LearnUnit]:
     return units
 
 
+def units_by_preset(units: list[LearnUnit]) -> dict[str, list[LearnUnit]]:
+    """The units of each preset (in the order given), by preset name."""
+    out: dict[str, list[LearnUnit]] = {}
+    for u in units:
+        out.setdefault(u.preset.name, []).append(u)
+    return out
+
+
 def learn_run(spec: LearnUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train the unit's preset and test its greedy policy on the task's fixed pairs after each checkpoint."""
     p = spec.preset
@@ -103,9 +111,8 @@ def run_learning(store: ResultStore, prof: AgentsProfile) -> ExperimentRecord:
     units = learn_units(prof)
     store.run_units_parallel(rec, units, learn_run)
     summary = {}
-    for name in names:
-        keys = [u.key for u in units if u.preset.name == name]
-        finals = [rec.metrics(k)["final_success"] for k in keys]
+    for name, us in units_by_preset(units).items():
+        finals = [rec.metrics(u.key)["final_success"] for u in us]
         summary[name] = {"seeds": len(finals), "final_success_mean": float(np.mean(finals)),
                          "final_success_min": float(np.min(finals)), "final_success_max": float(np.max(finals)),
                          "learns": bool(min(finals) >= LEARNS_AT)}
@@ -121,18 +128,15 @@ def seconds(rec: ExperimentRecord, key: UnitKey) -> float | None:
 def learning_table(rec: ExperimentRecord, prof: AgentsProfile) -> str:
     """Per preset: budget, seeds, success at each checkpoint (mean over seeds), final min–max, wall time."""
     rows = []
-    for u in learn_units(prof):
-        if u.seed != (prof.seeds[0]):
-            continue
-        name = u.preset.name
-        keys = [v.key for v in learn_units(prof) if v.preset.name == name]
+    for name, us in units_by_preset(learn_units(prof)).items():
+        keys = [u.key for u in us]
         succ = np.mean([rec.metrics(k)["success"] for k in keys], axis=0)
         walls = [seconds(rec, k) for k in keys]
         s = rec.summary[name]
         m0 = rec.metrics(keys[0])
         split = [np.mean([rec.metrics(k)[f"success_{w}"][-1] for k in keys]) if m0[f"success_{w}"][-1] is not None
                  else None for w in ("straight", "detour")]
-        rows.append((name, "thesis" if u.preset.thesis else "ours", f"{u.env_steps:,}", len(keys),
+        rows.append((name, "thesis" if us[0].preset.thesis else "ours", f"{us[0].env_steps:,}", len(keys),
                      " ".join(f"{v:.2f}" for v in succ), f"{s['final_success_min']:.2f}-{s['final_success_max']:.2f}",
                      " / ".join("-" if v is None else f"{v:.2f}" for v in split) + f" ({m0['straight_pairs']})",
                      "yes" if s["learns"] else "no",
@@ -150,8 +154,3 @@ def deviations_text(names: tuple[str, ...]) -> str:
         p = PRESETS[n]
         lines.append(f"{n}: " + ("the thesis's settings" if p.thesis else "; ".join(p.deviations)))
     return "\n".join(lines)
-
-
-def with_budget(p: NavPreset, env_steps: int) -> NavPreset:
-    """``p`` with another env-step budget (benchmarks and tests)."""
-    return replace(p, env_steps=env_steps)

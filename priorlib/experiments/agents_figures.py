@@ -9,6 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.agents.nav_presets import PRESETS
+from priorlib.experiments.agents import units_by_preset
 from priorlib.plotting import savefig, use_house_style
 
 TASK_TITLES = {"ch4_env1": "ch4 Env-1: TurtleBot3, 3 discrete commands", "ch5_env1": "ch5 Env-1: TurtleBot3, (v, ω)",
@@ -16,18 +17,11 @@ TASK_TITLES = {"ch4_env1": "ch4 Env-1: TurtleBot3, 3 discrete commands", "ch5_en
                "small_room_discrete": "small room (tests), 3 commands"}
 
 
-def _units_by_preset(units: list[Any]) -> dict[str, list[Any]]:
-    out: dict[str, list[Any]] = {}
-    for u in units:
-        out.setdefault(u.preset.name, []).append(u)
-    return out
-
-
 def curves_figure(path: Path, rec: Any, units: list[Any], learns_at: float) -> plt.Figure:
     """One panel per task: greedy success on the fixed pairs against env steps, each preset's mean over seeds
     (markers at the test checkpoints) and each seed as a thin line."""
     use_house_style()
-    by = _units_by_preset(units)
+    by = units_by_preset(units)
     tasks = list(dict.fromkeys(PRESETS[n].task for n in by))
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.6 * len(tasks), 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
@@ -55,7 +49,7 @@ def outcomes_figure(path: Path, rec: Any, units: list[Any]) -> plt.Figure:
     """Stacked bars: share of the fixed test pairs reached, crashed, timed out at the end of each preset's budget
     (mean over seeds)."""
     use_house_style()
-    by = _units_by_preset(units)
+    by = units_by_preset(units)
     names = list(by)
     fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(names) + 2), 3.6))
     bottom = np.zeros(len(names))
