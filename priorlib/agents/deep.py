@@ -15,6 +15,7 @@ expressible here:
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from fractions import Fraction
 from typing import Any
@@ -140,6 +141,25 @@ def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
         from priorlib.agents.extractors import EXTRACTORS
         kw["features_extractor_class"] = EXTRACTORS[cfg.features_extractor]
     return kw
+
+
+@contextlib.contextmanager
+def flushed_denormals():
+    """Inside the block, torch flushes subnormal floats to zero on this thread (``torch.set_flush_denormal``); on
+    leaving it, torch's default (no flushing) is back.
+
+    Why: a critic with L2 regularisation (Table 8.1's 1e-2) decays the weights of dead ReLU units towards zero,
+    through the subnormal range, where every multiply is many times slower on x86. Measured on the thesis's
+    3 × 512 DDPG without flushing: 9,658 subnormal critic weights by 3,000 steps, and 44 → 28 env steps/s. The
+    values that flushing changes are below 1.2e-38, far under any weight that matters, but they are changes:
+    a run with flushing is not bit-identical to one without."""
+    if not th.set_flush_denormal(True):
+        yield            # a CPU without FTZ/DAZ: nothing to switch
+        return
+    try:
+        yield
+    finally:
+        th.set_flush_denormal(False)
 
 
 def replay_schedule(replay_ratio: float, n_envs: int) -> tuple[int, int]:

@@ -66,14 +66,24 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
     change what is learnt. Returns the model and ``{"checkpoints": [...], "episodes": EpisodeLogger arrays}``;
     each checkpoint holds
     ``fraction``, ``env_steps``, ``grad_steps``, ``wall_s`` (training only, tests excluded), ``success``,
-    ``crashed``, ``timeout`` on the fixed pairs (the task's 50 by default) and each pair's ``outcomes``."""
+    ``crashed``, ``timeout`` on the fixed pairs (the task's 50 by default) and each pair's ``outcomes``.
+
+    Subnormal floats are flushed to zero while it trains (:func:`~priorlib.agents.deep.flushed_denormals`)."""
     budget = preset.env_steps if env_steps is None else env_steps
     if budget < preset.n_envs:
         raise ValueError(f"env_steps must be >= n_envs ({preset.n_envs}), got {budget}")
     fr = tuple(checkpoints)
     if not fr or any(not 0 < f <= 1 for f in fr) or list(fr) != sorted(set(fr)):
         raise ValueError(f"checkpoints must be increasing fractions in (0, 1], got {checkpoints}")
+    from priorlib.agents.deep import flushed_denormals
+
     pairs = fixed_pairs(preset.task) if pairs is None else pairs
+    with flushed_denormals():
+        return _train_and_test(preset, seed, budget, fr, pairs, progress)
+
+
+def _train_and_test(preset: NavPreset, seed: int, budget: int, fr: tuple[float, ...], pairs: list[dict[str, Any]],
+                    progress: bool) -> tuple[Any, dict[str, Any]]:
     model = build(preset, seed)
     n = preset.n_envs
     budget = max(n, int(round(budget / n)) * n)                 # whole vector steps

@@ -107,7 +107,8 @@ PRESETS: dict[str, NavPreset] = {p.name: p for p in (
     # ---- chapter 5 Env-1: continuous commands, DDPG (TD3 beside it) ------------------------------------
     NavPreset("ch5_env1", "ddpg-thesis", "ch5_env1", _agent("ddpg", net_arch=(512, 512, 512), critic_action_layer=1,
                                                         **TABLE_8_1),
-              n_envs=1, env_steps=14_000, thesis=True),
+              n_envs=1, env_steps=30_000, thesis=True),   # ~10 min at the measured 50 env steps/s (with subnormals
+                                                          # flushed: deep.flushed_denormals; 6.6/s without)
     NavPreset("ch5_env1", "ddpg", "ch5_env1", _agent("ddpg", **_CONTINUOUS), n_envs=8, env_steps=80_000,
               deviations=DDPG_DEVIATIONS),
     NavPreset("ch5_env1", "td3", "ch5_env1", _agent("td3", **_CONTINUOUS), n_envs=8, env_steps=80_000,

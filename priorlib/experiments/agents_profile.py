@@ -56,6 +56,8 @@ class AgentsProfile:
 #: default: the learners of each chapter task (chapter 5 has DDPG, its algorithm, and TD3 beside it: one of two
 #: DDPG seeds fell from 1.0 to 0.1 success between 40k and 80k env steps in a first default run); chapter 8's DDPG
 #: learner is in full only (two more seeds of ~10 minutes each would take the default run past 30 minutes)
+#: The thesis presets get half their ~10-minute budget at default (one seed, ~5 minutes each), which keeps the
+#: default run near 30 minutes on 2 cores; full gives them five times their budget on three seeds.
 LEARNING = ("ch4_env1/dqn", "ch5_env1/ddpg", "ch5_env1/td3", "ch8_env1/td3")
 MORE_LEARNERS = ("ch8_env1/ddpg",)
 THESIS = ("ch4_env1/dqn-thesis", "ch5_env1/ddpg-thesis", "ch8_env1/ddpg-thesis")
@@ -63,7 +65,7 @@ THESIS = ("ch4_env1/dqn-thesis", "ch5_env1/ddpg-thesis", "ch8_env1/ddpg-thesis")
 PROFILES = {
     "smoke": AgentsProfile("smoke", seeds=(0,), presets=("small_room/td3",), thesis_presets=("ch8_env1/ddpg-thesis",),
                            budget_scale=0.15, thesis_scale=0.02, checkpoints=(0.5, 1.0), test_pairs=10),
-    "default": AgentsProfile("default", seeds=(0, 1), presets=LEARNING, thesis_presets=THESIS),
+    "default": AgentsProfile("default", seeds=(0, 1), presets=LEARNING, thesis_presets=THESIS, thesis_scale=0.5),
     "full": AgentsProfile("full", seeds=(0, 1, 2, 3, 4), presets=LEARNING + MORE_LEARNERS, thesis_presets=THESIS,
                           thesis_seeds=3, thesis_scale=5.0),
 }

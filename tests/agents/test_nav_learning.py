@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from priorlib.agents.config import AgentConfig
-from priorlib.agents.deep import make_agent, replay_schedule
+from priorlib.agents.deep import flushed_denormals, make_agent, replay_schedule
 from priorlib.agents.nav_learning import build, learning_curve
 from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
 from priorlib.agents.nav_tasks import TASKS, fixed_pairs, make_train_env, success_on_pairs, timeout_is_terminal
@@ -65,6 +65,34 @@ def test_ou_noise_dt_and_foreach_adam_are_passed_to_sb3():
     assert model.actor.optimizer.defaults["foreach"] is True and model.critic.optimizer.defaults["foreach"] is True
     plain = make_agent(AgentConfig("ddpg", net_arch=(8,), action_noise="ou"), env, seed=0)
     assert plain.action_noise._dt == 0.01 and not plain.actor.optimizer.defaults["foreach"]
+
+
+def _subnormal_survives() -> bool:
+    import torch as th
+
+    return float(th.tensor(1e-30) * th.tensor(1e-10)) != 0.0     # 1e-40 is subnormal in float32
+
+
+def test_subnormals_are_flushed_while_a_preset_trains_and_only_then(monkeypatch):
+    import priorlib.agents.nav_learning as nl
+
+    assert _subnormal_survives()
+    with flushed_denormals():
+        flushing = not _subnormal_survives()
+    if not flushing:
+        pytest.skip("this CPU has no flush-to-zero mode")
+    assert _subnormal_survives()                       # torch's default is back after the block
+    seen = []
+    real = nl.success_on_pairs
+    monkeypatch.setattr(nl, "success_on_pairs", lambda *a, **k: (seen.append(_subnormal_survives()), real(*a, **k))[1])
+    from dataclasses import replace
+    learning_curve(replace(preset("small_room/td3"), env_steps=64), seed=0, checkpoints=(0.5, 1.0),
+                   pairs=fixed_pairs("small_room", n=2))
+    assert seen == [False, False] and _subnormal_survives()
+    with pytest.raises(RuntimeError, match="boom"):    # an error inside still switches flushing off
+        with flushed_denormals():
+            raise RuntimeError("boom")
+    assert _subnormal_survives()
 
 
 # ---- tasks, test sets, batched tests -----------------------------------------------------------------

@@ -30,8 +30,9 @@ def test_default_covers_every_chapter_task_with_a_learner_and_the_thesis_setting
         assert any(PRESETS[n].task == task for n in prof.thesis_presets), task
     units = agents.learn_units(prof)
     assert len(units) == len(prof.presets) * len(prof.seeds) + len(prof.thesis_presets) * prof.thesis_seeds
-    for u in units:
-        assert u.env_steps % u.preset.n_envs == 0 and u.env_steps == u.preset.env_steps
+    for u in units:                    # the learners at their own budget, the thesis's settings at half theirs
+        assert u.env_steps % u.preset.n_envs == 0
+        assert u.env_steps == (u.preset.env_steps // 2 if u.preset.thesis else u.preset.env_steps), u.key
     assert len({u.key for u in units}) == len(units)
 
 
