@@ -54,7 +54,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                           {"smoke": Cost(8 / 60, 0.6), "default": Cost(1.1, 1.6), "full": Cost(6, 4, measured=False)}),
     "agents": ChapterSpec("agents", "Navigation learners: DQN, DDPG and TD3 presets that learn the chapter tasks",
                           "notebooks/00_agents.ipynb", {"smoke": 600, "default": 7200, "full": 172800},
-                          {"smoke": Cost(27 / 60, 0.3), "default": Cost(33, 0.3),
+                          {"smoke": Cost(27 / 60, 0.3), "default": Cost(29, 0.3),
                            "full": Cost(360, 2, measured=False)}),
     "ch02": ChapterSpec("ch02", "From MDPs to RL: grid-world, dynamic programming, tabular RL",
                         "notebooks/ch02_mdp_tabular.ipynb", {"smoke": 300, "default": 900, "full": 7200},
