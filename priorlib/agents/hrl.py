@@ -26,8 +26,8 @@ def policy_fn(model: Any, deterministic: bool = False) -> SkillPolicy:
 class OptionsEnv(gym.Env):
     """The master's view of a task env: Discrete(len(skills)) actions, each running one skill policy.
 
-    ``task`` must offer ``command(skill, action)``, ``advance()`` and ``_observe()`` (as PirateEnv does);
-    the master observes what the skills observe.
+    ``task`` is a :class:`~priorlib.envs.pirate.task.PirateTask` (``command``, ``advance``, ``observe``,
+    ``finished``, ``truncated``, ``outcome``; PirateEnv is one); the master observes what the skills observe.
     """
 
     metadata = {"render_modes": []}
@@ -63,20 +63,17 @@ class OptionsEnv(gym.Env):
             a = self.policies[k](self._obs)
             self.task.command(self.skills[k], a)
             progress, info = self.task.advance()
-            self._obs = self.task._observe()
+            self._obs = self.task.observe()
             self.low_steps += 1
             total += disc * progress
             disc *= self.gamma
-            terminated = self.task.s >= self.task.world.network.length - 0.25
-            truncated = self.task.steps >= self.task.cfg.max_steps
+            terminated, truncated = self.task.finished(), self.task.truncated()
             if terminated or truncated:
                 break
         info = dict(info, option=self.skills[k])
-        if terminated:
-            info["outcome"] = "completed"
-        elif truncated:
-            info["outcome"] = "timeout"
-        return self._obs, float(total), bool(terminated), bool(truncated and not terminated), info
+        if terminated or truncated:
+            info["outcome"] = self.task.outcome()
+        return self._obs, float(total), bool(terminated), bool(truncated), info
 
 
 class SkillInTaskEnv(gym.Env):
@@ -108,9 +105,7 @@ class SkillInTaskEnv(gym.Env):
         raise RuntimeError(f"the master did not choose skill {self.skills[self.learner]!r} in {max_tries} episodes")
 
     def _ended(self) -> tuple[bool, bool]:
-        t = self.task
-        term = t.s >= t.world.network.length - 0.25
-        return term, (t.steps >= t.cfg.max_steps) and not term
+        return self.task.finished(), self.task.truncated()
 
     def _until_learner(self) -> bool:
         """Let the master and the other skills act until the learner's option is running; True if the episode ended."""
@@ -123,7 +118,7 @@ class SkillInTaskEnv(gym.Env):
             a = self.policies[self._current](self._obs)
             self.task.command(self.skills[self._current], a)
             self.task.advance()
-            self._obs = self.task._observe()
+            self._obs = self.task.observe()
             self._left -= 1
             if any(self._ended()):
                 return True
@@ -131,10 +126,12 @@ class SkillInTaskEnv(gym.Env):
     def step(self, action):
         self.task.command(self.skills[self.learner], action)
         progress, info = self.task.advance()
-        self._obs = self.task._observe()
+        self._obs = self.task.observe()
         self._left -= 1
         term, trunc = self._ended()
         if not (term or trunc) and self._left == 0:
             if self._until_learner():
                 term, trunc = self._ended()
+        if term or trunc:
+            info = dict(info, outcome=self.task.outcome())
         return self._obs, float(progress), bool(term), bool(trunc), info

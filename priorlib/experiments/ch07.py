@@ -118,11 +118,19 @@ def run_fig78(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     return rec
 
 
+def simulation() -> dict[str, Any]:
+    """What every chapter-7 result depends on besides its profile: the physics step and the task rules (a store
+    holding results of another simulation reruns them)."""
+    from priorlib.envs.pirate.task import RULES_VERSION
+    from priorlib.envs.pirate.world import PHYSICS_DT
+    return {"physics_dt": PHYSICS_DT, "task_rules": RULES_VERSION}
+
+
 def _params(prof: Ch07Profile, *names: str) -> dict[str, Any]:
-    """The experiment's parameters: the PPO settings, option length and the named profile fields."""
+    """The experiment's parameters: the simulation, the PPO settings, option length and the named profile fields."""
     ppo = {k: getattr(prof.ppo, k) for k in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range",
                                              "gae_lambda", "ent_coef", "gamma")}
-    return ppo | {k: getattr(prof, k) for k in ("option_steps",) + names}
+    return simulation() | ppo | {k: getattr(prof, k) for k in ("option_steps",) + names}
 
 
 # ---- hierarchical agents ---------------------------------------------------------------------------
@@ -210,7 +218,7 @@ def run_expert(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """The scripted expert (privileged: it knows the network) in the evaluation network."""
     from priorlib.envs.pirate.env import PirateEnv
     from priorlib.envs.pirate.expert import ScriptedExpert
-    rec = store.experiment("expert", {"eval_max_steps": prof.eval_max_steps}, seeds=[])
+    rec = store.experiment("expert", simulation() | {"eval_max_steps": prof.eval_max_steps}, seeds=[])
 
     def unit(_):
         env = PirateEnv(network="eval5", obs="kinematic", max_steps=prof.eval_max_steps)
@@ -257,8 +265,9 @@ def baseline_unit(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndar
 
 def run_baselines(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """The no-op and the random policy in every network: the same-run baselines of the learning claims."""
-    rec = store.experiment("baselines", {"episodes": prof.baseline_episodes, "train_max_steps": prof.train_max_steps,
-                                         "eval_max_steps": prof.eval_max_steps}, seeds=[])
+    rec = store.experiment("baselines", simulation() | {"episodes": prof.baseline_episodes,
+                                                        "train_max_steps": prof.train_max_steps,
+                                                        "eval_max_steps": prof.eval_max_steps}, seeds=[])
     units = [BaselineUnit(p, n, prof.baseline_episodes if n != "eval5" else 1,
                           prof.eval_max_steps if n == "eval5" else prof.train_max_steps)
              for p in BASELINE_POLICIES for n in BASELINE_NETWORKS]

@@ -1,4 +1,5 @@
-"""PIRATE in pybullet: pipe networks, the robot, the physics world, the Gymnasium env, a scripted expert.
+"""PIRATE in pybullet: pipe networks, the robot, the physics world, the task rules, the Gymnasium env, a scripted
+expert.
 
 Importing it registers ``priorlib/Pirate-v0`` (kinematic observations) and ``priorlib/PirateVisual-v0``.
 """
@@ -6,6 +7,7 @@ Importing it registers ``priorlib/Pirate-v0`` (kinematic observations) and ``pri
 from priorlib.envs.pirate.env import ENV_IDS, PirateConfig, PirateEnv, register_envs
 from priorlib.envs.pirate.expert import ScriptedExpert
 from priorlib.envs.pirate.pipes import PipeNetwork, bend, evaluation_network, random_network, static_network, straight
+from priorlib.envs.pirate.task import OUTCOMES, PirateTask
 
-__all__ = ["ENV_IDS", "PipeNetwork", "PirateConfig", "PirateEnv", "ScriptedExpert", "bend", "evaluation_network",
-           "random_network", "register_envs", "static_network", "straight"]
+__all__ = ["ENV_IDS", "OUTCOMES", "PipeNetwork", "PirateConfig", "PirateEnv", "PirateTask", "ScriptedExpert", "bend",
+           "evaluation_network", "random_network", "register_envs", "static_network", "straight"]

@@ -1,6 +1,6 @@
 """Gymnasium environments of PIRATE in pipe networks: the full task and the three skills' specialised tasks.
 
-Control runs at 20 Hz (6 physics steps of 1/120 s). Actions are in [−1, 1] per active actuator:
+Control runs at 20 Hz (12 physics steps of 1/240 s). Actions are in [−1, 1] per active actuator:
 velocity-controlled joints scale to ±1.5 rad/s, wheels to ±12 rad/s (positive drives forward on
 every wheel: the top wheels are mounted mirrored), position-controlled joints map linearly onto their
 range. Which actuators a policy drives, and how, follows Table 7.1 ('full') and Table 7.2 (skills).
@@ -19,9 +19,10 @@ from gymnasium import spaces
 from priorlib.envs.pirate.pipes import INNER_DIAMETER, PipeNetwork, bend, evaluation_network, random_network, \
     static_network, straight
 from priorlib.envs.pirate.robot import ACTUATORS, JOINT_LIMITS, PirateGeometry
+from priorlib.envs.pirate.task import PROJECTION_REACH, credited, step_bound, step_outcome
 from priorlib.envs.pirate.world import PHYSICS_DT, PirateWorld
 
-CONTROL_SUBSTEPS = 6
+CONTROL_SUBSTEPS = 12
 CONTROL_DT = CONTROL_SUBSTEPS * PHYSICS_DT
 WHEELS = ("w1", "w2", "w3", "w4", "w5", "w6")
 MIRRORED = ("w2", "w5")          # apex wheels touch the opposite wall: forward is the other way round
@@ -92,7 +93,9 @@ def make_network(name: str, rng: np.random.Generator) -> PipeNetwork:
 
 class PirateEnv(gym.Env):
     """PIRATE in a pipe network; reward Eq. 7.1 (progress of the middle module along the centre line)
-    plus the weighted auxiliary rewards Eq. 7.2 and 7.3. ``info["distance"]`` is the distance travelled."""
+    plus the weighted auxiliary rewards Eq. 7.2 and 7.3. ``info["distance"]`` is the distance travelled (the
+    progress earned so far). A fall or leaving the pipe ends the episode as a failure, and completing it as a
+    success (:mod:`priorlib.envs.pirate.task`: the rules, and the :class:`PirateTask` interface this env offers)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
@@ -122,12 +125,15 @@ class PirateEnv(gym.Env):
         self.total_steps = 0                                   # every control step since construction
         self.episodes: list[tuple[int, float]] = []            # (total_steps at the end, distance) per episode
         self.steps = 0
+        self.travelled = 0.0                                   # progress earned in this episode (m)
+        self._outcome: str | None = None
+        self.bound = step_bound(geometry, CONTROL_DT)             # most progress the actuators make per step
 
     # ---- episode --------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         if self.steps > 0:
-            self.episodes.append((self.total_steps, float(self.s - self.s0)))
+            self.episodes.append((self.total_steps, float(self.travelled)))
         opts = dict(options or {})
         unknown = sorted(set(opts) - {"network", "start", "roll"})
         if unknown:
@@ -145,24 +151,27 @@ class PirateEnv(gym.Env):
         self.prev_action = np.zeros(12)
         self.hold = {a: float(v) for a, v in zip(ACTUATORS, self.world.robot.joint_states()[0])}
         self._hint = None
-        self.s0 = self.s = self._arc()
-        if self.cfg.network == "bend_exit":
+        self.s, _ = self._arc()
+        self.travelled, self._outcome = 0.0, None
+        warm = {"bend_exit": "exit",     # warm start: the front V is through the bend entry
+                "bend_entry": "align"}.get(self.cfg.network)   # warm start: clamped just before the bend
+        if warm is not None:
             from priorlib.envs.pirate.expert import ScriptedExpert
             n = self.total_steps
-            ScriptedExpert(self).run_until("exit")   # warm start: the front V is through the bend entry
+            ScriptedExpert(self).run_until(warm)
+            if self._outcome not in (None, "completed"):
+                raise RuntimeError(f"the scripted expert's warm start ended in {self._outcome!r} on "
+                                   f"{self.world.network.name}")
             self.steps, self.total_steps = 0, n
-            self.s0 = self.s = self._arc()
-        elif self.cfg.network == "bend_entry":
-            from priorlib.envs.pirate.expert import ScriptedExpert
-            n = self.total_steps
-            ScriptedExpert(self).run_until("align")  # warm start: clamped just before the bend
-            self.steps, self.total_steps = 0, n
-            self.s0 = self.s = self._arc()
-        return self._observe(), {"distance": 0.0, "network": self.world.network.name}
+            self.travelled, self._outcome = 0.0, None
+        return self.observe(), {"distance": 0.0, "network": self.world.network.name}
 
-    def _arc(self) -> float:
-        s, self._hint, _ = self.world.network.project(self.world.link_position("base"), self._hint)
-        return s
+    def _arc(self) -> tuple[float, float]:
+        """(arc length, distance from the centre line) of the middle module; after the first projection of an
+        episode the search stays within PROJECTION_REACH of the last one (it follows the robot)."""
+        s, self._hint, off = self.world.network.project(self.world.link_position("base"), self._hint,
+                                                        reach=PROJECTION_REACH)
+        return s, off
 
     # ---- acting ---------------------------------------------------------------------------------
     def command(self, skill: str, action: np.ndarray) -> None:
@@ -191,31 +200,50 @@ class PirateEnv(gym.Env):
         self.prev_action = full
 
     def advance(self) -> tuple[float, dict[str, Any]]:
-        """Simulate one control period; the progress reward and info of that period."""
+        """Simulate one control period; the progress it earned (``task.credited``: within the actuators' bound, 0
+        for a step that ends the episode other than by completing it) and its info."""
+        if self._outcome is not None:
+            raise RuntimeError(f"the episode has ended ({self._outcome}); reset the env")
         self.world.step(CONTROL_SUBSTEPS)
         self.steps += 1
         self.total_steps += 1
-        s = self._arc()
-        progress = s - self.s
-        self.s = s
-        return progress, {"distance": self.s - self.s0, "arc": self.s}
+        s, off = self._arc()
+        moved, self.s = s - self.s, s
+        q, dq = self.world.robot.joint_states()
+        slope = float(self.world.network.frame_at(s)[1][2, 0]) if np.isfinite(s) else 0.0
+        self._outcome = step_outcome(moved, off, s, self.world.network.length, self.bound, slope=slope,
+                                     finite=bool(np.all(np.isfinite(q)) and np.all(np.isfinite(dq))))
+        progress = credited(moved, self._outcome, self.bound)
+        self.travelled += progress
+        info = {"distance": self.travelled, "arc": self.s, "progress": progress, "moved": moved,
+                "off_centre": off, "slope": slope}
+        if self._outcome is not None:
+            info["outcome"] = self._outcome
+        elif self.truncated():
+            info["outcome"] = "timeout"
+        return progress, info
+
+    def finished(self) -> bool:
+        """The episode has ended: completed, fell, ejected, left the pipe or unstable."""
+        return self._outcome is not None
+
+    def truncated(self) -> bool:
+        """The step cap is reached and the episode has not ended otherwise."""
+        return self._outcome is None and self.steps >= self.cfg.max_steps
+
+    def outcome(self) -> str | None:
+        """'completed', 'fell', 'ejected', 'left_pipe', 'unstable', 'timeout', or None while the episode runs."""
+        return self._outcome or ("timeout" if self.truncated() else None)
 
     def step(self, action):
         self.command(self.cfg.skill, action)
         progress, info = self.advance()
-        obs = self._observe()
+        obs = self.observe()
         depth = obs["depth"] if isinstance(obs, dict) else None
         reward = progress + self.cfg.w_clamp * self.clamping_reward()
         if self.cfg.w_depth and depth is not None:
             reward += self.cfg.w_depth * float(np.std(depth))
-        terminated = self.s >= self.world.network.length - 0.25
-        truncated = self.steps >= self.cfg.max_steps
-        info["progress"] = progress
-        if terminated:
-            info["outcome"] = "completed"
-        elif truncated:
-            info["outcome"] = "timeout"
-        return obs, float(reward), bool(terminated), bool(truncated and not terminated), info
+        return obs, float(reward), self.finished(), self.truncated(), info
 
     def clamping_reward(self, front: bool = True) -> float:
         """Eq. 7.2: −||p_w1 − p_w3||⁴, distances in pipe diameters (front V; ``front=False`` uses w4 and w6)."""
@@ -223,7 +251,8 @@ class PirateEnv(gym.Env):
         return -float((np.linalg.norm(self.world.link_position(a) - self.world.link_position(b)) / INNER_DIAMETER) ** 4)
 
     # ---- observing ------------------------------------------------------------------------------
-    def _observe(self):
+    def observe(self):
+        """The observation now (kinematic vector, plus the depth image for 'visual')."""
         r, c = self.world.robot, self.world.cid
         q, dq = r.joint_states()
         base_pos, _ = pb.getBasePositionAndOrientation(r.body, physicsClientId=c)
@@ -237,6 +266,7 @@ class PirateEnv(gym.Env):
             grav.append(R.T @ np.array([0, 0, -1.0]))
         kin = np.concatenate([q[:6], dq[:6] / 5.0, dq[6:] / 20.0, rel, np.concatenate(grav), self.prev_action,
                               [np.sin(q[2]), np.cos(q[2])]]).astype(np.float32)
+        kin = np.nan_to_num(kin, nan=0.0, posinf=0.0, neginf=0.0)   # only an 'unstable' step has any (task.py)
         if self.cfg.obs_noise:
             kin = kin + self.cfg.obs_noise * self.np_random.standard_normal(kin.shape).astype(np.float32)
         if self.cfg.obs == "kinematic":

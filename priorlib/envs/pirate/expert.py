@@ -3,20 +3,30 @@ thesis's human operator (who saw only the depth image and the kinematics; this s
 
 Phases: clamp both V sections; drive clamped; before a bend that does not lie in the robot's V plane,
 open the front V, roll it with J3 into the bend plane, clamp it (the Enter Turn skill), then open the
-rear V, roll it after the front, clamp it (the Exit Turn skill) and drive on (Clamp Drive).
+rear V, roll it after the front, clamp it (the Exit Turn skill) and drive on (Clamp Drive). Each V gets
+``SETTLE`` steps to clamp before the other opens (with 12 steps the front V had not taken the robot's weight in a
+riser when the rear one opened, and the robot fell). Driving that stalls (a V jammed in a bend) eases the front V
+for a moment while the rear pushes, then clamps it again.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 import pybullet as pb
 
 from priorlib.envs.pirate.pipes import DIRECTIONS
 from priorlib.envs.pirate.robot import ACTUATORS, JOINT_LIMITS
+from priorlib.envs.pirate.task import PROJECTION_REACH
 
 CLAMP = 0.6
 ALIGN_TOL = np.deg2rad(6)
 APPROACH = 0.12        # m before a bend's start at which the front stops to align
+OPEN_FRACTION = 0.5    # an opened V tracks this fraction of the clamping angle (its wheels clear of the far wall)
+SETTLE = 45            # control steps (2.25 s) a V is given to clamp before the other one opens
+STALL = (40, 0.005)    # driving that gains less than 5 mm in 40 steps is stuck: ease the front V for EASE steps
+EASE = 15
 
 
 def _pos_action(name: str, q: float) -> float:
@@ -34,13 +44,17 @@ class ScriptedExpert:
         self.j3 = 0.0
         self.done_bends: set[int] = set()
         self.skill_log: list[str] = []
+        self._front_hint: int | None = None
+        self._track: list[float] = []          # the arc at each step of the current drive phase (stall check)
         from priorlib.envs.pirate.world import clamp_angle
         self.beta_clamp = clamp_angle(self.env.geometry)
 
     # ---- geometry -------------------------------------------------------------------------------
     def _front_arc(self) -> float:
+        """Arc length of the front wheel, followed along the centre line like the env's own projection."""
         w = self.env.world
-        return w.network.project(w.link_position("w1"), None)[0]
+        s, self._front_hint, _ = w.network.project(w.link_position("w1"), self._front_hint, reach=PROJECTION_REACH)
+        return s
 
     def _next_bend(self):
         s = self._front_arc()
@@ -78,6 +92,10 @@ class ScriptedExpert:
                 self._go("drive")
         elif ph == "drive":
             wheels = 1.0
+            self._track.append(self.env.s)
+            if len(self._track) > STALL[0] and self._track[-1] - self._track[-1 - STALL[0]] < STALL[1]:
+                self._go("ease_front")          # squeezed too hard in a bend: let the rear push the front through
+                return self.action()
             nb = self._next_bend()
             if nb is not None:
                 k, s0, _, s = nb
@@ -87,6 +105,13 @@ class ScriptedExpert:
                         self._go("open_front")
                     else:
                         self.done_bends.add(k)
+        elif ph == "ease_front":
+            front, wheels = None, 1.0
+            if self.timer > EASE:
+                self._go("reclamp_front")
+        elif ph == "reclamp_front":
+            if self.timer > SETTLE:
+                self._go("drive")
         elif ph == "open_front":
             front = None
             if self.timer > 10:
@@ -99,7 +124,7 @@ class ScriptedExpert:
             if self.timer > 50 or (self.timer > 5 and abs(self._q("J3") - self.roll_goal) < 0.04):
                 self._go("clamp_front")
         elif ph == "clamp_front":
-            if self.timer > 12:
+            if self.timer > SETTLE:
                 self._go("open_rear")
         elif ph == "open_rear":
             rear = None
@@ -111,13 +136,13 @@ class ScriptedExpert:
             if self.timer > 50 or (self.timer > 5 and abs(self._q("J3")) < 0.04):
                 self._go("clamp_rear")
         elif ph == "clamp_rear":
-            if self.timer > 12:
+            if self.timer > SETTLE:
                 self.done_bends.add(self.bend)
                 self._go("drive")
         q = self.env.world.robot.joint_states()[0]
         for (j_apex, j_base, sign), cmd in (((0, 1, 1.0), front), ((4, 3, -1.0), rear)):
             if cmd is None:        # half open: track a V of half the clamping angle, wheels clear of the far wall
-                beta = 0.5 * self.beta_clamp
+                beta = OPEN_FRACTION * self.beta_clamp
                 a[ACTUATORS[j_apex]] = float(np.clip(4.0 * (sign * 2 * beta - q[j_apex]), -1, 1))
                 a[ACTUATORS[j_base]] = float(np.clip(4.0 * (-sign * beta - q[j_base]), -1, 1))
             else:
@@ -132,7 +157,7 @@ class ScriptedExpert:
     @property
     def skill(self) -> str:
         """Which of the thesis's three skills the current phase belongs to."""
-        if self.phase in ("open_front", "roll_front", "clamp_front"):
+        if self.phase in ("open_front", "roll_front", "clamp_front", "ease_front", "reclamp_front"):
             return "enter_turn"
         if self.phase in ("open_rear", "roll_rear", "clamp_rear"):
             return "exit_turn"
@@ -143,23 +168,26 @@ class ScriptedExpert:
 
     def _go(self, phase: str) -> None:
         self.phase, self.timer = phase, 0
+        self._track = []
 
     def step(self) -> tuple[float, bool]:
-        """Apply one expert action; returns (progress, finished)."""
+        """Apply one expert action; returns (progress, whether the episode has ended)."""
         env = self.env
         env.command("full", self.action())
         progress, _ = env.advance()
-        finished = env.s >= env.world.network.length - 0.25
-        return progress, finished
+        return progress, env.finished()
 
-    def run(self, max_steps: int) -> dict[str, float]:
-        """Drive until the end of the network or max_steps; distance travelled and steps used."""
-        s0 = self.env.s
+    def run(self, max_steps: int) -> dict[str, Any]:
+        """Drive until the episode ends or max_steps; distance travelled, steps used and how it ended
+        ('completed', 'fell', 'left_pipe', or 'stopped' at max_steps)."""
+        d0 = self.env.travelled
         for k in range(max_steps):
-            _, finished = self.step()
-            if finished:
+            _, ended = self.step()
+            if ended:
                 break
-        return {"distance": float(self.env.s - s0), "steps": k + 1, "completed": bool(finished)}
+        outcome = self.env.outcome() if ended else "stopped"
+        return {"distance": float(self.env.travelled - d0), "steps": k + 1, "completed": outcome == "completed",
+                "outcome": outcome}
 
     def run_until(self, event: str, max_steps: int = 400) -> None:
         """Warm start for the skill environments: 'align' stops clamped in front of the first bend,
@@ -171,4 +199,5 @@ class ScriptedExpert:
                     return
             if event == "exit" and (self.phase == "open_rear" or (self.done_bends and self.phase == "drive")):
                 return
-            self.step()
+            if self.step()[1]:
+                return

@@ -112,12 +112,14 @@ class PipeNetwork:
         """Total centre-line length (m)."""
         return float(self.arc[-1])
 
-    def project(self, point: np.ndarray, hint: int | None = None, window: int = 200) -> tuple[float, int, float]:
-        """(arc length, index, distance) of the centre-line point nearest to ``point``; ``hint`` limits the search."""
+    def project(self, point: np.ndarray, hint: int | None = None, reach: float = 1.0) -> tuple[float, int, float]:
+        """(arc length, index, distance) of the centre-line point nearest to ``point``; with ``hint`` (an index of
+        an earlier projection) only the points within ``reach`` m of arc length of it are searched."""
         if hint is None:
             lo, hi = 0, len(self.centre)
         else:
-            lo, hi = max(0, hint - window), min(len(self.centre), hint + window)
+            lo = int(np.searchsorted(self.arc, self.arc[hint] - reach, side="left"))
+            hi = int(np.searchsorted(self.arc, self.arc[hint] + reach, side="right"))
         d = np.linalg.norm(self.centre[lo:hi] - point, axis=1)
         i = lo + int(np.argmin(d))
         # refine on the segment next to the nearest sample
