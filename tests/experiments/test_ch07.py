@@ -122,3 +122,29 @@ def test_table74_needs_learning_in_training_not_one_lucky_evaluation():
                          {a: False for a in ch07.AGENTS}, FLAT)
     c = ch07.claim_table74(lucky, BASE, {"distance": 6.0, "completed": True}, prof, "x")
     assert c.verdict == "inconclusive" and "in training (none)" in c.reason
+
+
+def test_the_published_training_logs_hold_no_episode_faster_than_the_actuators():
+    """The published default run ran under the task rules of this code (its parameters say which), and no training
+    episode in it progressed faster, on average, than the actuators' step bound (before the rules: up to 63 mm per
+    step, and two episodes 'completed' by a projection jump)."""
+    import json
+
+    from priorlib.envs.pirate.robot import PirateGeometry
+    from priorlib.envs.pirate.task import RULES_VERSION, step_bound
+    from priorlib.envs.pirate.world import PHYSICS_DT
+    from priorlib.paths import REPO_ROOT
+
+    bound = step_bound(PirateGeometry(), 0.05)
+    root = REPO_ROOT / "data" / "results" / "ch07" / "default"
+    for name in ("fig7.8", "fig7.9"):
+        params = json.loads((root / f"{name}.json").read_text())["provenance"]["parameters"]
+        assert params["task_rules"] == RULES_VERSION and params["physics_dt"] == PHYSICS_DT, name
+        logs = np.load(root / f"{name}.npz")
+        runs = sorted({k.split("::")[0] for k in logs if k.endswith("::episode_end_step")})
+        assert runs, name
+        for run in runs:
+            end, dist = logs[f"{run}::episode_end_step"], logs[f"{run}::episode_distance"]
+            lengths = np.diff(np.concatenate([[0.0], end]))
+            assert len(end) and np.all(lengths >= 1), run
+            assert np.all(np.abs(dist) <= bound * lengths), (run, float(np.max(np.abs(dist) / lengths)))
