@@ -79,8 +79,7 @@ def test_subnormals_are_flushed_while_a_preset_trains_and_only_then(monkeypatch)
     assert _subnormal_survives()
     with flushed_denormals():
         flushing = not _subnormal_survives()
-    if not flushing:
-        pytest.skip("this CPU has no flush-to-zero mode")
+    assert flushing, "torch could not switch flush-to-zero on (every x86 CPU with SSE3 can)"
     assert _subnormal_survives()                       # torch's default is back after the block
     seen = []
     real = nl.success_on_pairs

@@ -179,7 +179,7 @@ class ScriptedExpert:
 
     def run(self, max_steps: int) -> dict[str, Any]:
         """Drive until the episode ends or max_steps; distance travelled, steps used and how it ended
-        ('completed', 'fell', 'left_pipe', or 'stopped' at max_steps)."""
+        (an end of :data:`~priorlib.envs.pirate.task.OUTCOMES`, or 'stopped' at max_steps)."""
         d0 = self.env.travelled
         for k in range(max_steps):
             _, ended = self.step()

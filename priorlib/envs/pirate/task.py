@@ -103,9 +103,9 @@ class PirateTask(Protocol):
     """A PIRATE episode as its drivers see it (:class:`~priorlib.envs.pirate.env.PirateEnv` is one).
 
     ``command`` sends a skill's action; ``advance`` simulates one control period and returns the progress it
-    earned (:func:`credited`) and its info; ``finished`` is True
-    once the episode has ended (completed, fell, ejected, left the pipe, unstable), ``truncated`` once the step cap is reached
-    without that; ``outcome`` names the end (one of :data:`OUTCOMES`, ``None`` while it runs)."""
+    earned (:func:`credited`) and its info; ``finished`` is True once the episode has ended (completed, fell,
+    ejected, left the pipe, unstable), ``truncated`` once the step cap is reached without that; ``outcome`` names
+    the end (one of :data:`OUTCOMES`, ``None`` while it runs)."""
 
     steps: int
     travelled: float

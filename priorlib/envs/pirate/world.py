@@ -9,10 +9,12 @@ from scipy.spatial.transform import Rotation
 from priorlib.envs.pirate.pipes import INNER_DIAMETER, PipeNetwork
 from priorlib.envs.pirate.robot import PirateGeometry, PirateRobot
 
-#: s. pybullet's recommended step. At 1/120 s the clamped robot was squeezed out of tight bends and pushed through the
-#: thin wall tiles: the scripted expert completed 9 of 20 random 5-junction networks and not the evaluation network
-#: once such steps end the episode (priorlib.envs.pirate.task); at 1/240 s it completes 18 of 20 and the evaluation
-#: network, at twice the physics cost.
+#: s. pybullet's recommended step. At 1/120 s the contact solver squeezed the clamped robot out of tight bends and
+#: let joint torque push its bars through the thin wall tiles: under random and adversarial commands it left the pipe
+#: through a wall, and the scripted expert (12 settling steps) completed 9 of 20 random 5-junction networks once such
+#: steps end the episode (priorlib.envs.pirate.task). At 1/240 s it leaves only by backing out of the open start, and
+#: the same expert completes 11 of 20 (19 of 20 with the settling and easing of priorlib.envs.pirate.expert), at
+#: twice the physics cost.
 PHYSICS_DT = 1.0 / 240.0
 TILES_PER_SHAPE = 16   # pybullet crashes on larger visual shape arrays
 
