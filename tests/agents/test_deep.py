@@ -132,3 +132,18 @@ def test_ppo_options_schedules_extractors_and_recurrence():
         AgentConfig("dqn", clip_range=0.2)
     with pytest.raises(ValueError, match="unknown schedule 'cosine'"):
         AgentConfig("ppo", schedule="cosine")
+
+
+def test_ppo_starts_from_the_configured_log_std_and_other_algorithms_refuse_it():
+    import gymnasium as gym
+    from priorlib.agents.config import AgentConfig
+    from priorlib.agents.deep import make_agent
+    env = gym.make("Pendulum-v1")
+    model = make_agent(AgentConfig("ppo", n_steps=64, batch_size=32, log_std_init=-1.0), env, seed=0)
+    assert np.allclose(model.policy.log_std.detach().numpy(), -1.0)
+    assert np.allclose(make_agent(AgentConfig("ppo", n_steps=64, batch_size=32), env, seed=0)
+                       .policy.log_std.detach().numpy(), 0.0)                   # SB3's default
+    for value in (0.0, -1.0):
+        with pytest.raises(ValueError, match="log_std_init applies to PPO only"):
+            AgentConfig("td3", log_std_init=value)
+    env.close()

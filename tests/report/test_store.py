@@ -175,3 +175,13 @@ def test_a_clean_rerun_replaces_a_dirty_trees_provenance(tmp_path):
     assert not write_json(path, {"v": 1, "provenance": {"git": {"commit": "b", "dirty": True}}}, volatile=("provenance",))
     assert write_json(path, {"v": 1, "provenance": {"git": {"commit": "c", "dirty": False}}}, volatile=("provenance",))
     assert json.loads(path.read_text())["provenance"]["git"] == {"commit": "c", "dirty": False}
+
+
+def test_untested_parts_cap_a_verdict_at_partial_and_are_named():
+    from priorlib.report.claims import judge
+    assert judge({"a": True}) == ("reproduced", "")
+    verdict, reason = judge({"a": True}, {"learned": True}, untested=["LSTM gives no gain"])
+    assert verdict == "partial" and "not tested at this profile: LSTM gives no gain" in reason
+    assert judge({"a": False}, untested=["b"])[0] == "not_reproduced"          # a failed check stays a failure
+    assert judge({}, untested=["b"]) == ("inconclusive", "not tested at this profile: b")
+    assert judge({"a": True}, {"learned": False}, untested=["b"])[0] == "inconclusive"
