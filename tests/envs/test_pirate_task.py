@@ -190,3 +190,24 @@ def test_a_fall_is_detected_before_the_robot_can_leave_the_pipe():
         bottom = net.section_starts[3][2] if len(net.sections) > 3 else net.length
         assert env.outcome() == "fell" and env.s < bottom - 0.1, (net.name, env.outcome(), n, env.s)
     env.close()
+
+
+def test_a_non_finite_depth_pixel_from_the_renderer_reads_as_out_of_range(monkeypatch):
+    """TinyRenderer once returned a non-finite depth with the physics finite; it reached PPO and turned the policy to
+    NaN. Such pixels read as the camera's range (1 after scaling); the others are untouched."""
+    import pybullet as pb
+    env = PirateEnv(network="straight", obs="visual", depth_size=8)
+    env.reset(seed=0)
+    clean = env.depth_image()
+    real = pb.getCameraImage
+
+    def glitch(*args, **kw):
+        w, h, rgb, z, seg = real(*args, **kw)
+        z = np.asarray(z, dtype=np.float64).reshape(-1).copy()
+        z[:3] = np.nan
+        return w, h, rgb, z, seg
+    monkeypatch.setattr(pb, "getCameraImage", glitch)
+    depth = env.depth_image().ravel()
+    assert np.all(np.isfinite(depth)) and np.all(depth[:3] == 1.0)
+    assert np.array_equal(depth[3:], clean.ravel()[3:])
+    env.close()
