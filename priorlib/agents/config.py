@@ -79,9 +79,10 @@ class AgentConfig:
             for name in ("clip_range", "gae_lambda"):
                 if getattr(self, name) is not None:
                     raise ValueError(f"{name} applies to PPO only, not {self.algo}")
-            for name in ("recurrent", "log_std_init"):
-                if getattr(self, name) is not None and getattr(self, name) is not False:
-                    raise ValueError(f"{name} applies to PPO only, not {self.algo}")
+            if self.recurrent:
+                raise ValueError(f"recurrent applies to PPO only, not {self.algo}")
+            if self.log_std_init is not None:
+                raise ValueError(f"log_std_init applies to PPO only, not {self.algo}")
         if self.replay_ratio is not None:
             if self.algo == "ppo":
                 raise ValueError("replay_ratio applies to DQN, DDPG and TD3, not ppo")

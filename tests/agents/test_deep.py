@@ -135,9 +135,6 @@ def test_ppo_options_schedules_extractors_and_recurrence():
 
 
 def test_ppo_starts_from_the_configured_log_std_and_other_algorithms_refuse_it():
-    import gymnasium as gym
-    from priorlib.agents.config import AgentConfig
-    from priorlib.agents.deep import make_agent
     env = gym.make("Pendulum-v1")
     model = make_agent(AgentConfig("ppo", n_steps=64, batch_size=32, log_std_init=-1.0), env, seed=0)
     assert np.allclose(model.policy.log_std.detach().numpy(), -1.0)
