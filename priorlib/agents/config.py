@@ -55,6 +55,7 @@ class AgentConfig:
     schedule: str = "constant"                     # "linear": learning rate (PPO: and clip range) fall to 0 (RL-Zoo's lin_)
     features_extractor: str | None = None          # a name in priorlib.agents.extractors.EXTRACTORS (None: SB3's)
     recurrent: bool = False                        # PPO: sb3-contrib's RecurrentPPO (one LSTM layer)
+    log_std_init: float | None = None              # PPO, continuous actions: initial log std of the Gaussian (SB3: 0)
     lstm_hidden_size: int = 64                     # RecurrentPPO's LSTM width
     extra: dict[str, Any] = field(default_factory=dict)   # any other SB3 keyword
 
@@ -78,8 +79,9 @@ class AgentConfig:
             for name in ("clip_range", "gae_lambda"):
                 if getattr(self, name) is not None:
                     raise ValueError(f"{name} applies to PPO only, not {self.algo}")
-            if self.recurrent:
-                raise ValueError(f"recurrent applies to PPO only, not {self.algo}")
+            for name in ("recurrent", "log_std_init"):
+                if getattr(self, name) not in (None, False):
+                    raise ValueError(f"{name} applies to PPO only, not {self.algo}")
         if self.replay_ratio is not None:
             if self.algo == "ppo":
                 raise ValueError("replay_ratio applies to DQN, DDPG and TD3, not ppo")

@@ -201,6 +201,8 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
         if cfg.schedule == "linear":
             kw["clip_range"] = _linear(cfg.clip_range if cfg.clip_range is not None else 0.2)
         kw["policy_kwargs"] = _policy_kwargs(cfg)
+        if cfg.log_std_init is not None:
+            kw["policy_kwargs"]["log_std_init"] = cfg.log_std_init
         if cfg.recurrent:
             from sb3_contrib import RecurrentPPO
             kw["policy_kwargs"].update(lstm_hidden_size=cfg.lstm_hidden_size, n_lstm_layers=1)

@@ -14,6 +14,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 
 SkillPolicy = Callable[[Any], np.ndarray]   # observation -> action in the skill's own action space
 
@@ -135,3 +136,30 @@ class SkillInTaskEnv(gym.Env):
         if term or trunc:
             info = dict(info, outcome=self.task.outcome())
         return self._obs, float(progress), bool(term), bool(trunc), info
+
+
+class TaskStepBudget(BaseCallback):
+    """Ends an SB3 ``learn`` once ``task`` (a PirateTask with ``total_steps``) has simulated ``steps`` more control
+    steps, whoever acted in them: the learner, the master's other (frozen) skills, or the options of a master.
+
+    This is how hierarchical agents get the same budget as a flat one: every simulated step counts, the ones a
+    learner never sees included. ``learn(total_timesteps)`` counts only the learner's own steps (or, for a master,
+    its options)."""
+
+    def __init__(self, task: Any, steps: int):
+        super().__init__()
+        if steps < 1:
+            raise ValueError(f"a task-step budget must be >= 1, got {steps}")
+        self.task, self.steps = task, int(steps)
+        self.start = int(task.total_steps)
+
+    def _on_step(self) -> bool:
+        return int(self.task.total_steps) - self.start < self.steps
+
+
+def learn_for_task_steps(model: Any, task: Any, steps: int, first: bool = True) -> int:
+    """``model.learn`` until ``task`` has simulated ``steps`` more control steps (:class:`TaskStepBudget`); the steps
+    it simulated. ``first``: this is the model's first call (SB3's ``reset_num_timesteps``)."""
+    budget = TaskStepBudget(task, steps)
+    model.learn(total_timesteps=10 ** 12, callback=budget, reset_num_timesteps=first)
+    return int(task.total_steps) - budget.start

@@ -15,7 +15,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 OUTCOME_CODES = {"reached": 0, "crashed": 1, "timeout": 2, "terminated": 3, "truncated": 4, "map_completed": 5,
                  "completed": 6, "fell": 7, "left_pipe": 8, "unstable": 9,
-                 "ejected": 10}
+                 "ejected": 10, "interrupted": 11}
 
 
 def episode_outcome(info: dict[str, Any], truncated: bool) -> str:

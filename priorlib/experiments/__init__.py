@@ -63,7 +63,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                         "notebooks/ch03_deep_rl_srl.ipynb", {"smoke": 600, "default": 3600, "full": 86400},
                         {"smoke": Cost(35 / 60, 0.4), "default": Cost(13, 1.2), "full": Cost(70, 5, measured=False)}),
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
-                        "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 2700, "full": 172800},
+                        "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(46 / 60, 0.3), "default": Cost(24, 0.4), "full": Cost(3000, 2, measured=False)}),
 }
 

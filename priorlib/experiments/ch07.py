@@ -17,7 +17,8 @@ from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, Un
                                            beats_baseline, text_table)
 from priorlib.report import Claim, ResultStore
 from priorlib.stats import aggregate, compare
-from priorlib.experiments.ch07_profile import Ch07Profile, DEFAULT_PPO, PROFILES, THESIS_PPO, make_profile  # noqa: F401  (profiles live there)
+from priorlib.experiments.ch07_profile import (Ch07Profile, DEFAULT_PPO, FULL_PPO_STEPS_PER_S, PROFILES,  # noqa: F401
+                                             THESIS_PPO, full_estimate, make_profile, training_steps)  # (profiles live there)
 
 CHAPTER = "ch07"
 OBS_SETS = ("kinematic", "visual", "visual_lstm")
@@ -54,8 +55,11 @@ def _env(prof: Ch07Profile, **kw):
 
 
 def _curve(env) -> dict[str, np.ndarray]:
-    eps = np.asarray(env.episodes, dtype=float).reshape(-1, 2)
-    return {"episode_end_step": eps[:, 0], "episode_distance": eps[:, 1]}
+    """The training log of a PirateEnv: per episode its end step, distance and outcome (``OUTCOME_CODES``)."""
+    from priorlib.agents.training import OUTCOME_CODES
+    return {"episode_end_step": np.array([e[0] for e in env.episodes], dtype=float),
+            "episode_distance": np.array([e[1] for e in env.episodes], dtype=float),
+            "episode_outcome": np.array([OUTCOME_CODES[e[2]] for e in env.episodes], dtype=np.int64)}
 
 
 def _training_summary(curves: dict[str, np.ndarray]) -> dict[str, Any]:
@@ -106,15 +110,19 @@ def fig78_unit(spec: Fig78Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             "eval_completed": int(sum(e["completed"] for e in evals)), "eval_runs": len(evals)}, curves
 
 
+def fig78_conditions(prof: Ch07Profile) -> list[str]:
+    """The condition keys of the profile's Fig. 7.8 runs."""
+    return [condition(o, n) for o, n in prof.fig78_runs]
+
+
 def run_fig78(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """Single PPO, three observation sets, static and randomised 3-junction networks, every seed."""
-    rec = store.experiment("fig7.8", _params(prof, "fig78_steps", "train_max_steps", "eval_max_steps"),
-                           list(prof.seeds))
-    units = [Fig78Unit(o, n, s, prof) for o in OBS_SETS for n in FIG78_NETWORKS for s in prof.seeds]
+    rec = store.experiment("fig7.8", _params(prof, "fig78_steps", "train_max_steps", "eval_max_steps") |
+                           {"runs": [list(r) for r in prof.fig78_runs]}, list(prof.seeds))
+    units = [Fig78Unit(o, n, s, prof) for o, n in prof.fig78_runs for s in prof.seeds]
     store.run_units_parallel(rec, units, fig78_unit)
-    rec.finish({condition(o, n): {k: rec.mean_over_seeds(condition(o, n), k)
-                                  for k in ("final_mean_distance", "eval_distance", "eval_completed")}
-                for o in OBS_SETS for n in FIG78_NETWORKS})
+    rec.finish({c: {k: rec.mean_over_seeds(c, k) for k in ("final_mean_distance", "eval_distance", "eval_completed")}
+                for c in fig78_conditions(prof)})
     return rec
 
 
@@ -129,7 +137,7 @@ def simulation() -> dict[str, Any]:
 def _params(prof: Ch07Profile, *names: str) -> dict[str, Any]:
     """The experiment's parameters: the simulation, the PPO settings, option length and the named profile fields."""
     ppo = {k: getattr(prof.ppo, k) for k in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range",
-                                             "gae_lambda", "ent_coef", "gamma")}
+                                             "gae_lambda", "ent_coef", "gamma", "log_std_init")}
     return simulation() | ppo | {k: getattr(prof, k) for k in ("option_steps",) + names}
 
 
@@ -163,17 +171,23 @@ class Fig79Unit(Unit):
 
 
 def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """Train one Fig. 7.9 agent on randomised 5-junction networks and evaluate it in the evaluation network."""
+    """Train one Fig. 7.9 agent on randomised 5-junction networks and evaluate it in the evaluation network.
+
+    Every agent simulates ``prof.fig79_steps`` control steps in all: single PPO all of them in the full network;
+    HRL VISUAL ``skill_steps`` in each skill's own env and ``master_steps`` in the full network; HRL SIMUL all of
+    them in the full network, where each skill's share counts the steps the master gave the other, frozen skills
+    (:func:`~priorlib.agents.hrl.learn_for_task_steps`). The expert's warm starts of the bend envs are not counted
+    (no policy acts in them)."""
     agent, seed, prof = spec.agent, spec.seed, spec.prof
-    from priorlib.agents.hrl import OptionsEnv, SkillInTaskEnv, policy_fn
+    from priorlib.agents.hrl import OptionsEnv, SkillInTaskEnv, learn_for_task_steps, policy_fn
     from priorlib.envs.pirate.env import PirateEnv
-    task = _env(prof, network="random5", obs="visual")
+    task = _env(prof, network="random5", obs="visual", max_steps=prof.fig79_max_steps)
     if agent == "srl_visual":
         model = _ppo(task, "visual", seed, prof)
         model.learn(prof.fig79_steps)
         curves = _curve(task)
         ev = evaluation(model, PirateEnv(network="eval5", obs="visual", max_steps=prof.eval_max_steps), [None])[0]
-        extra: dict[str, Any] = {}
+        extra: dict[str, Any] = {"simulated_steps": task.total_steps}
     else:
         skill_envs = {sk: _env(prof, obs="visual", skill=sk, **SKILL_TASKS[sk]) for sk in SKILLS}
         skills = _skill_models(prof, seed, skill_envs)
@@ -182,22 +196,24 @@ def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         if agent == "hrl_visual":       # skills first, each in its specialised environment; then the master
             for sk in SKILLS:
                 skills[sk].learn(prof.skill_steps)
-            master.learn(max(1, prof.master_steps // prof.option_steps))
+            learn_for_task_steps(master, task, prof.master_steps)
         else:                           # all four together, in the full network, in alternating rounds
             spaces = [skill_envs[s].action_space for s in SKILLS]
             for i, sk in enumerate(SKILLS):
                 skills[sk].set_env(SkillInTaskEnv(task, SKILLS, [policy_fn(skills[s]) for s in SKILLS], i,
                                                   lambda o: int(master.predict(o)[0]), prof.option_steps, spaces))
-            for r in range(prof.simul_rounds):
-                master.learn(max(1, prof.master_steps // prof.option_steps // prof.simul_rounds),
-                             reset_num_timesteps=r == 0)
+            for r in range(prof.simul_rounds):  # every learn starts a fresh episode: the others moved the robot
+                learn_for_task_steps(master, task, max(1, prof.master_steps // prof.simul_rounds))
                 for sk in SKILLS:
-                    skills[sk].learn(max(1, prof.skill_steps // prof.simul_rounds), reset_num_timesteps=r == 0)
+                    learn_for_task_steps(skills[sk], task, max(1, prof.skill_steps // prof.simul_rounds))
         curves = _curve(task)
         ev = _hrl_eval(prof, master, skills)
         extra = {"eval_options": ev.pop("options"),
-                 "skill_env_episodes": {s: len(skill_envs[s].episodes) for s in SKILLS}}
-        for e in skill_envs.values():
+                 "skill_env_episodes": {s: len(skill_envs[s].episodes) for s in SKILLS},
+                 "simulated_steps": task.total_steps + sum(e.total_steps for e in skill_envs.values())}
+        for sk, e in skill_envs.items():
+            if agent == "hrl_visual":
+                curves |= {f"{sk}_{k}": v for k, v in _curve(e).items()}
             e.close()
     task.close()
     return {**_training_summary(curves), "eval_distance": ev["distance"], "eval_completed": ev["completed"], "eval_steps": ev["steps"],
@@ -206,11 +222,12 @@ def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
 
 def run_fig79(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """Single PPO vs HRL SIMUL vs HRL VISUAL on randomised 5-junction networks, every seed."""
-    rec = store.experiment("fig7.9", _params(prof, "skill_steps", "master_steps", "train_max_steps", "eval_max_steps",
-                                             "simul_rounds", "master_n_steps"), list(prof.seeds))
-    store.run_units_parallel(rec, [Fig79Unit(a, s, prof) for a in AGENTS for s in prof.seeds], fig79_unit)
+    rec = store.experiment("fig7.9", _params(prof, "skill_steps", "master_steps", "fig79_max_steps", "eval_max_steps",
+                                             "simul_rounds", "master_n_steps") | {"agents": list(prof.fig79_agents)},
+                           list(prof.seeds))
+    store.run_units_parallel(rec, [Fig79Unit(a, s, prof) for a in prof.fig79_agents for s in prof.seeds], fig79_unit)
     rec.finish({a: {k: rec.mean_over_seeds(a, k) for k in ("final_mean_distance", "eval_distance", "eval_completed")}
-                for a in AGENTS})
+                for a in prof.fig79_agents})
     return rec
 
 
@@ -342,6 +359,37 @@ def claim_setup(prof: Ch07Profile) -> Claim:
 MIN_GAIN_M = 0.4
 
 
+def steps_to_learn(end_step: np.ndarray, distance: np.ndarray, target: float) -> float | None:
+    """Training steps at which a straight line fitted to one training curve (episode distance against the step
+    at which the episode ended) reaches ``target`` m: the budget the run would have needed at its measured rate of
+    improvement (a rough guide, not a prediction: learning curves bend). The run's own length when its last fifth
+    of episodes already averages ``target``; None without an upward trend (or with under 5 episodes)."""
+    if len(distance) < 5:
+        return None
+    tail = distance[-max(1, len(distance) // 5):]
+    if float(np.mean(tail)) >= target:
+        return float(end_step[-1])
+    slope, icpt = np.polyfit(end_step, distance, 1)
+    if not slope > 0:
+        return None
+    return float((target - icpt) / slope)
+
+
+def budget_estimates(rec: ExperimentRecord, conds: list[str], baselines: dict[str, np.ndarray]) -> dict[str, Any]:
+    """Per condition, the median over seeds of :func:`steps_to_learn` for the stronger baseline + MIN_GAIN_M
+    (steps, 2 significant figures), or why there is none."""
+    out: dict[str, Any] = {}
+    for c in conds:
+        target = float(np.mean(baselines[c])) + MIN_GAIN_M
+        est = [steps_to_learn(rec.curve(UnitKey(c, s), "episode_end_step"), rec.curve(UnitKey(c, s), "episode_distance"),
+                              target) for s in rec.seeds]
+        ok = [e for e in est if e is not None]
+        key = f"budget to reach {target:.2f} m, {c} (steps, linear extrapolation, median over seeds)"
+        out[key] = float(f"{np.median(ok):.2g}") if len(ok) > len(est) / 2 else \
+            f"not estimable: no upward trend on {len(est) - len(ok)} of {len(est)} seeds"
+    return out
+
+
 def learned(rec: ExperimentRecord, cond: str, baseline: np.ndarray) -> bool:
     """Whether ``cond``'s last fifth of training episodes travels ``MIN_GAIN_M`` further than the stronger baseline
     of the same run in the same network (one-sided Welch t-test, p < 0.05), on at least half its seeds."""
@@ -363,72 +411,108 @@ def _learned_text(learnt: dict[str, bool]) -> str:
 
 
 def claim_fig78(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
-    """7.fig7.8: visual solves the static pipe, kinematic does not, nobody solves the random one, LSTM no gain."""
-    conds = {condition(o, n): n for o in OBS_SETS for n in FIG78_NETWORKS}
+    """7.fig7.8: visual solves the static pipe, kinematic does not, nobody solves the random one, LSTM no gain.
+    A statement whose runs the profile leaves out is listed as untested (the verdict is then at best partial)."""
+    conds = {condition(o, n): n for o, n in prof.fig78_runs}
     learnt = {c: learned(rec, c, baseline_distances(baselines, n)) for c, n in conds.items()}
     pre = {f"some single-PPO learner beats the baselines by {MIN_GAIN_M} m ({_learned_text(learnt)})":
            any(learnt.values())}
     half = len(prof.seeds) / 2
-    visual_solves = _completions(rec, "visual/static3") >= half
-    lstm, vis = (_iqm(rec, c, "final_mean_distance") for c in ("visual_lstm/static3", "visual/static3"))
-    checks = {"visual solves static3 (completes on >= half the seeds)": visual_solves}
-    negative = {"kinematic completes static3 on fewer seeds than visual":
-                _completions(rec, "kinematic/static3") < _completions(rec, "visual/static3"),
-                "no single PPO solves random3": all(_completions(rec, condition(o, "random3")) == 0 for o in OBS_SETS),
-                f"LSTM gives no gain (IQM final distance <= visual's + {MIN_GAIN_M} m)": lstm.point <= vis.point + MIN_GAIN_M}
+    checks: dict[str, bool] = {}
+    negative: dict[str, bool] = {}
+    untested: list[str] = []
+    vis = "visual/static3"
+    if vis in conds:
+        checks["visual solves static3 (completes on >= half the seeds)"] = _completions(rec, vis) >= half
+    else:
+        untested.append("visual solves static3")
+    if {vis, "kinematic/static3"} <= set(conds):
+        negative["kinematic completes static3 on fewer seeds than visual"] = \
+            _completions(rec, "kinematic/static3") < _completions(rec, vis)
+    else:
+        untested.append("kinematic fails static3")
+    random3 = [c for c, n in conds.items() if n == "random3"]
+    if random3:
+        negative["no single PPO solves random3"] = all(_completions(rec, c) == 0 for c in random3)
+    else:
+        untested.append("neither solves the randomised network")
+    if {vis, "visual_lstm/static3"} <= set(conds):
+        lstm, v = (_iqm(rec, c, "final_mean_distance") for c in ("visual_lstm/static3", vis))
+        negative[f"LSTM gives no gain (IQM final distance <= visual's + {MIN_GAIN_M} m)"] = \
+            lstm.point <= v.point + MIN_GAIN_M
+    else:
+        untested.append("LSTM gives no gain")
     ours: dict[str, Any] = {f"learned (beats the stronger baseline by {MIN_GAIN_M} m)": learnt}
     ours.update({f"final distance {c} (m), IQM [95% CI]": str(_iqm(rec, c, "final_mean_distance")) for c in conds})
     ours.update({f"baseline distance {n} (m)": round(float(np.mean(baseline_distances(baselines, n))), 3)
-                 for n in FIG78_NETWORKS})
+                 for n in sorted(set(conds.values()))})
     ours.update({f"completed evaluation {c} (seeds)": _completions(rec, c) for c in conds})
+    ours.update(budget_estimates(rec, list(conds), {c: baseline_distances(baselines, n) for c, n in conds.items()}))
     ours["checks"] = checks | negative
+    ours["not run at this profile"] = untested or "none"
+    controls = {"visual solves static3": checks.get("visual solves static3 (completes on >= half the seeds)", False)}
     return CLAIM_RULES["7.fig7.8"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
-                                         negative=negative, controls={"visual solves static3": visual_solves})
+                                         negative=negative, controls=controls, untested=untested)
 
 
 def claim_fig79(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
     """7.fig7.9: both HRL agents beat single PPO in training; HRL VISUAL solves it consistently, SIMUL struggles.
 
     An ordering "A > B" is checked only when A or B learned (beats the baselines): two agents that both learned
-    nothing are not ordered."""
-    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in AGENTS}
+    nothing are not ordered. An ordering with an agent the profile leaves out is listed as untested."""
+    agents = list(prof.fig79_agents)
+    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in agents}
     pre = {f"some Fig. 7.9 agent beats the baselines by {MIN_GAIN_M} m ({_learned_text(learnt)})":
            any(learnt.values())}
-    final = {a: rec.per_seed(a, "final_mean_distance") for a in AGENTS}
+    final = {a: rec.per_seed(a, "final_mean_distance") for a in agents}
     pairs = {"HRL VISUAL > single PPO": ("hrl_visual", "srl_visual"), "HRL SIMUL > single PPO": ("hrl_simul", "srl_visual"),
              "HRL VISUAL > HRL SIMUL": ("hrl_visual", "hrl_simul")}
-    cmps = {k: compare(final[a], final[b]) for k, (a, b) in pairs.items()}
+    untested = [k for k, (a, b) in pairs.items() if a not in agents or b not in agents]
+    cmps = {k: compare(final[a], final[b]) for k, (a, b) in pairs.items() if k not in untested}
     checks = {k: bool(c["ordered"]) for k, c in cmps.items() if learnt[pairs[k][0]] or learnt[pairs[k][1]]}
-    checks["HRL VISUAL completes the evaluation network on every seed"] = \
-        sum(bool(x) for x in rec.per_seed("hrl_visual", "eval_completed")) == len(prof.seeds)
+    if "hrl_visual" in agents:
+        checks["HRL VISUAL completes the evaluation network on every seed"] = \
+            sum(bool(x) for x in rec.per_seed("hrl_visual", "eval_completed")) == len(prof.seeds)
+    else:
+        untested.append("HRL VISUAL completes the evaluation network")
     ours: dict[str, Any] = {f"learned (beats the stronger baseline by {MIN_GAIN_M} m)": learnt}
     ours.update({f"final training distance {a} (m), IQM [95% CI]": str(_iqm(rec, a, "final_mean_distance"))
-                 for a in AGENTS})
-    ours["baseline distance random5 (m)"] = round(float(np.mean(baseline_distances(baselines, "random5"))), 3)
+                 for a in agents})
+    base = baseline_distances(baselines, "random5")
+    ours["baseline distance random5 (m)"] = round(float(np.mean(base)), 3)
     ours.update({f"{k}: holds at the 95 % CI level": c["separated"] and c["ordered"] for k, c in cmps.items()
                  if k in checks})
-    ours["orderings not checked (neither agent learned)"] = [k for k in pairs if k not in checks] or "none"
+    ours["orderings not checked (neither agent learned)"] = [k for k in cmps if k not in checks] or "none"
+    ours.update(budget_estimates(rec, agents, {a: base for a in agents}))
     ours["checks"] = checks
-    return CLAIM_RULES["7.fig7.9"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
+    ours["not run at this profile"] = untested or "none"
+    return CLAIM_RULES["7.fig7.9"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
+                                         untested=untested)
 
 
 def claim_table74(rec: ExperimentRecord, baselines: ExperimentRecord, expert: dict[str, Any], prof: Ch07Profile,
                   evidence: str) -> Claim:
-    """7.table7.4: distance in the evaluation network; the ordering SRL < HRL SIMUL < HRL VISUAL and HRL VISUAL done."""
-    dist = {a: _iqm(rec, a, "eval_distance") for a in AGENTS}
+    """7.table7.4: distance in the evaluation network; the ordering SRL < HRL SIMUL < HRL VISUAL and HRL VISUAL done
+    (the ordering over the agents the profile runs; the others are listed as untested)."""
+    agents = [a for a in AGENTS if a in prof.fig79_agents]          # the thesis's order: SRL < SIMUL < VISUAL
+    dist = {a: _iqm(rec, a, "eval_distance") for a in agents}
     base = float(np.mean(baseline_distances(baselines, "eval5")))
-    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in AGENTS}
+    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in agents}
     pre = {"the scripted expert completes the evaluation network": bool(expert["completed"]),
            f"some Fig. 7.9 agent beats the baselines by {MIN_GAIN_M} m in training ({_learned_text(learnt)})":
            any(learnt.values())}
-    checks = {"SRL VISUAL < HRL SIMUL": dist["srl_visual"].point < dist["hrl_simul"].point,
-              "HRL SIMUL < HRL VISUAL": dist["hrl_simul"].point < dist["hrl_visual"].point,
-              "HRL VISUAL completes (every seed)": all(rec.per_seed("hrl_visual", "eval_completed"))}
+    names = {"srl_visual": "SRL VISUAL", "hrl_simul": "HRL SIMUL", "hrl_visual": "HRL VISUAL"}
+    checks = {f"{names[a]} < {names[b]}": dist[a].point < dist[b].point for a, b in zip(agents, agents[1:])}
+    untested = [f"{names[a]} < {names[b]}" for a, b in zip(AGENTS, AGENTS[1:]) if a not in agents or b not in agents]
+    if "hrl_visual" in agents:
+        checks["HRL VISUAL completes (every seed)"] = all(rec.per_seed("hrl_visual", "eval_completed"))
     ours: dict[str, Any] = {f"{a} (m), IQM [95% CI]": str(v) for a, v in dist.items()}
     ours["scripted expert, privileged (m)"] = round(float(expert["distance"]), 2)
     ours["stronger baseline (no-op or random) (m)"] = round(base, 3)
     ours["checks"] = checks
-    return CLAIM_RULES["7.table7.4"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
+    ours["not run at this profile"] = untested or "none"
+    return CLAIM_RULES["7.table7.4"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
+                                           untested=untested)
 
 
 def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78: ExperimentRecord, fig79: ExperimentRecord,
@@ -444,9 +528,11 @@ def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78: ExperimentReco
 # ---- text ------------------------------------------------------------------------------------------
 FIGURE_NAMES = {"fig7.2": "fig7.2_pirate_model.png", "fig7.9b": "fig7.9b_evaluation_network.png",
                 "fig7.8": "fig7.8_observation_sets.png", "fig7.9": "fig7.9_hrl_vs_ppo.png",
+                "skills": "skills_pretraining.png",
                 "table7.4": "table7.4_distance.png"}
 FIGURE_SOURCES = {"fig7.2": ("priorlib/envs/pirate/robot.py", "priorlib/envs/pirate/world.py"),
                   "fig7.9b": ("priorlib/envs/pirate/pipes.py",), "fig7.8": ("fig7.8",), "fig7.9": ("fig7.9",),
+                  "skills": ("fig7.9",),
                   "table7.4": ("fig7.9", "expert", "baselines")}
 
 
@@ -464,9 +550,11 @@ def control_modes_text() -> str:
 def table_7_4_text(fig79: ExperimentRecord, expert: ExperimentRecord) -> str:
     """Table 7.4: the thesis's distances beside ours per seed (* = completed the network)."""
     names = {"srl_visual": "SRL VISUAL (single PPO)", "hrl_simul": "HRL SIMUL", "hrl_visual": "HRL VISUAL"}
+    run = fig79.parameters["agents"]
     rows = [(names[a], TABLE_7_4_THESIS[a], ", ".join(f"{x:.2f}" + ("*" if c else "") for x, c in
                                                       zip(fig79.per_seed(a, "eval_distance"),
-                                                          fig79.per_seed(a, "eval_completed"))))
+                                                          fig79.per_seed(a, "eval_completed")))
+             if a in run else "not run at this profile")
             for a in AGENTS]
     ex = expert.metrics("eval5")
     rows.append(("HUMAN (thesis) / scripted", TABLE_7_4_THESIS["human"],
@@ -478,13 +566,67 @@ def table_7_4_text(fig79: ExperimentRecord, expert: ExperimentRecord) -> str:
 def fig78_text(rec: ExperimentRecord) -> str:
     """Per observation set and network: final training and evaluation distance (IQM [95 % CI]) and completions."""
     rows = []
-    for o in OBS_SETS:
-        for n in FIG78_NETWORKS:
-            c = condition(o, n)
-            rows.append((o, n, str(_iqm(rec, c, "final_mean_distance")), str(_iqm(rec, c, "eval_distance")),
-                         f"{sum(rec.per_seed(c, 'eval_completed'))}/{sum(rec.per_seed(c, 'eval_runs'))}"))
+    for o, n in rec.parameters["runs"]:
+        c = condition(o, n)
+        rows.append((o, n, str(_iqm(rec, c, "final_mean_distance")), str(_iqm(rec, c, "eval_distance")),
+                     f"{sum(rec.per_seed(c, 'eval_completed'))}/{sum(rec.per_seed(c, 'eval_runs'))}"))
     return text_table(("observations", "network", "final train distance (m), IQM [95% CI]",
                        "eval distance (m), IQM [95% CI]", "completed"), rows, align="<<>>>")
+
+
+def training_episodes(rec: ExperimentRecord, conds: list[str]) -> dict[str, dict[str, Any]]:
+    """Per condition, over all its seeds: how the training episodes ended (counts per outcome) and the fastest
+    episode's progress per control step (m), the check that no episode beat the actuators' bound."""
+    from priorlib.agents.training import OUTCOME_CODES
+    names = {v: k for k, v in OUTCOME_CODES.items()}
+    out = {}
+    for c in conds:
+        counts: dict[str, int] = {}
+        fastest = 0.0
+        for s in rec.seeds:
+            codes = rec.curve(UnitKey(c, s), "episode_outcome")
+            for code in codes:
+                counts[names[int(code)]] = counts.get(names[int(code)], 0) + 1
+            end, dist = rec.curve(UnitKey(c, s), "episode_end_step"), rec.curve(UnitKey(c, s), "episode_distance")
+            if len(end):
+                lengths = np.diff(np.concatenate([[0.0], end]))
+                fastest = max(fastest, float(np.max(np.abs(dist) / lengths)))
+        out[c] = {"episodes": sum(counts.values()), "outcomes": counts, "fastest_m_per_step": fastest}
+    return out
+
+
+def check_step_bound(recs: dict[str, tuple[ExperimentRecord, list[str]]]) -> float:
+    """The fastest training episode's progress per control step (m) over the experiments; RuntimeError naming the
+    condition when one beats the actuators' step bound (the task rules let no step earn more)."""
+    from priorlib.envs.pirate.env import CONTROL_DT
+    from priorlib.envs.pirate.robot import PirateGeometry
+    from priorlib.envs.pirate.task import step_bound
+    bound = step_bound(PirateGeometry(), CONTROL_DT)
+    worst = 0.0
+    for name, (rec, conds) in recs.items():
+        for c, t in training_episodes(rec, conds).items():
+            if t["fastest_m_per_step"] > bound + 1e-12:
+                raise RuntimeError(f"{name} {c}: a training episode made {1000 * t['fastest_m_per_step']:.1f} mm per "
+                                   f"step, above the actuators' {1000 * bound:.1f} mm")
+            worst = max(worst, t["fastest_m_per_step"])
+    return worst
+
+
+def training_episodes_text(recs: dict[str, tuple[ExperimentRecord, list[str]]]) -> str:
+    """:func:`training_episodes` of several experiments as one table, with the step bound."""
+    from priorlib.envs.pirate.env import CONTROL_DT
+    from priorlib.envs.pirate.robot import PirateGeometry
+    from priorlib.envs.pirate.task import OUTCOMES, step_bound
+    cols = OUTCOMES + ("interrupted",)
+    rows = []
+    for name, (rec, conds) in recs.items():
+        for c, t in training_episodes(rec, conds).items():
+            rows.append((name, c, t["episodes"], *(t["outcomes"].get(o, 0) for o in cols),
+                         1000 * t["fastest_m_per_step"]))
+    bound = 1000 * step_bound(PirateGeometry(), CONTROL_DT)
+    return text_table(("experiment", "condition", "episodes", *cols, "fastest (mm/step)"), rows,
+                      ("", "", "d", *("d" for _ in cols), ".1f"), "<<" + ">" * (len(cols) + 2)) + \
+        f"\nstep bound (the actuators' most per control step): {bound:.1f} mm"
 
 
 def baselines_text(baselines: ExperimentRecord) -> str:

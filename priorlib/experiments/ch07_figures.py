@@ -106,14 +106,17 @@ def _band_text(n: int) -> str:
 def fig7_8(rec, seeds, total: int, path: Path) -> plt.Figure:
     """Fig. 7.8: training curves of the three observation sets, static (a) and randomised (b) networks."""
     use_house_style()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
-    for ax, net, title in zip(axes, ("static3", "random3"), ("(a) static 3-junction network",
-                                                             "(b) randomised 3-junction networks")):
-        _plot_curves(ax, rec, {o: [UnitKey(condition(o, net), s) for s in seeds] for o in ("kinematic", "visual",
-                                                                                             "visual_lstm")}, total)
-        ax.set_title(f"{title}\n{_band_text(len(seeds))}", fontsize=9)
-    axes[0].legend(fontsize=8)
-    axes[1].set_ylabel("")                        # the panels share the y axis
+    run = [tuple(r) for r in rec.parameters["runs"]]
+    titles = {"static3": "(a) static 3-junction network", "random3": "(b) randomised 3-junction networks"}
+    nets = [n for n in titles if any(r[1] == n for r in run)]
+    fig, axes = plt.subplots(1, len(nets), figsize=(5 * len(nets) + 0.4, 3.8), sharey=True, squeeze=False)
+    for ax, net in zip(axes[0], nets):
+        obs = [o for o in ("kinematic", "visual", "visual_lstm") if (o, net) in run]
+        _plot_curves(ax, rec, {o: [UnitKey(condition(o, net), s) for s in seeds] for o in obs}, total)
+        ax.set_title(f"{titles[net]}\n{_band_text(len(seeds))}", fontsize=9)
+        ax.legend(fontsize=8)
+    for ax in axes[0][1:]:
+        ax.set_ylabel("")                         # the panels share the y axis
     savefig(fig, path)
     return fig
 
@@ -122,10 +125,11 @@ def fig7_9(rec, seeds, total: int, path: Path) -> plt.Figure:
     """Fig. 7.9a: training curves in randomised 5-junction networks (steps in the full network)."""
     use_house_style()
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    _plot_curves(ax, rec, {a: [UnitKey(a, s) for s in seeds] for a in ("srl_visual", "hrl_simul", "hrl_visual")},
-                 total)
-    ax.set_title(f"HRL VISUAL vs HRL SIMUL vs single PPO (randomised 5-junction networks)\n{_band_text(len(seeds))}",
-                 fontsize=9)
+    agents = [a for a in ("srl_visual", "hrl_simul", "hrl_visual") if a in rec.parameters["agents"]]
+    _plot_curves(ax, rec, {a: [UnitKey(a, s) for s in seeds] for a in agents}, total)
+    ax.set_xlabel("control steps in the full network (20 Hz)")
+    ax.set_title(f"{' vs '.join(LABELS[a] for a in agents[::-1])} (randomised 5-junction networks)\n"
+                 f"{_band_text(len(seeds))}", fontsize=9)
     ax.legend(fontsize=8)
     savefig(fig, path)
     return fig
@@ -134,7 +138,7 @@ def fig7_9(rec, seeds, total: int, path: Path) -> plt.Figure:
 def table7_4_bars(rec, seeds, expert_distance: float, thesis: dict[str, float], path: Path) -> plt.Figure:
     """Table 7.4 as bars: distance travelled in the evaluation network, ours (per seed) beside the thesis."""
     use_house_style()
-    agents = ["srl_visual", "hrl_simul", "hrl_visual"]
+    agents = [a for a in ("srl_visual", "hrl_simul", "hrl_visual") if a in rec.parameters["agents"]]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     x = np.arange(len(agents) + 1)
     ours = [rec.per_seed(a, "eval_distance", seeds) for a in agents] + [[expert_distance]]
@@ -147,5 +151,37 @@ def table7_4_bars(rec, seeds, expert_distance: float, thesis: dict[str, float], 
     ax.set_ylabel("distance travelled (m)")
     ax.legend(fontsize=8)
     ax.set_title("Table 7.4: distance in the evaluation network", fontsize=9)
+    savefig(fig, path)
+    return fig
+
+
+def skill_curves(rec, seeds, steps: int, path: Path) -> plt.Figure:
+    """HRL VISUAL's skills, each trained in its own env (Section 7.4.2): distance per episode against training
+    steps, one panel per skill."""
+    from priorlib.experiments.ch07 import SKILL_TASKS, SKILLS
+    use_house_style()
+    fig, axes = plt.subplots(1, len(SKILLS), figsize=(12, 3.6), squeeze=False)
+    grid = np.linspace(0, steps, 11)
+    x = 0.5 * (grid[1:] + grid[:-1])
+    for ax, sk, c in zip(axes[0], SKILLS, ("tab:purple", "tab:orange", "tab:cyan")):
+        rows = []
+        for s in seeds:
+            key = UnitKey("hrl_visual", s)
+            ends, dist = rec.curve(key, f"{sk}_episode_end_step"), rec.curve(key, f"{sk}_episode_distance")
+            rows.append([dist[(ends > a) & (ends <= b)].mean() if ((ends > a) & (ends <= b)).any() else np.nan
+                         for a, b in zip(grid[:-1], grid[1:])])
+        y = np.asarray(rows)
+        seen = np.isfinite(y)
+        mean = np.where(seen.any(axis=0), np.nansum(y, axis=0) / np.maximum(seen.sum(axis=0), 1), np.nan)
+        ax.plot(x, mean, "o-", ms=3, color=c, label=f"mean of {len(seeds)} seeds")
+        for r in y:
+            ax.plot(x, r, "-", lw=0.7, alpha=0.5, color=c)
+        task = SKILL_TASKS[sk]
+        ax.set_title(f"{sk} in '{task['network']}' ({task['max_steps']}-step episodes)", fontsize=9)
+        ax.set_xlabel("training steps (20 Hz)")
+        ax.legend(fontsize=8)
+    axes[0][0].set_ylabel("distance per episode (m)")
+    fig.suptitle("HRL VISUAL's skill pre-training: mean (thick) and each seed (thin), episodes binned by the step "
+                 "they ended", fontsize=9)
     savefig(fig, path)
     return fig

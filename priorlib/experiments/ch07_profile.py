@@ -28,19 +28,32 @@ THESIS_PPO = AgentConfig(
     gamma=0.99,                  # §7.5.4 leaves it open; RLlib's default
     lstm_hidden_size=64,         # §7.5.3 (VISUAL + LSTM) leaves the size open; our choice
 )
-#: ``default``'s PPO: budgets ~40x smaller than the thesis's, so a 30x larger learning rate, fewer epochs and a
-#: minibatch that divides the batch (our choice, stated in the notebook).
-DEFAULT_PPO = dataclasses.replace(THESIS_PPO, learning_rate=3e-4, batch_size=250, n_epochs=10)
+#: ``default``'s PPO: budgets ~10x smaller than the thesis's, so a 100x larger learning rate, a rollout of 500 steps
+#: (twice the updates per step), fewer epochs, a minibatch that divides the rollout, and a Gaussian policy that
+#: starts with std e^-1 = 0.37 instead of 1 (our choices, stated in the notebook). Measured on Clamp Drive, visual,
+#: 40k steps, seed 0 (distance per 200-step episode, first -> last fifth of training): lr 3e-4, rollout 1000, std 1:
+#: -0.03 -> -0.05 m; std 0.37: -0.03 -> 0.17 m; and lr 1e-3: -0.03 -> 0.19 m; and rollout 500: -0.02 -> 0.89 m
+#: (std 0.14 instead: 0.01 -> 0.09 m). Wheels at full speed and the joints still drive 0.61 m.
+DEFAULT_PPO = dataclasses.replace(THESIS_PPO, learning_rate=1e-3, n_steps=500, batch_size=250, n_epochs=10,
+                                  log_std_init=-1.0)
+
+
+#: Fig. 7.8's runs (observation set, network) and Fig. 7.9's agents; ``default`` runs a subset of each.
+FIG78_RUNS = tuple((o, n) for o in ("kinematic", "visual", "visual_lstm") for n in ("static3", "random3"))
+FIG79_AGENTS = ("srl_visual", "hrl_simul", "hrl_visual")
 
 
 @dataclass(frozen=True)
 class Ch07Profile:
     """Budgets of one chapter-7 run (steps are 20 Hz control steps of the robot).
 
-    fig78_steps: training steps of each single-PPO run of Fig. 7.8. skill_steps: pre-training steps of each
-    skill (HRL VISUAL); master_steps: low-level steps of the master's training. The single PPO of Fig. 7.9 and
-    HRL SIMUL get the same total, 3·skill_steps + master_steps. train_max_steps / eval_max_steps: episode
-    lengths in training and in the evaluation network. option_steps: low-level steps per option (§7.4.1);
+    fig78_steps: training steps of each single-PPO run of Fig. 7.8, for each of ``fig78_runs`` ((observation set,
+    network) pairs). skill_steps: pre-training steps of each skill (HRL VISUAL); master_steps:
+    low-level steps of the master's training. Every agent of ``fig79_agents`` simulates the same total,
+    3·skill_steps + master_steps (HRL SIMUL's skills count the steps they do not see). train_max_steps /
+    fig79_max_steps / eval_max_steps: episode caps in Fig. 7.8's training (static and random 3-junction networks:
+    the scripted expert needs 400-550 steps), in Fig. 7.9's (random 5-junction: it needs 714-1240) and in the
+    evaluation network (1240). option_steps: low-level steps per option (§7.4.1);
     simul_rounds: alternating rounds of HRL SIMUL; master_n_steps: options per master update. baseline_episodes:
     episodes of the no-op and random policies per network (the baselines a learner must beat). ppo: the agent
     config (``THESIS_PPO`` in ``full``, ``DEFAULT_PPO`` in ``default``).
@@ -51,7 +64,10 @@ class Ch07Profile:
     fig78_steps: int
     skill_steps: int
     master_steps: int
-    train_max_steps: int = 500
+    fig78_runs: tuple[tuple[str, str], ...] = FIG78_RUNS
+    fig79_agents: tuple[str, ...] = FIG79_AGENTS
+    train_max_steps: int = 1000
+    fig79_max_steps: int = 1500
     eval_max_steps: int = 3000
     option_steps: int = 30
     simul_rounds: int = 3
@@ -61,8 +77,13 @@ class Ch07Profile:
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
-        check_counts(self, ("fig78_steps", "skill_steps", "master_steps", "train_max_steps", "eval_max_steps",
-                            "option_steps", "simul_rounds", "master_n_steps", "baseline_episodes"))
+        check_counts(self, ("fig78_steps", "skill_steps", "master_steps", "train_max_steps", "fig79_max_steps",
+                            "eval_max_steps", "option_steps", "simul_rounds", "master_n_steps", "baseline_episodes"))
+        for name, allowed in (("fig78_runs", FIG78_RUNS), ("fig79_agents", FIG79_AGENTS)):
+            chosen = getattr(self, name)
+            bad = [c for c in chosen if c not in allowed]
+            if bad or not chosen or len(set(chosen)) != len(chosen):
+                raise ValueError(f"{name} must be distinct entries of {', '.join(map(str, allowed))}; got {list(chosen)}")
         if self.ppo.algo != "ppo":
             raise ValueError(f"ppo must be a PPO AgentConfig, got algo {self.ppo.algo!r}")
         if not 0 < (self.ppo.learning_rate or 0) < 1:
@@ -77,7 +98,9 @@ PROFILES = {
     "smoke": Ch07Profile("smoke", seeds=(0,), fig78_steps=128, skill_steps=64, master_steps=120, train_max_steps=60,
                          eval_max_steps=150, master_n_steps=4, simul_rounds=1,
                          baseline_episodes=2, ppo=dataclasses.replace(DEFAULT_PPO, n_steps=64, batch_size=32, n_epochs=1)),
-    "default": Ch07Profile("default", seeds=(0, 1), fig78_steps=12000, skill_steps=6000, master_steps=9000),
+    "default": Ch07Profile("default", seeds=(0, 1), fig78_steps=60_000, skill_steps=30_000, master_steps=30_000,
+                           fig78_runs=(("kinematic", "static3"), ("visual", "static3")),
+                           fig79_agents=("srl_visual", "hrl_visual")),
     "full": Ch07Profile("full", seeds=(0, 1, 2, 3), fig78_steps=500_000, skill_steps=200_000, master_steps=300_000,
                         eval_max_steps=4000, ppo=THESIS_PPO),
 }
@@ -89,3 +112,30 @@ def make_profile(profile: str, seeds: list[int] | None = None, fig78_steps: int 
     base = select_profile(PROFILES, profile)
     return override(base, seeds=seeds_override(seeds), fig78_steps=fig78_steps,
                     skill_steps=skill_steps, master_steps=master_steps)
+
+
+def training_steps(prof: Ch07Profile) -> int:
+    """Control steps the profile's learners simulate in all (Fig. 7.8's runs and Fig. 7.9's agents, every seed)."""
+    n = len(prof.seeds)
+    return n * (len(prof.fig78_runs) * prof.fig78_steps + len(prof.fig79_agents) * prof.fig79_steps)
+
+
+#: Control steps per second per core of ``full``'s PPO (the thesis's settings) training on visual observations,
+#: one env: ``python benchmarks/pirate.py`` ("ppo_train_static3" -> "visual_thesis_ppo"), measured 2026-12-15 on
+#: this 2-core machine.
+FULL_PPO_STEPS_PER_S = 139.1
+
+
+def full_estimate(steps_per_s: float) -> dict[str, float]:
+    """``full``'s training cost at ``steps_per_s`` control steps per second per core: core-hours, days on 2 cores,
+    and hours on a cluster with a core for each unit (training only: evaluation, baselines and the expert add a few
+    per cent)."""
+    if not steps_per_s > 0:
+        raise ValueError(f"steps_per_s must be > 0, got {steps_per_s}")
+    full = PROFILES["full"]
+    steps = training_steps(full)
+    core_h = steps / steps_per_s / 3600
+    widest = len(full.seeds) * max(len(full.fig78_runs), len(full.fig79_agents))
+    return {"steps": steps, "core_hours": core_h, "days_on_2_cores": core_h / 2 / 24, "units_at_once": widest,
+            # with a core per unit, Fig. 7.8's runs and then Fig. 7.9's all at once: one unit of each, end to end
+            "hours_with_a_core_per_unit": (full.fig78_steps + full.fig79_steps) / steps_per_s / 3600}

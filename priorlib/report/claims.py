@@ -62,11 +62,14 @@ def verdict_from_checks(checks: dict[str, bool]) -> str:
 
 
 def judge(checks: dict[str, bool], preconditions: dict[str, bool] | None = None,
-          negative: dict[str, bool] | None = None, controls: dict[str, bool] | None = None) -> tuple[str, str]:
+          negative: dict[str, bool] | None = None, controls: dict[str, bool] | None = None,
+          untested: list[str] | None = None) -> tuple[str, str]:
     """A verdict and its reason from a claim's checks.
 
     ``preconditions``: any False makes the claim ``inconclusive``. ``negative``: checks of negative statements,
-    counted only when every one of ``controls`` (positive controls of the same run) holds.
+    counted only when every one of ``controls`` (positive controls of the same run) holds. ``untested``: parts of
+    the claim this run did not test (their conditions were not run at this profile); with any, the verdict is at
+    best ``partial``.
     """
     failed_pre = [k for k, v in (preconditions or {}).items() if not v]
     if failed_pre:
@@ -81,13 +84,15 @@ def judge(checks: dict[str, bool], preconditions: dict[str, bool] | None = None,
             dropped = True
             why = "; ".join(failed_ctl) if failed_ctl else "no positive control"
             notes.append(f"negative checks not counted ({', '.join(negative)}): positive control failed: {why}")
+    if untested:
+        notes.append("not tested at this profile: " + "; ".join(untested))
     if not counted:
         return "inconclusive", "; ".join(notes) or "no check could be made"
     failed = [k for k, v in counted.items() if not v]
     if failed:
         notes.insert(0, "failed: " + "; ".join(failed))
     verdict = verdict_from_checks(counted)
-    if dropped and verdict == "reproduced":      # half of the claim was never tested
+    if (dropped or untested) and verdict == "reproduced":      # part of the claim was never tested
         verdict = "partial"
     return verdict, "; ".join(notes)
 
@@ -111,12 +116,12 @@ class ClaimRule:
 
     def judge(self, ours: Any, checks: dict[str, bool], evidence: str, profile: str, seeds: Any = (),
               preconditions: dict[str, bool] | None = None, negative: dict[str, bool] | None = None,
-              controls: dict[str, bool] | None = None) -> Claim:
+              controls: dict[str, bool] | None = None, untested: list[str] | None = None) -> Claim:
         """The evaluated claim (see :func:`judge`); ``ours`` is what we measured. A result row must be judged with
         its precondition(s): ValueError otherwise."""
         if self.kind == "result" and not preconditions:
             raise ValueError(f"result claim {self.id} judged without its precondition ({self.precondition!r})")
-        verdict, reason = judge(checks, preconditions, negative, controls)
+        verdict, reason = judge(checks, preconditions, negative, controls, untested)
         return Claim(self.id, self.statement, self.thesis, ours, verdict, evidence, profile, [int(s) for s in seeds],
                      rule=self.rule, kind=self.kind, precondition=self.precondition, reason=reason)
 

@@ -81,3 +81,28 @@ def test_a_master_that_never_picks_the_learner_is_reported():
     with pytest.raises(RuntimeError, match="did not choose skill 'clamp_drive' in 3 episodes"):
         env.reset(seed=0, options={"network": NET}, max_tries=3)
     task.close()
+
+
+def test_a_task_step_budget_counts_every_simulated_step_the_unseen_ones_too():
+    """A skill learning inside the task stops once the task has simulated its budget, counting the steps the other
+    (frozen) skill took unseen; a master's budget counts low-level steps, not options."""
+    from priorlib.agents.deep import make_agent
+    from priorlib.agents.hrl import TaskStepBudget, learn_for_task_steps
+    from priorlib.experiments import ch07
+    prof = ch07.make_profile("smoke")
+    task = make_task(max_steps=60)
+    space = spaces.Box(-1, 1, (12,))
+    env = SkillInTaskEnv(task, ["clamp_drive", "clamp_drive"], [lambda o: STILL, None], learner=1,
+                         master=lambda o: int(task.total_steps // 10) % 2, option_steps=10,
+                         skill_action_spaces=[space, space])
+    model = make_agent(ch07.ppo_config(prof, "kinematic"), env, seed=0)
+    simulated = learn_for_task_steps(model, task, 200)
+    assert 200 <= simulated <= 200 + 10                    # the last step may run into the other skill's option
+    assert model.num_timesteps < 0.7 * simulated           # the learner saw only its own steps
+    opts = OptionsEnv(task, ["clamp_drive"], [lambda o: DRIVE], 30)
+    master = make_agent(ch07.ppo_config(prof, "kinematic", master=True), opts, seed=0)
+    simulated = learn_for_task_steps(master, task, 100)
+    assert simulated == 120 and master.num_timesteps == 4    # 60-step episodes: every option runs its 30 steps
+    with pytest.raises(ValueError, match="budget must be >= 1"):
+        TaskStepBudget(task, 0)
+    task.close()

@@ -16,6 +16,10 @@ class FakeRecord:
     def curves(self, cond, name, seeds=None):
         return [self._c[cond] for _ in self.seeds]
 
+    def curve(self, key, name):
+        c = self._c[key.condition]
+        return 100.0 * np.arange(1, len(c) + 1) if name == "episode_end_step" else c
+
 
 class FakeBaselines:
     """The no-op and random policies' episode distances: about 0 m in every network."""
@@ -116,6 +120,40 @@ def test_fig79_orders_only_pairs_with_a_learner():
     assert c.verdict == "partial"
 
 
+def test_a_profile_that_leaves_conditions_out_reads_them_as_untested():
+    """Default runs only kinematic / visual on static3 and single PPO / HRL VISUAL: a thesis-like result is then at
+    best partial, and the reason names what was not run."""
+    prof = ch07.make_profile("default")
+    assert set(prof.fig78_runs) == {("kinematic", "static3"), ("visual", "static3")}
+    assert set(prof.fig79_agents) == {"srl_visual", "hrl_visual"}
+    c78 = ch07.claim_fig78(fig78_record(True), BASE, prof, "x")
+    assert c78.verdict == "partial" and "LSTM gives no gain" in c78.reason and "randomised" in c78.reason
+    assert "kinematic completes static3 on fewer seeds than visual" in c78.ours["checks"]
+    thesis_like = fig79_record({"srl_visual": 1.0, "hrl_simul": 3.0, "hrl_visual": 5.0},
+                               {"srl_visual": 2.0, "hrl_simul": 4.8, "hrl_visual": 6.6},
+                               {"srl_visual": False, "hrl_simul": False, "hrl_visual": True}, LEARNS)
+    c79 = ch07.claim_fig79(thesis_like, BASE, prof, "x")
+    assert c79.verdict == "partial" and set(c79.ours["checks"]) == {
+        "HRL VISUAL > single PPO", "HRL VISUAL completes the evaluation network on every seed"}
+    c74 = ch07.claim_table74(thesis_like, BASE, {"distance": 6.0, "completed": True}, prof, "x")
+    assert c74.verdict == "partial" and "SRL VISUAL < HRL VISUAL" in c74.ours["checks"]
+    with pytest.raises(ValueError, match="fig79_agents"):
+        ch07.Ch07Profile("x", seeds=(0,), fig78_steps=1, skill_steps=1, master_steps=1, fig79_agents=("hrl",))
+
+
+def test_the_budget_estimate_extrapolates_the_measured_curve():
+    steps = np.arange(1, 11) * 1000.0
+    rising = 0.01 + 0.0001 * steps                        # 0.1 m per 1000 steps
+    assert ch07.steps_to_learn(steps, rising, 2.0) == pytest.approx(19_900)
+    assert ch07.steps_to_learn(steps, np.full(10, 0.5), 2.0) is None           # no upward trend
+    assert ch07.steps_to_learn(steps, np.full(10, 2.5), 2.0) == 10_000        # already there
+    assert ch07.steps_to_learn(steps[:4], rising[:4], 2.0) is None           # too few episodes
+    est = ch07.budget_estimates(FakeRecord({}, {"a": FLAT, "b": LEARNS}), ["a", "b"],
+                                {"a": np.zeros(3), "b": np.zeros(3)})
+    assert [type(v) for v in est.values()] == [float, float]              # both curves rise (FLAT barely)
+    assert list(est.values())[0] > 1e5 and list(est.values())[1] == 4000.0
+
+
 def test_table74_needs_learning_in_training_not_one_lucky_evaluation():
     prof = ch07.make_profile("smoke", seeds=[0, 1])
     lucky = fig79_record({a: 0.0 for a in ch07.AGENTS}, {"srl_visual": 1.45, "hrl_simul": 0.3, "hrl_visual": -0.3},
@@ -127,9 +165,11 @@ def test_table74_needs_learning_in_training_not_one_lucky_evaluation():
 def test_the_published_training_logs_hold_no_episode_faster_than_the_actuators():
     """The published default run ran under the task rules of this code (its parameters say which), and no training
     episode in it progressed faster, on average, than the actuators' step bound (before the rules: up to 63 mm per
-    step, and two episodes 'completed' by a projection jump)."""
+    step, and two episodes 'completed' by a projection jump); none left the pipe (rules version 2 left its start
+    open, and a Clamp Drive policy learned to back out of it to end the clamping penalty)."""
     import json
 
+    from priorlib.agents.training import OUTCOME_CODES
     from priorlib.envs.pirate.robot import PirateGeometry
     from priorlib.envs.pirate.task import RULES_VERSION, step_bound
     from priorlib.envs.pirate.world import PHYSICS_DT
@@ -141,10 +181,12 @@ def test_the_published_training_logs_hold_no_episode_faster_than_the_actuators()
         params = json.loads((root / f"{name}.json").read_text())["provenance"]["parameters"]
         assert params["task_rules"] == RULES_VERSION and params["physics_dt"] == PHYSICS_DT, name
         logs = np.load(root / f"{name}.npz")
-        runs = sorted({k.split("::")[0] for k in logs if k.endswith("::episode_end_step")})
+        runs = sorted({k[:-len("episode_end_step")] for k in logs if k.endswith("episode_end_step")})
         assert runs, name
-        for run in runs:
-            end, dist = logs[f"{run}::episode_end_step"], logs[f"{run}::episode_distance"]
+        for run in runs:          # the training envs' logs ("<unit>::") and HRL VISUAL's skill envs' ("<unit>::<skill>_")
+            end, dist = logs[f"{run}episode_end_step"], logs[f"{run}episode_distance"]
             lengths = np.diff(np.concatenate([[0.0], end]))
             assert len(end) and np.all(lengths >= 1), run
             assert np.all(np.abs(dist) <= bound * lengths), (run, float(np.max(np.abs(dist) / lengths)))
+            outcomes = logs[f"{run}episode_outcome"]
+            assert len(outcomes) == len(end) and OUTCOME_CODES["left_pipe"] not in outcomes, run

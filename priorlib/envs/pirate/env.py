@@ -123,7 +123,8 @@ class PirateEnv(gym.Env):
         self.prev_action = np.zeros(12)
         self.hold: dict[str, float] = {}
         self.total_steps = 0                                   # every control step since construction
-        self.episodes: list[tuple[int, float]] = []            # (total_steps at the end, distance) per episode
+        #: (total_steps at the end, distance, outcome) per finished episode; 'interrupted' when reset before its end
+        self.episodes: list[tuple[int, float, str]] = []
         self.steps = 0
         self.travelled = 0.0                                   # progress earned in this episode (m)
         self._outcome: str | None = None
@@ -133,7 +134,7 @@ class PirateEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         if self.steps > 0:
-            self.episodes.append((self.total_steps, float(self.travelled)))
+            self.episodes.append((self.total_steps, float(self.travelled), self.outcome() or "interrupted"))
         opts = dict(options or {})
         unknown = sorted(set(opts) - {"network", "start", "roll"})
         if unknown:

@@ -18,8 +18,10 @@ may earn it:
 * **A throw ends it** (``"ejected"``): any other step beyond :data:`GROSS_FACTOR` × the bound, the solver flinging
   the robot along the pipe, which is how it used to leave the pipe (at ~2 m/s).
 * **Leaving the pipe** (``"left_pipe"``) ends it too: the middle module farther from the centre line than the
-  outer surface of the wall (inside the pipe it stays within ~54 mm). A robot that backs out of the pipe's open
-  start leaves it this way.
+  outer surface of the wall (inside the pipe it stays within ~54 mm). The pipe is closed behind its start
+  (:meth:`~priorlib.envs.pirate.pipes.PipeNetwork.start_cap`): under rules version 2 it was open there, and a
+  Clamp Drive policy learned to back out of it, which ended the clamping penalty of Eq. 7.2 (57 of 221 training
+  episodes of one seed in 40k steps).
 * **Blowing up** (``"unstable"``): the physics hands back a non-finite joint state or position (the observation
   of that step is zeroed where it is not finite, so no learner ever sees a NaN).
 
@@ -49,7 +51,7 @@ GROSS_FACTOR = 4.0
 #: m. How far along the centre line the projection may move in one control step (above GROSS_FACTOR × the bound).
 PROJECTION_REACH = 0.15
 #: The version of these rules, recorded with every chapter-7 result (a stored result from other rules is rerun).
-RULES_VERSION = 2
+RULES_VERSION = 3
 #: The ways a task episode ends (``None``: it goes on); "timeout" is a truncation, the others terminate it.
 OUTCOMES = ("completed", "fell", "ejected", "left_pipe", "unstable", "timeout")
 
