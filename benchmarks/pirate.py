@@ -1,7 +1,8 @@
 """Control steps/s (20 Hz control, 12 physics steps each) of the PIRATE env, kinematic and visual (32x32 depth),
 random actions in the static 3-junction network, and of the scripted expert on the evaluation network, one core;
-and PPO's training rate (env steps/s, ``default``'s PPO with the thesis's networks, rollout 1000 steps) on static3
-with one env and with a SubprocVecEnv of 2 (the ratio is the second over the first, measured in the same run).
+and PPO's training rate (env steps/s, ``default``'s PPO with the thesis's networks and its rollout, split over the
+envs) on static3 with one env and with a SubprocVecEnv of 2 (the ratio is the second over the first, measured in
+the same run), and ``full``'s PPO (the thesis's settings) with one env.
 Prints one JSON line. ``--quick`` trains 2000 steps instead of 4000."""
 
 from __future__ import annotations
@@ -50,8 +51,8 @@ def _task(obs: str):
 
 
 def ppo_rate(obs: str, n_envs: int, steps: int, profile: str = "default") -> float:
-    """Env steps/s of the profile's PPO learning ``steps`` steps on static3 (rollout 1000 env steps in all, split
-    over the envs)."""
+    """Env steps/s of the profile's PPO learning ``steps`` steps on static3 (the profile's rollout in all, split over
+    the envs)."""
     import dataclasses
     from functools import partial
 
@@ -61,7 +62,8 @@ def ppo_rate(obs: str, n_envs: int, steps: int, profile: str = "default") -> flo
     from priorlib.experiments.ch07 import ppo_config
     from priorlib.experiments.ch07_profile import make_profile
 
-    cfg = dataclasses.replace(ppo_config(make_profile(profile), obs), n_steps=1000 // n_envs)
+    cfg = ppo_config(make_profile(profile), obs)
+    cfg = dataclasses.replace(cfg, n_steps=cfg.n_steps // n_envs)
     fns = [partial(_task, obs)] * n_envs
     venv = DummyVecEnv(fns) if n_envs == 1 else SubprocVecEnv(fns, start_method="spawn")
     model = make_agent(cfg, venv, seed=0)

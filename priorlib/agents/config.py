@@ -80,7 +80,7 @@ class AgentConfig:
                 if getattr(self, name) is not None:
                     raise ValueError(f"{name} applies to PPO only, not {self.algo}")
             for name in ("recurrent", "log_std_init"):
-                if getattr(self, name) not in (None, False):
+                if getattr(self, name) is not None and getattr(self, name) is not False:
                     raise ValueError(f"{name} applies to PPO only, not {self.algo}")
         if self.replay_ratio is not None:
             if self.algo == "ppo":

@@ -159,7 +159,10 @@ class TaskStepBudget(BaseCallback):
 
 def learn_for_task_steps(model: Any, task: Any, steps: int, first: bool = True) -> int:
     """``model.learn`` until ``task`` has simulated ``steps`` more control steps (:class:`TaskStepBudget`); the steps
-    it simulated. ``first``: this is the model's first call (SB3's ``reset_num_timesteps``)."""
+    it simulated (a step of the learner ends it, so the steps other skills ran unseen after the learner's last one
+    come on top). ``first`` (SB3's ``reset_num_timesteps``, default True) also resets the env: a fresh episode, as
+    needed when other models moved the robot since this one last acted. SB3 sees a budget of 10^12 steps, so a
+    schedule that decays over ``total_timesteps`` (``schedule="linear"``) does not decay here."""
     budget = TaskStepBudget(task, steps)
     model.learn(total_timesteps=10 ** 12, callback=budget, reset_num_timesteps=first)
     return int(task.total_steps) - budget.start

@@ -116,7 +116,8 @@ def fig78_conditions(prof: Ch07Profile) -> list[str]:
 
 
 def run_fig78(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
-    """Single PPO, three observation sets, static and randomised 3-junction networks, every seed."""
+    """Single PPO on the profile's observation set / network pairs (``full``: three observation sets, static and
+    randomised 3-junction networks), every seed."""
     rec = store.experiment("fig7.8", _params(prof, "fig78_steps", "train_max_steps", "eval_max_steps") |
                            {"runs": [list(r) for r in prof.fig78_runs]}, list(prof.seeds))
     units = [Fig78Unit(o, n, s, prof) for o, n in prof.fig78_runs for s in prof.seeds]
@@ -137,7 +138,7 @@ def simulation() -> dict[str, Any]:
 def _params(prof: Ch07Profile, *names: str) -> dict[str, Any]:
     """The experiment's parameters: the simulation, the PPO settings, option length and the named profile fields."""
     ppo = {k: getattr(prof.ppo, k) for k in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range",
-                                             "gae_lambda", "ent_coef", "gamma", "log_std_init")}
+                                             "gae_lambda", "ent_coef", "gamma", "log_std_init", "extra")}
     return simulation() | ppo | {k: getattr(prof, k) for k in ("option_steps",) + names}
 
 
@@ -221,7 +222,8 @@ def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
 
 
 def run_fig79(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
-    """Single PPO vs HRL SIMUL vs HRL VISUAL on randomised 5-junction networks, every seed."""
+    """The profile's Fig. 7.9 agents (``full``: single PPO, HRL SIMUL, HRL VISUAL) on randomised 5-junction
+    networks, every seed."""
     rec = store.experiment("fig7.9", _params(prof, "skill_steps", "master_steps", "fig79_max_steps", "eval_max_steps",
                                              "simul_rounds", "master_n_steps") | {"agents": list(prof.fig79_agents)},
                            list(prof.seeds))
@@ -252,8 +254,14 @@ def run_expert(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
 
 # ---- baselines ------------------------------------------------------------------------------------
 BASELINE_POLICIES = ("noop", "random")
-#: The networks the learners train in (episodes of train_max_steps) and the evaluation network (eval_max_steps).
+#: The networks the learners train in and the evaluation network; :func:`baseline_max_steps` gives each its cap.
 BASELINE_NETWORKS = ("static3", "random3", "random5", "eval5")
+
+
+def baseline_max_steps(prof: Ch07Profile, network: str) -> int:
+    """A baseline's episode cap in ``network``: the learners' there (Fig. 7.8's in the 3-junction networks, Fig.
+    7.9's in the 5-junction ones) and the evaluation cap in the evaluation network."""
+    return {"eval5": prof.eval_max_steps, "random5": prof.fig79_max_steps}.get(network, prof.train_max_steps)
 
 
 @dataclass(frozen=True)
@@ -284,9 +292,9 @@ def run_baselines(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     """The no-op and the random policy in every network: the same-run baselines of the learning claims."""
     rec = store.experiment("baselines", simulation() | {"episodes": prof.baseline_episodes,
                                                         "train_max_steps": prof.train_max_steps,
+                                                        "fig79_max_steps": prof.fig79_max_steps,
                                                         "eval_max_steps": prof.eval_max_steps}, seeds=[])
-    units = [BaselineUnit(p, n, prof.baseline_episodes if n != "eval5" else 1,
-                          prof.eval_max_steps if n == "eval5" else prof.train_max_steps)
+    units = [BaselineUnit(p, n, prof.baseline_episodes if n != "eval5" else 1, baseline_max_steps(prof, n))
              for p in BASELINE_POLICIES for n in BASELINE_NETWORKS]
     store.run_units_parallel(rec, units, baseline_unit)
     rec.finish({u.key.condition: rec.metrics(u.key)["mean_distance"] for u in units})
@@ -311,7 +319,8 @@ CLAIM_RULES = {r.id: r for r in (
               "positive check: VISUAL completes the static network's evaluation on >= half the seeds. Negative checks "
               "(counted only when that positive control holds; without it the verdict is at best partial): KINEMATIC "
               "completes it on fewer seeds; no single PPO completes a randomised network; VISUAL + LSTM's final "
-              "training distance (IQM over seeds) is at most VISUAL's + 0.4 m (one robot length: no gain)",
+              "training distance (IQM over seeds) is at most VISUAL's + 0.4 m (one robot length: no gain). A statement "
+              "whose runs the profile leaves out is listed as untested, and the verdict is then at best partial",
               precondition="some single-PPO learner learned: the last fifth of its training episodes travels more than "
                            "0.4 m (about one robot length) further than the stronger of two baselines of the same run in "
                            "the same network — a no-op and a uniform random policy — (one-sided Welch t-test, p < "
@@ -322,7 +331,8 @@ CLAIM_RULES = {r.id: r for r in (
               "the IQM over seeds of the final training distance orders HRL VISUAL > single PPO, HRL SIMUL > single "
               "PPO and HRL VISUAL > HRL SIMUL (each checked only when one of its two agents learned), and HRL VISUAL "
               "completes the evaluation network on every seed; whether each ordering holds at the 95 % CI level is "
-              "reported",
+              "reported. An ordering with an agent the profile leaves out is listed as untested, and the verdict is "
+              "then at best partial",
               precondition="some Fig. 7.9 agent learned: the last fifth of its training episodes travels more than 0.4 m "
                            "further than the stronger baseline (no-op or random policy) in the randomised 5-junction "
                            "networks (one-sided Welch t-test, p < 0.05) on >= half its seeds"),
@@ -330,7 +340,9 @@ CLAIM_RULES = {r.id: r for r in (
               "HRL VISUAL 6.60 m (completes), HUMAN 4.88 m",
               {"SRL VISUAL": 2.02, "HRL SIMUL": 4.83, "HRL VISUAL": 6.60, "HUMAN": 4.88},
               "the thesis's ordering (IQM over seeds of the evaluation distance: SRL VISUAL < HRL SIMUL < HRL VISUAL) "
-              "and HRL VISUAL completing on every seed, checked as three conditions",
+              "over the agents the profile runs (each neighbouring pair one condition; with HRL SIMUL left out, SRL "
+              "VISUAL < HRL VISUAL) and HRL VISUAL completing on every seed; a pair with an agent left out is listed "
+              "as untested, and the verdict is then at best partial",
               precondition="the scripted expert completes the evaluation network (it is passable in our simulator) and "
                            "some Fig. 7.9 agent learned in training, as for 7.fig7.9 (an evaluation is one deterministic "
                            "episode per seed: on its own it cannot show learning)"),
@@ -363,7 +375,8 @@ def steps_to_learn(end_step: np.ndarray, distance: np.ndarray, target: float) ->
     """Training steps at which a straight line fitted to one training curve (episode distance against the step
     at which the episode ended) reaches ``target`` m: the budget the run would have needed at its measured rate of
     improvement (a rough guide, not a prediction: learning curves bend). The run's own length when its last fifth
-    of episodes already averages ``target``; None without an upward trend (or with under 5 episodes)."""
+    of episodes already averages ``target``; None without an upward trend, when the line reaches the target inside
+    the run although its last fifth does not (a curve that rose and fell back), or with under 5 episodes."""
     if len(distance) < 5:
         return None
     tail = distance[-max(1, len(distance) // 5):]
@@ -372,19 +385,22 @@ def steps_to_learn(end_step: np.ndarray, distance: np.ndarray, target: float) ->
     slope, icpt = np.polyfit(end_step, distance, 1)
     if not slope > 0:
         return None
-    return float((target - icpt) / slope)
+    at = float((target - icpt) / slope)
+    return at if at > end_step[-1] else None        # the line passes the target inside a run that did not: no trend
 
 
-def budget_estimates(rec: ExperimentRecord, conds: list[str], baselines: dict[str, np.ndarray]) -> dict[str, Any]:
+def budget_estimates(rec: ExperimentRecord, conds: list[str], baselines: dict[str, np.ndarray],
+                     before: dict[str, int] | None = None) -> dict[str, Any]:
     """Per condition, the median over seeds of :func:`steps_to_learn` for the stronger baseline + MIN_GAIN_M
-    (steps, 2 significant figures), or why there is none."""
+    (steps, 2 significant figures), or why there is none. ``before``: steps a condition simulated before its curve
+    starts (HRL VISUAL's skill pre-training), added so that every estimate counts all simulated steps."""
     out: dict[str, Any] = {}
     for c in conds:
         target = float(np.mean(baselines[c])) + MIN_GAIN_M
         est = [steps_to_learn(rec.curve(UnitKey(c, s), "episode_end_step"), rec.curve(UnitKey(c, s), "episode_distance"),
                               target) for s in rec.seeds]
-        ok = [e for e in est if e is not None]
-        key = f"budget to reach {target:.2f} m, {c} (steps, linear extrapolation, median over seeds)"
+        ok = [e + (before or {}).get(c, 0) for e in est if e is not None]
+        key = f"budget to reach {target:.2f} m, {c} (simulated steps, linear extrapolation, median over seeds)"
         out[key] = float(f"{np.median(ok):.2g}") if len(ok) > len(est) / 2 else \
             f"not estimable: no upward trend on {len(est) - len(ok)} of {len(est)} seeds"
     return out
@@ -450,7 +466,8 @@ def claim_fig78(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Pr
     ours.update(budget_estimates(rec, list(conds), {c: baseline_distances(baselines, n) for c, n in conds.items()}))
     ours["checks"] = checks | negative
     ours["not run at this profile"] = untested or "none"
-    controls = {"visual solves static3": checks.get("visual solves static3 (completes on >= half the seeds)", False)}
+    controls = {"visual solves static3": checks["visual solves static3 (completes on >= half the seeds)"]} \
+        if vis in conds else {}                     # without the visual run there is no positive control
     return CLAIM_RULES["7.fig7.8"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
                                          negative=negative, controls=controls, untested=untested)
 
@@ -483,7 +500,7 @@ def claim_fig79(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Pr
     ours.update({f"{k}: holds at the 95 % CI level": c["separated"] and c["ordered"] for k, c in cmps.items()
                  if k in checks})
     ours["orderings not checked (neither agent learned)"] = [k for k in cmps if k not in checks] or "none"
-    ours.update(budget_estimates(rec, agents, {a: base for a in agents}))
+    ours.update(budget_estimates(rec, agents, {a: base for a in agents}, {"hrl_visual": 3 * prof.skill_steps}))
     ours["checks"] = checks
     ours["not run at this profile"] = untested or "none"
     return CLAIM_RULES["7.fig7.9"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
@@ -506,6 +523,8 @@ def claim_table74(rec: ExperimentRecord, baselines: ExperimentRecord, expert: di
     untested = [f"{names[a]} < {names[b]}" for a, b in zip(AGENTS, AGENTS[1:]) if a not in agents or b not in agents]
     if "hrl_visual" in agents:
         checks["HRL VISUAL completes (every seed)"] = all(rec.per_seed("hrl_visual", "eval_completed"))
+    else:
+        untested.append("HRL VISUAL completes")
     ours: dict[str, Any] = {f"{a} (m), IQM [95% CI]": str(v) for a, v in dist.items()}
     ours["scripted expert, privileged (m)"] = round(float(expert["distance"]), 2)
     ours["stronger baseline (no-op or random) (m)"] = round(base, 3)
@@ -528,11 +547,11 @@ def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78: ExperimentReco
 # ---- text ------------------------------------------------------------------------------------------
 FIGURE_NAMES = {"fig7.2": "fig7.2_pirate_model.png", "fig7.9b": "fig7.9b_evaluation_network.png",
                 "fig7.8": "fig7.8_observation_sets.png", "fig7.9": "fig7.9_hrl_vs_ppo.png",
-                "skills": "skills_pretraining.png",
+                "fig7.4": "fig7.4_skill_pretraining.png",
                 "table7.4": "table7.4_distance.png"}
 FIGURE_SOURCES = {"fig7.2": ("priorlib/envs/pirate/robot.py", "priorlib/envs/pirate/world.py"),
                   "fig7.9b": ("priorlib/envs/pirate/pipes.py",), "fig7.8": ("fig7.8",), "fig7.9": ("fig7.9",),
-                  "skills": ("fig7.9",),
+                  "fig7.4": ("fig7.9",),
                   "table7.4": ("fig7.9", "expert", "baselines")}
 
 
@@ -575,24 +594,42 @@ def fig78_text(rec: ExperimentRecord) -> str:
 
 
 def training_episodes(rec: ExperimentRecord, conds: list[str]) -> dict[str, dict[str, Any]]:
-    """Per condition, over all its seeds: how the training episodes ended (counts per outcome) and the fastest
-    episode's progress per control step (m), the check that no episode beat the actuators' bound."""
+    """Per training log, over all seeds: how its episodes ended (counts per outcome) and the fastest episode's
+    progress per control step (m), the check that no episode beat the actuators' bound. The logs are each
+    condition's (keyed by the condition) and, for HRL VISUAL, each skill's in its own env ("hrl_visual: clamp_drive")."""
     from priorlib.agents.training import OUTCOME_CODES
     names = {v: k for k, v in OUTCOME_CODES.items()}
     out = {}
     for c in conds:
-        counts: dict[str, int] = {}
-        fastest = 0.0
-        for s in rec.seeds:
-            codes = rec.curve(UnitKey(c, s), "episode_outcome")
-            for code in codes:
-                counts[names[int(code)]] = counts.get(names[int(code)], 0) + 1
-            end, dist = rec.curve(UnitKey(c, s), "episode_end_step"), rec.curve(UnitKey(c, s), "episode_distance")
-            if len(end):
-                lengths = np.diff(np.concatenate([[0.0], end]))
-                fastest = max(fastest, float(np.max(np.abs(dist) / lengths)))
-        out[c] = {"episodes": sum(counts.values()), "outcomes": counts, "fastest_m_per_step": fastest}
+        for prefix in ("",) + tuple(f"{sk}_" for sk in SKILLS):
+            counts: dict[str, int] = {}
+            fastest, found = 0.0, False
+            for s in rec.seeds:
+                try:
+                    codes = rec.curve(UnitKey(c, s), f"{prefix}episode_outcome")
+                except KeyError:
+                    continue
+                found = True
+                for code in codes:
+                    counts[names[int(code)]] = counts.get(names[int(code)], 0) + 1
+                end = rec.curve(UnitKey(c, s), f"{prefix}episode_end_step")
+                dist = rec.curve(UnitKey(c, s), f"{prefix}episode_distance")
+                if len(end):
+                    lengths = np.diff(np.concatenate([[0.0], end]))
+                    fastest = max(fastest, float(np.max(np.abs(dist) / lengths)))
+            if found:
+                out[f"{c}: {prefix[:-1]}" if prefix else c] = {"episodes": sum(counts.values()), "outcomes": counts,
+                                                               "fastest_m_per_step": fastest}
     return out
+
+
+def simulated_steps_text(rec: ExperimentRecord) -> str:
+    """Per Fig. 7.9 agent and seed, the control steps it simulated in all (its budget, the skills' unseen steps
+    included), beside the profile's 3 × skill steps + master steps."""
+    target = 3 * rec.parameters["skill_steps"] + rec.parameters["master_steps"]
+    rows = [(a, ", ".join(f"{int(x):,}" for x in rec.per_seed(a, "simulated_steps")), f"{target:,}")
+            for a in rec.parameters["agents"]]
+    return text_table(("agent", "simulated control steps, per seed", "budget"), rows)
 
 
 def check_step_bound(recs: dict[str, tuple[ExperimentRecord, list[str]]]) -> float:

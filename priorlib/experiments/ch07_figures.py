@@ -104,7 +104,8 @@ def _band_text(n: int) -> str:
 
 
 def fig7_8(rec, seeds, total: int, path: Path) -> plt.Figure:
-    """Fig. 7.8: training curves of the three observation sets, static (a) and randomised (b) networks."""
+    """Fig. 7.8: training curves of the profile's observation sets, one panel per network it ran (static (a),
+    randomised (b))."""
     use_house_style()
     run = [tuple(r) for r in rec.parameters["runs"]]
     titles = {"static3": "(a) static 3-junction network", "random3": "(b) randomised 3-junction networks"}
@@ -156,11 +157,17 @@ def table7_4_bars(rec, seeds, expert_distance: float, thesis: dict[str, float], 
 
 
 def skill_curves(rec, seeds, steps: int, path: Path) -> plt.Figure:
-    """HRL VISUAL's skills, each trained in its own env (Section 7.4.2): distance per episode against training
-    steps, one panel per skill."""
+    """HRL VISUAL's skills (Fig. 7.4's Clamp Drive, Enter Turn, Exit Turn), each trained in its own env (Section
+    7.4.2): distance per episode against training steps, one panel per skill."""
     from priorlib.experiments.ch07 import SKILL_TASKS, SKILLS
     use_house_style()
     fig, axes = plt.subplots(1, len(SKILLS), figsize=(12, 3.6), squeeze=False)
+    if "hrl_visual" not in rec.parameters["agents"]:
+        for ax in axes[0]:
+            ax.axis("off")
+        axes[0][1].text(0.5, 0.5, "HRL VISUAL was not run at this profile", ha="center", va="center")
+        savefig(fig, path)
+        return fig
     grid = np.linspace(0, steps, 11)
     x = 0.5 * (grid[1:] + grid[:-1])
     for ax, sk, c in zip(axes[0], SKILLS, ("tab:purple", "tab:orange", "tab:cyan")):

@@ -33,9 +33,11 @@ THESIS_PPO = AgentConfig(
 #: starts with std e^-1 = 0.37 instead of 1 (our choices, stated in the notebook). Measured on Clamp Drive, visual,
 #: 40k steps, seed 0 (distance per 200-step episode, first -> last fifth of training): lr 3e-4, rollout 1000, std 1:
 #: -0.03 -> -0.05 m; std 0.37: -0.03 -> 0.17 m; and lr 1e-3: -0.03 -> 0.19 m; and rollout 500: -0.02 -> 0.89 m
-#: (std 0.14 instead: 0.01 -> 0.09 m). Wheels at full speed and the joints still drive 0.61 m.
+#: (std 0.14 instead: 0.01 -> 0.09 m). Wheels at full speed and the joints still drive 0.61 m. And SB3's target_kl
+#: 0.03 (an update stops its epochs once its KL divergence passes 0.045; RLlib's PPO, which the thesis ran, adapts a
+#: KL penalty towards 0.01): without it HRL VISUAL seed 1's Exit Turn diverged to NaN at 27,500 steps.
 DEFAULT_PPO = dataclasses.replace(THESIS_PPO, learning_rate=1e-3, n_steps=500, batch_size=250, n_epochs=10,
-                                  log_std_init=-1.0)
+                                  log_std_init=-1.0, extra={"target_kl": 0.03})
 
 
 #: Fig. 7.8's runs (observation set, network) and Fig. 7.9's agents; ``default`` runs a subset of each.
@@ -95,8 +97,8 @@ class Ch07Profile:
 
 
 PROFILES = {
-    "smoke": Ch07Profile("smoke", seeds=(0,), fig78_steps=128, skill_steps=64, master_steps=120, train_max_steps=60,
-                         eval_max_steps=150, master_n_steps=4, simul_rounds=1,
+    "smoke": Ch07Profile("smoke", seeds=(0,), fig78_steps=128, skill_steps=210, master_steps=120, train_max_steps=60,
+                         fig79_max_steps=60, eval_max_steps=150, master_n_steps=4, simul_rounds=1,
                          baseline_episodes=2, ppo=dataclasses.replace(DEFAULT_PPO, n_steps=64, batch_size=32, n_epochs=1)),
     "default": Ch07Profile("default", seeds=(0, 1), fig78_steps=60_000, skill_steps=30_000, master_steps=30_000,
                            fig78_runs=(("kinematic", "static3"), ("visual", "static3")),
@@ -123,7 +125,7 @@ def training_steps(prof: Ch07Profile) -> int:
 #: Control steps per second per core of ``full``'s PPO (the thesis's settings) training on visual observations,
 #: one env: ``python benchmarks/pirate.py`` ("ppo_train_static3" -> "visual_thesis_ppo"), measured 2026-12-15 on
 #: this 2-core machine.
-FULL_PPO_STEPS_PER_S = 139.1
+FULL_PPO_STEPS_PER_S = 140.6
 
 
 def full_estimate(steps_per_s: float) -> dict[str, float]:

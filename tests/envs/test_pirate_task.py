@@ -76,22 +76,27 @@ def test_an_unclamped_robot_falls_down_a_riser_and_earns_nothing_for_it():
     env.close()
 
 
-def test_the_pipe_is_closed_behind_its_start():
-    """Reversing every wheel at full speed from the start (the way a policy used to end Eq. 7.2's penalties by
-    backing out): the robot stops at the cap, inside the pipe, and the episode runs to its step cap."""
-    env = PirateEnv(network="straight", max_steps=200)
+def test_backing_out_of_the_start_does_not_end_the_clamping_penalty():
+    """Clamp Drive's env (Eq. 7.2's penalty every step): reversing every wheel at full speed backs the robot out of the
+    open start (left_pipe), and that last step also pays the penalty of every step left to the cap at its worst
+    rate, so backing out returns less than holding still clamped for the whole episode (a policy used to learn it)."""
+    env = PirateEnv(network="straight", skill="clamp_drive", w_clamp=0.002, max_steps=200)
     env.reset(seed=0)
-    reverse = np.zeros(12)
+    reverse = np.zeros(12, np.float32)
     reverse[6:] = -1.0
-    lowest = env.s
-    while not (env.finished() or env.truncated()):
-        env.command("full", reverse)
-        _, info = env.advance()
-        lowest = min(lowest, env.s)
-        assert info["off_centre"] <= OFF_CENTRE_LIMIT
-    assert env.outcome() == "timeout" and 0.15 < lowest < 0.29    # it did back up, and stopped against the cap
-    centre, half, _ = env.world.network.start_cap()
-    assert centre[0] < 0 and half[1] >= OFF_CENTRE_LIMIT           # behind arc 0, covering the wall's outer surface
+    rewards = []
+    while True:
+        _, reward, term, trunc, info = env.step(reverse)
+        rewards.append(reward)
+        if term or trunc:
+            break
+    assert term and info["outcome"] == "left_pipe" and env.steps < 150
+    worst = 0.002 * env.worst_clamping_reward()
+    assert rewards[-1] == pytest.approx(0.002 * env.clamping_reward() + worst * (200 - env.steps))
+    assert worst <= min(rewards[:-1])                                    # no step's penalty was worse
+    env.reset(seed=0)
+    still = sum(env.step(np.zeros(12, np.float32))[1] for _ in range(200))
+    assert env.truncated() and sum(rewards) < still < 0
     env.close()
 
 
@@ -180,7 +185,7 @@ def test_progress_stays_within_the_actuators_bound_and_the_robot_inside_the_pipe
     """From the start and before each bend, under random and adversarial commands: no step earns more than the
     actuators' bound, no episode earns more than the bound per step, an episode never blows up, a step on which
     the robot is thrown ends the episode, a fall happens only where the pipe has a vertical section, and the robot
-    never leaves the pipe (the start is closed; the end is reached only by completing)."""
+    leaves the pipe only out of its open start (backing out), never through a wall."""
     env = PirateEnv(network="static3", max_steps=1000)
     vertical = any(abs(R[2, 0]) > 0.9 for R in net.frames)
     starts = [0.3] + [s0 - 0.12 for _, s0, _ in net.bends()[:1]]
@@ -190,7 +195,7 @@ def test_progress_stays_within_the_actuators_bound_and_the_robot_inside_the_pipe
             where = f"{policy} from {start:.2f} m in {net.name}: {end}"
             assert end["outcome"] != "unstable", where
             assert end["outcome"] != "fell" or vertical, where
-            assert end["outcome"] != "left_pipe", where
+            assert end["outcome"] != "left_pipe" or end["arc"] < 0.01, where
     env.close()
 
 

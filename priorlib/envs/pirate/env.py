@@ -244,7 +244,13 @@ class PirateEnv(gym.Env):
         reward = progress + self.cfg.w_clamp * self.clamping_reward()
         if self.cfg.w_depth and depth is not None:
             reward += self.cfg.w_depth * float(np.std(depth))
+        if self.finished() and self._outcome != "completed" and self.cfg.w_clamp:   # task.py: ending early never pays
+            reward += self.cfg.w_clamp * self.worst_clamping_reward() * (self.cfg.max_steps - self.steps)
         return obs, float(reward), self.finished(), self.truncated(), info
+
+    def worst_clamping_reward(self) -> float:
+        """The lowest Eq. 7.2 can be: the two wheels as far apart as the V's two bars reach (straightened)."""
+        return -float((2 * self.geometry.bar / INNER_DIAMETER) ** 4)
 
     def clamping_reward(self, front: bool = True) -> float:
         """Eq. 7.2: −||p_w1 − p_w3||⁴, distances in pipe diameters (front V; ``front=False`` uses w4 and w6)."""

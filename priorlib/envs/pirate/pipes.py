@@ -147,11 +147,10 @@ class PipeNetwork:
 
     # ---- collision tiles ------------------------------------------------------------------------
     def tiles(self, n_around: int = 16, bend_steps: int = 12) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """(centre, half extents, rotation) of thin boxes tiling the inside of every section, and the cap that
-        closes the start (:meth:`start_cap`)."""
+        """(centre, half extents, rotation) of thin boxes tiling the inside of every section."""
         rho = INNER_DIAMETER / 2 + WALL / 2
         width = 2 * np.pi * rho / n_around * 1.08
-        out = [self.start_cap()]
+        out = []
         for sec, (p, R, _) in zip(self.sections, self.section_starts):
             for k in range(n_around):
                 beta = 2 * np.pi * (k + 0.5) / n_around
@@ -176,14 +175,6 @@ class PipeNetwork:
                     length = (rb + (rho + WALL) * np.cos(beta)) * dphi * 1.15
                     out.append((centre, np.array([max(length, 0.004) / 2, width / 2, WALL / 2]), _rot(t, normal)))
         return out
-
-    def start_cap(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(centre, half extents, rotation) of the plate that closes the pipe behind its start (arc 0), square and
-        as wide as the wall's outer surface: the robot cannot back out of the network. Without it, a policy under
-        Eq. 7.2's clamping penalty (negative every step) learned to end its episodes early by backing out."""
-        p, R = np.asarray(self.origin, dtype=float), np.eye(3)
-        half = INNER_DIAMETER / 2 + WALL
-        return p - R[:, 0] * WALL / 2, np.array([WALL / 2, half, half]), R
 
 
 def _turn(R: np.ndarray, axis_i: int, sign: float, phi: float) -> np.ndarray:

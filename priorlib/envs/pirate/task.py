@@ -18,10 +18,15 @@ may earn it:
 * **A throw ends it** (``"ejected"``): any other step beyond :data:`GROSS_FACTOR` × the bound, the solver flinging
   the robot along the pipe, which is how it used to leave the pipe (at ~2 m/s).
 * **Leaving the pipe** (``"left_pipe"``) ends it too: the middle module farther from the centre line than the
-  outer surface of the wall (inside the pipe it stays within ~54 mm). The pipe is closed behind its start
-  (:meth:`~priorlib.envs.pirate.pipes.PipeNetwork.start_cap`): under rules version 2 it was open there, and a
-  Clamp Drive policy learned to back out of it, which ended the clamping penalty of Eq. 7.2 (57 of 221 training
-  episodes of one seed in 40k steps).
+  outer surface of the wall (inside the pipe it stays within ~54 mm). A robot that backs out of the pipe's open
+  start leaves it this way.
+* **Ending an episode early never pays**: the clamping penalty of Eq. 7.2 is negative every step, so under rules
+  version 2 a Clamp Drive policy learned to back out of the start to stop it (57 of 221 training episodes of one
+  seed in 40k steps). Now the last step of an episode that ends other than by completing it also pays the
+  penalty of every step left to the cap, at the penalty's worst rate (the V straightened:
+  :meth:`~priorlib.envs.pirate.env.PirateEnv.worst_clamping_reward`), so no way of staying in the pipe returns
+  less. Closing the start with a plate instead changed the solver's contact order enough that the scripted
+  expert completed 14 of 20 random networks, not 19.
 * **Blowing up** (``"unstable"``): the physics hands back a non-finite joint state or position (the observation
   of that step is zeroed where it is not finite, so no learner ever sees a NaN).
 
@@ -51,7 +56,9 @@ GROSS_FACTOR = 4.0
 #: m. How far along the centre line the projection may move in one control step (above GROSS_FACTOR × the bound).
 PROJECTION_REACH = 0.15
 #: The version of these rules, recorded with every chapter-7 result (a stored result from other rules is rerun).
-RULES_VERSION = 3
+#: 3 (commit 1d618a9, never published): the start closed by a plate; 4: the plate removed, and an episode that ends
+#: early pays the auxiliary penalty of the steps left.
+RULES_VERSION = 4
 #: The ways a task episode ends (``None``: it goes on); "timeout" is a truncation, the others terminate it.
 OUTCOMES = ("completed", "fell", "ejected", "left_pipe", "unstable", "timeout")
 
