@@ -293,6 +293,9 @@ class PirateEnv(gym.Env):
                                              flags=pb.ER_NO_SEGMENTATION_MASK, physicsClientId=c)
         z = np.asarray(zbuf, dtype=np.float32).reshape(n, n)
         depth = far * near / (far - (far - near) * z)
+        # TinyRenderer now and then hands back a non-finite depth (seen once in 33,498 steps of single PPO, visual,
+        # static3, seed 0, with the physics finite); such a pixel reads as out of range, as an unreadable one would
+        depth = np.nan_to_num(depth, nan=far, posinf=far, neginf=near)
         return np.clip(depth / far, 0.0, 1.0).astype(np.float32)
 
     def render(self):
