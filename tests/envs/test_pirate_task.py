@@ -71,8 +71,32 @@ def test_an_unclamped_robot_falls_down_a_riser_and_earns_nothing_for_it():
         env.advance()
     travelled, total = env.travelled, env.total_steps
     env.reset(seed=0)                                           # the episode is logged; the next one runs as usual
-    assert env.episodes[-1] == (total, travelled)
+    assert env.episodes[-1] == (total, travelled, "fell")
     assert env.outcome() is None and env.travelled == 0.0
+    env.close()
+
+
+def test_backing_out_of_the_start_does_not_end_the_clamping_penalty():
+    """Clamp Drive's env (Eq. 7.2's penalty every step): reversing every wheel at full speed backs the robot out of the
+    open start (left_pipe), and that last step also pays the penalty of every step left to the cap at its worst
+    rate, so backing out returns less than holding still clamped for the whole episode (a policy used to learn it)."""
+    env = PirateEnv(network="straight", skill="clamp_drive", w_clamp=0.002, max_steps=200)
+    env.reset(seed=0)
+    reverse = np.zeros(12, np.float32)
+    reverse[6:] = -1.0
+    rewards = []
+    while True:
+        _, reward, term, trunc, info = env.step(reverse)
+        rewards.append(reward)
+        if term or trunc:
+            break
+    assert term and info["outcome"] == "left_pipe" and env.steps < 150
+    worst = 0.002 * env.worst_clamping_reward()
+    assert rewards[-1] == pytest.approx(0.002 * env.clamping_reward() + worst * (200 - env.steps))
+    assert worst <= min(rewards[:-1])                                    # no step's penalty was worse
+    env.reset(seed=0)
+    still = sum(env.step(np.zeros(12, np.float32))[1] for _ in range(200))
+    assert env.truncated() and sum(rewards) < still < 0
     env.close()
 
 
