@@ -54,6 +54,7 @@ class AgentConfig:
     gae_lambda: float | None = None                # PPO
     schedule: str = "constant"                     # "linear": learning rate (PPO: and clip range) fall to 0 (RL-Zoo's lin_)
     features_extractor: str | None = None          # a name in priorlib.agents.extractors.EXTRACTORS (None: SB3's)
+    features_kwargs: dict[str, Any] = field(default_factory=dict)   # keywords of that extractor
     recurrent: bool = False                        # PPO: sb3-contrib's RecurrentPPO (one LSTM layer)
     log_std_init: float | None = None              # PPO, continuous actions: initial log std of the Gaussian (SB3: 0)
     lstm_hidden_size: int = 64                     # RecurrentPPO's LSTM width
@@ -75,6 +76,8 @@ class AgentConfig:
             if self.features_extractor not in EXTRACTORS:
                 raise ValueError(f"unknown features_extractor {self.features_extractor!r}; "
                                  f"available: {', '.join(EXTRACTORS)}")
+        elif self.features_kwargs:
+            raise ValueError("features_kwargs needs a features_extractor")
         if self.algo != "ppo":
             for name in ("clip_range", "gae_lambda"):
                 if getattr(self, name) is not None:

@@ -140,6 +140,10 @@ def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
     if cfg.features_extractor is not None:
         from priorlib.agents.extractors import EXTRACTORS
         kw["features_extractor_class"] = EXTRACTORS[cfg.features_extractor]
+        if cfg.features_kwargs:
+            kw["features_extractor_kwargs"] = dict(cfg.features_kwargs)
+        if cfg.features_extractor == "state_net":
+            kw["normalize_images"] = False        # the State-Net scales its camera input itself
     return kw
 
 

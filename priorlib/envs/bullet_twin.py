@@ -239,12 +239,15 @@ class BulletWorld:
         vfov = np.rad2deg(2 * np.arctan(np.tan(np.deg2rad(cfg.fov_deg) / 2) * cfg.height / cfg.width))
         proj = pb.computeProjectionMatrixFOV(vfov, cfg.width / cfg.height, self.robot.radius + 0.01,
                                              cfg.max_distance, physicsClientId=self.cid)
-        _, _, rgba, _, _ = pb.getCameraImage(
+        _, _, rgba, _, seg = pb.getCameraImage(
             cfg.width, cfg.height, view, proj, renderer=pb.ER_TINY_RENDERER, shadow=0,
             lightDirection=[0.3, 0.2, 1.0], lightColor=[1, 1, 1], lightAmbientCoeff=0.6 * light,
             lightDiffuseCoeff=0.4 * light, lightSpecularCoeff=0.0, physicsClientId=self.cid)
-        img = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)[..., :3]
-        return img[None].copy()
+        img = np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)[..., :3].copy()
+        if light < 1:      # the renderer's background (no geometry: above the walls) is no lamp: it dims too
+            bg = np.asarray(seg).reshape(cfg.height, cfg.width) < 0
+            img[bg] = np.round(img[bg] * light).astype(np.uint8)
+        return img[None]
 
     def close(self) -> None:
         """Disconnect the physics client."""

@@ -3,6 +3,8 @@
 A map file ``data/maps/<name>.json`` holds the layout that :meth:`MapSpec.from_dict` reads (see
 :mod:`priorlib.envs.mapspec`). Names of the form ``procedural-room-<seed>`` and
 ``procedural-apartment-<seed>`` are generated on demand by :mod:`priorlib.envs.procedural`.
+:func:`load_map` also takes the path of a map JSON file of your own (any string ending in ``.json`` or
+holding a ``/``, or a :class:`~pathlib.Path`) and a :class:`MapSpec` itself.
 
 The map data type and its rasters live in :mod:`priorlib.envs.mapspec`, below both this module and the
 generator; they are re-exported here, where callers import them from.
@@ -27,11 +29,30 @@ def available_maps() -> list[str]:
     return sorted(p.stem for p in MAPS_DIR.glob("*.json"))
 
 
+def is_map_path(name: str | Path) -> bool:
+    """True when ``name`` reads as a file path rather than a map name."""
+    return isinstance(name, Path) or (isinstance(name, str) and (name.endswith(".json") or "/" in name))
+
+
+def load_map(name: str | Path | MapSpec) -> MapSpec:
+    """The map ``name``: a shipped or procedural map's name (ValueError lists them), a map JSON file's path
+    (FileNotFoundError names a missing one), or a MapSpec, returned as it is."""
+    if isinstance(name, MapSpec):
+        return name
+    if is_map_path(name):
+        return _load_path(str(Path(name).expanduser().resolve()))
+    return _load_named(name)
+
+
 @lru_cache(maxsize=64)
-def load_map(name: str) -> MapSpec:
-    """The map called ``name``; ValueError lists the available maps."""
+def _load_path(path: str) -> MapSpec:
+    return load_map_file(path)
+
+
+@lru_cache(maxsize=64)
+def _load_named(name: str) -> MapSpec:
     if not isinstance(name, str):
-        raise ValueError(f"map name must be a string, got {name!r}")
+        raise ValueError(f"map must be a name, a path to a map JSON file or a MapSpec, got {name!r}")
     for prefix in PROCEDURAL_PREFIXES:
         if name.startswith(prefix):
             seed_text = name[len(prefix):]

@@ -37,7 +37,7 @@ BACKENDS = ("2d", "pybullet")
 class NavConfig:
     """Every knob of a target-reaching task (defaults: TurtleBot3 in ``square``, 100-beam LiDAR, no camera)."""
 
-    map: str = "square"
+    map: str | MapSpec = "square"           # a shipped / procedural map's name, a map JSON file's path, or a MapSpec
     robot: str = "turtlebot3_waffle_pi"
     actions: str = "discrete3"
     backend: str = "2d"
@@ -52,6 +52,8 @@ class NavConfig:
     camera_height: int = 24
     camera_fov_deg: float = 60.0
     light: float = 1.0
+    light_schedule: tuple[tuple[int, int, float], ...] = ()   # (t0, t1, light): observations at episode steps
+    #                                                            t0 <= t < t1 see that light (lights off, then on)
     visible_target: bool = True
     target_radius: float = 0.1
     target_height: float = 0.3
@@ -66,6 +68,7 @@ class NavConfig:
     start_clearance: float = 0.1            # extra clearance beyond the footprint radius when sampling starts
     map_starts: bool = False                # sample starts / targets from the map's fixed sets when it has them
     map_targets: bool = False
+    map_target_ids: tuple[int, ...] = ()    # draw targets only among these of the map's targets (sets map_targets)
     actuation_noise: tuple[float, float] = (0.0, 0.0)   # std of executed (v, ω) as fractions of the command
     odometry_noise: OdometryNoise = field(default_factory=OdometryNoise)
     moving_obstacle: bool = False           # pybullet twin only: a box sliding across the room
@@ -75,8 +78,11 @@ class NavConfig:
     def from_kwargs(cls, **kwargs: Any) -> NavConfig:
         """A config from keyword arguments; ValueError names unknown ones and impossible values."""
         check_keywords(cls, kwargs, "navigation")
-        if "obs_keys" in kwargs:
-            kwargs["obs_keys"] = tuple(kwargs["obs_keys"])
+        for name in ("obs_keys", "map_target_ids"):
+            if name in kwargs:
+                kwargs[name] = tuple(kwargs[name])
+        if "light_schedule" in kwargs:
+            kwargs["light_schedule"] = tuple(tuple(item) for item in kwargs["light_schedule"])
         if isinstance(kwargs.get("odometry_noise"), (tuple, list)):
             kwargs["odometry_noise"] = OdometryNoise(*kwargs["odometry_noise"])
         cfg = cls(**kwargs)
@@ -102,6 +108,12 @@ class NavConfig:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if not 0 <= self.light <= 1:
             raise ValueError(f"light must be in [0, 1], got {self.light}")
+        for item in self.light_schedule:
+            if len(item) != 3 or not (0 <= item[0] < item[1]) or not 0 <= item[2] <= 1:
+                raise ValueError(f"light_schedule entries are (t0, t1, light) with 0 <= t0 < t1 and light in [0, 1], "
+                                 f"got {item!r}")
+        if self.light_schedule and not self.camera:
+            raise ValueError("light_schedule needs camera=True (only the camera sees the light)")
         if self.distractors < 0:
             raise ValueError(f"distractors must be >= 0, got {self.distractors}")
         if self.max_target_distance is not None and not self.max_target_distance > self.min_target_distance:
@@ -114,7 +126,21 @@ class NavConfig:
         hex_rgb(self.target_colour)
         make_reward(self.reward)
         robot_profile(self.robot)
-        load_map(self.map)
+        spec = load_map(self.map)
+        if self.map_target_ids:
+            n = len(spec.targets)
+            bad = [i for i in self.map_target_ids if not (isinstance(i, (int, np.integer)) and 0 <= i < n)]
+            if bad or len(set(self.map_target_ids)) != len(self.map_target_ids):
+                raise ValueError(f"map_target_ids {self.map_target_ids} must be distinct indices of map "
+                                 f"{spec.name!r}'s {n} target(s) (0..{n - 1}), bad: {bad}")
+
+    def light_at(self, steps: np.ndarray) -> np.ndarray:
+        """The light each observation sees at episode steps ``steps`` (``light`` unless the schedule says)."""
+        steps = np.asarray(steps)
+        out = np.full(steps.shape, float(self.light))
+        for t0, t1, value in self.light_schedule:
+            out[(steps >= t0) & (steps < t1)] = value
+        return out
 
     # ---- derived pieces -------------------------------------------------------------------------
     @property
@@ -232,6 +258,9 @@ class NavTask:
             start = np.array([xy[0], xy[1], rng.uniform(-np.pi, np.pi)])
         if target is not None:
             return start, target
+        ids = self.cfg.map_target_ids
+        if ids:
+            return start, np.asarray(self.spec.targets[ids[int(rng.integers(len(ids)))]], dtype=float)
         if self.cfg.map_targets and self.spec.targets:
             return start, np.asarray(self.spec.targets[int(rng.integers(len(self.spec.targets)))], dtype=float)
         cand = self.spec.sample_free(rng, 32, max(self.cfg.target_radius, self.robot.radius))
@@ -355,7 +384,17 @@ class NavTask:
             self.last_scan = None
         if "camera" in keys:
             extra, extra_h, extra_rgb = (a[rows] for a in self._extras())
-            obs["camera"] = self.world.image(self.camera_cfg, extra, extra_h, extra_rgb, self.cfg.light, idx)
+            robots = np.arange(self.n) if idx is None else np.asarray(idx)
+            light = self.cfg.light_at(self.steps[robots])
+            if np.all(light == light[0]):
+                obs["camera"] = self.world.image(self.camera_cfg, extra, extra_h, extra_rgb, float(light[0]), idx)
+            else:                                   # robots at different steps of a light schedule
+                img = np.empty((len(robots), self.camera_cfg.height, self.camera_cfg.width, 3), np.uint8)
+                for value in np.unique(light):
+                    m = light == value
+                    img[m] = self.world.image(self.camera_cfg, extra[m], extra_h[m], extra_rgb[m], float(value),
+                                              robots[m])
+                obs["camera"] = img
         if "pose" in keys:
             obs["pose"] = pose.astype(np.float32)
         target = self.target[rows]

@@ -64,26 +64,40 @@ class VectorMLP(nn.Module):
 
 class FusionEncoder(nn.Module):
     """Per-modality branches each predicting a ``state_dim`` state; one modality passes straight through, several
-    are concatenated and mixed by a dense layer (Figs 4.2 and 5.2)."""
+    are concatenated and mixed by a dense layer (Figs 4.2 and 5.2).
 
-    def __init__(self, branches: dict[str, nn.Module], state_dim: int):
+    ``passthrough`` entries (name -> size) skip the branches and enter the mixing layer directly: Fig. 4.10's
+    target (x_g, y_g) "fed into the last dense layer". ``keys`` lists every entry the encoder reads."""
+
+    def __init__(self, branches: dict[str, nn.Module], state_dim: int, passthrough: dict[str, int] | None = None):
         super().__init__()
         if not branches:
             raise ValueError("an encoder needs at least one observation branch")
-        self.keys = tuple(branches)
+        passthrough = dict(passthrough or {})
+        both = sorted(set(branches) & set(passthrough))
+        if both:
+            raise ValueError(f"observation key(s) {both} cannot be both a branch and a pass-through input")
+        self.branch_keys = tuple(branches)
+        self.passthrough = passthrough
+        self.keys = self.branch_keys + tuple(passthrough)
         self.branches = nn.ModuleDict(branches)
         self.state_dim = state_dim
-        self.mix = nn.Linear(state_dim * len(branches), state_dim) if len(branches) > 1 else nn.Identity()
+        width = state_dim * len(branches) + sum(passthrough.values())
+        self.mix = nn.Linear(width, state_dim) if len(branches) > 1 or passthrough else nn.Identity()
 
     def forward(self, obs: dict[str, th.Tensor]) -> th.Tensor:
-        return self.mix(th.cat([self.branches[k](obs[k]) for k in self.keys], dim=1))
+        parts = [self.branches[k](obs[k]) for k in self.branch_keys]
+        parts += [obs[k].float().flatten(1) for k in self.passthrough]
+        return self.mix(th.cat(parts, dim=1))
 
 
-def make_encoder(obs_space: spaces.Dict, keys: Sequence[str], state_dim: int) -> FusionEncoder:
-    """An encoder of the Dict entries ``keys``: 'camera' gets the CNN, 'lidar' the 1-D convolution, others an MLP."""
+def make_encoder(obs_space: spaces.Dict, keys: Sequence[str], state_dim: int,
+                 passthrough: Sequence[str] = ()) -> FusionEncoder:
+    """An encoder of the Dict entries ``keys``: 'camera' gets the CNN, 'lidar' the 1-D convolution, others an MLP;
+    ``passthrough`` entries go straight into the mixing layer."""
     if state_dim < 1:
         raise ValueError(f"state_dim must be >= 1, got {state_dim}")
-    bad = [k for k in keys if k not in obs_space.spaces]
+    bad = [k for k in tuple(keys) + tuple(passthrough) if k not in obs_space.spaces]
     if bad or not keys:
         raise ValueError(f"unknown observation key(s) {bad}; available: {', '.join(obs_space.spaces)}")
     branches: dict[str, nn.Module] = {}
@@ -95,7 +109,7 @@ def make_encoder(obs_space: spaces.Dict, keys: Sequence[str], state_dim: int) ->
             branches[k] = LidarConv1D(sp.shape[0], state_dim, float(np.max(sp.high)))
         else:
             branches[k] = VectorMLP(int(np.prod(sp.shape)), state_dim)
-    return FusionEncoder(branches, state_dim)
+    return FusionEncoder(branches, state_dim, {k: int(np.prod(obs_space[k].shape)) for k in passthrough})
 
 
 def image_encoder(height: int, width: int, state_dim: int) -> FusionEncoder:

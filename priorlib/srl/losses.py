@@ -9,6 +9,11 @@ Priors after Jonschkowski & Brock (2015), on latent states ŝ = φ(o) and their 
 
 Pairs are drawn by :func:`sample_pairs` under exactly these rules ("same action": equal discrete
 actions, or continuous actions within ``action_tolerance`` in every component).
+
+Chapter 4's reward-shaped priors (Eqs 4.2–4.4) keep the same four formulas and change only the pairs: the
+action condition is dropped, proportionality and repeatability pair transitions whose reward *changes*
+Δr_t = r_{t+1} − r_t are similar (:func:`reward_change`, ``|Δr_t1 − Δr_t2| < ε_Δr``), and causality pairs
+transitions whose rewards differ (``|r_t1 − r_t2| > ε_r``); :func:`threshold_pairs` draws both.
 """
 
 from __future__ import annotations
@@ -32,8 +37,9 @@ def action_groups(actions: np.ndarray, action_tolerance: float = 0.0) -> np.ndar
 
 
 def sample_pairs(groups: np.ndarray, rewards: np.ndarray, n: int, rng: np.random.Generator,
-                 different_reward: bool = False, candidates: int = 8) -> np.ndarray:
-    """Up to n index pairs (i, j), i ≠ j, with the same action group (and, for causality, different rewards).
+                 different_reward: bool = False, candidates: int = 8, reward_difference: float = 0.0) -> np.ndarray:
+    """Up to n index pairs (i, j), i ≠ j, with the same action group (and, for causality, different rewards:
+    ``|r_i − r_j| > reward_difference``, so the default 0 means r_i ≠ r_j).
 
     Each pair starts from a uniformly drawn sample i and takes a partner j from i's group; pairs that break
     the rule are discarded, so fewer than n may come back when the data hold few valid pairs."""
@@ -48,9 +54,58 @@ def sample_pairs(groups: np.ndarray, rewards: np.ndarray, n: int, rng: np.random
     j = order[starts[i] + (rng.random(len(i)) * sizes[i]).astype(int)]
     ok = i != j
     if different_reward:
-        ok &= rewards[i] != rewards[j]
+        ok &= (rewards[i] != rewards[j]) if reward_difference == 0 else (np.abs(rewards[i] - rewards[j]) > reward_difference)
     pairs = np.column_stack([i[ok], j[ok]])[:n]
     return pairs
+
+
+def reward_change(rewards: np.ndarray, dones: np.ndarray) -> np.ndarray:
+    """Δr_t = r_{t+1} − r_t for transitions stored in order, episode by episode; NaN where transition t+1 does
+    not belong to t's episode (t ended an episode, or t is the last transition stored)."""
+    r = np.asarray(rewards, dtype=float).reshape(-1)
+    done = np.asarray(dones, dtype=bool).reshape(-1)
+    if len(r) != len(done):
+        raise ValueError(f"rewards and dones differ in length: {len(r)} vs {len(done)}")
+    out = np.full(len(r), np.nan)
+    out[:-1] = r[1:] - r[:-1]
+    out[done] = np.nan
+    return out
+
+
+def threshold_pairs(values: np.ndarray, n: int, rng: np.random.Generator, threshold: float,
+                    similar: bool = True, candidates: int = 2) -> np.ndarray:
+    """Up to n index pairs (i, j), i ≠ j, of samples with finite values: ``|v_i − v_j| < threshold`` when
+    ``similar``, ``|v_i − v_j| > threshold`` otherwise (NaN values never pair).
+
+    Each pair starts from a uniformly drawn valid sample i and draws j uniformly among the samples that obey
+    the rule for i (found in the sorted values), so the pairs are exact and cheap; fewer than n come back
+    when few samples have a partner."""
+    if not threshold >= 0:
+        raise ValueError(f"threshold must be >= 0, got {threshold}")
+    v = np.asarray(values, dtype=float).reshape(-1)
+    valid = np.flatnonzero(np.isfinite(v))
+    if len(valid) < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    order = valid[np.argsort(v[valid], kind="stable")]
+    sv = v[order]
+    i = valid[rng.integers(0, len(valid), size=n * candidates)]
+    if similar:
+        lo = np.searchsorted(sv, v[i] - threshold, side="right")
+        size = np.searchsorted(sv, v[i] + threshold, side="left") - lo
+        keep = size > 0
+        i, lo, size = i[keep], lo[keep], size[keep]
+        j = order[lo + (rng.random(len(i)) * size).astype(int)]
+        ok = (i != j) & (np.abs(v[i] - v[j]) < threshold)
+    else:
+        below = np.searchsorted(sv, v[i] - threshold, side="left")       # values < v_i − threshold
+        above = np.searchsorted(sv, v[i] + threshold, side="right")      # first value > v_i + threshold
+        count = below + (len(sv) - above)
+        keep = count > 0
+        i, below, above, count = i[keep], below[keep], above[keep], count[keep]
+        k = (rng.random(len(i)) * count).astype(int)
+        j = order[np.where(k < below, k, above + (k - below))]
+        ok = (i != j) & (np.abs(v[i] - v[j]) > threshold)
+    return np.column_stack([i[ok], j[ok]])[:n].astype(np.int64)
 
 
 def temporal_coherence(s: th.Tensor, s_next: th.Tensor) -> th.Tensor:

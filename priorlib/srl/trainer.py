@@ -1,9 +1,12 @@
 """One trainer for every state-representation objective: auto-encoder, MDP-model losses, robotics priors, or any mix.
 
 ``SRLConfig.weights`` names the losses and their weights (Eqs 3.24 and 3.28 are weighted sums); the
-presets are ``ae`` (reconstruction), ``mdp`` (forward + inverse + reward models) and ``priors``
-(temporal coherence + causality + proportionality + repeatability). L2 regularisation is the
-optimiser's weight decay. Training is seeded and single-threaded.
+presets are ``ae`` (reconstruction), ``mdp`` (forward + inverse + reward models), ``priors``
+(temporal coherence + causality + proportionality + repeatability, Jonschkowski & Brock's pairs by
+action) and ``reward_priors`` (chapter 4, Eq. 4.5: the same four terms weighted 3, 15, 15, 15, with
+pairs by reward, see :mod:`priorlib.srl.losses`). ``SRLConfig.pairing`` says how prior pairs are drawn
+("action" or "reward"; by default the method's). L2 regularisation is the optimiser's weight decay
+(Eq. 4.5's ω5 L_reg). Training is seeded and single-threaded.
 """
 
 from __future__ import annotations
@@ -26,7 +29,11 @@ PRESETS: dict[str, dict[str, float]] = {
     "ae": {"reconstruction": 1.0},
     "mdp": {"forward": 1.0, "inverse": 1.0, "reward": 1.0},
     "priors": {"temporal": 1.0, "causality": 1.0, "proportionality": 1.0, "repeatability": 1.0},
+    "reward_priors": {"temporal": 3.0, "proportionality": 15.0, "causality": 15.0, "repeatability": 15.0},
 }
+PAIRINGS = ("action", "reward")
+#: The pairing a preset implies when ``SRLConfig.pairing`` is not given.
+METHOD_PAIRING = {"reward_priors": "reward"}
 
 
 @dataclass(frozen=True)
@@ -37,12 +44,17 @@ class SRLConfig:
     weights: dict[str, float] = field(default_factory=dict)   # overrides the preset when given
     state_dim: int = 5
     obs_keys: tuple[str, ...] = ("lidar",)
+    passthrough_keys: tuple[str, ...] = ()   # entries fed straight into the encoder's last layer (Fig. 4.10's target)
     epochs: int = 20
     batch_size: int = 256
     learning_rate: float = 1e-3
     l2: float = 1e-4
     pairs_per_batch: int = 256
     action_tolerance: float = 0.1      # continuous actions closer than this in every component count as equal
+    pairing: str | None = None         # "action" (Jonschkowski & Brock) or "reward" (Eqs 4.2-4.4); None: the method's
+    reward_change_tolerance: float = 0.05   # reward pairing: |Δr_t1 − Δr_t2| below this counts as "Δr_t1 ∼ Δr_t2"
+    reward_difference: float | None = None  # causality: |r_t1 − r_t2| above this counts as "r_t1 ≠ r_t2";
+    #                                         None: 0 for action pairing (any difference), 0.5 for reward pairing
     seed: int = 0
 
     def __post_init__(self):
@@ -56,6 +68,24 @@ class SRLConfig:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not self.learning_rate > 0 or self.l2 < 0:
             raise ValueError(f"learning_rate must be > 0 and l2 >= 0, got {self.learning_rate}, {self.l2}")
+        if self.pairing is not None and self.pairing not in PAIRINGS:
+            raise ValueError(f"unknown pairing {self.pairing!r}; available: {', '.join(PAIRINGS)}")
+        if not self.reward_change_tolerance > 0:
+            raise ValueError(f"reward_change_tolerance must be > 0, got {self.reward_change_tolerance}")
+        if self.reward_difference is not None and not self.reward_difference >= 0:
+            raise ValueError(f"reward_difference must be >= 0, got {self.reward_difference}")
+
+    @property
+    def pairs_by(self) -> str:
+        """How prior pairs are drawn: ``pairing`` if given, else the method's ("reward" for reward_priors)."""
+        return self.pairing or METHOD_PAIRING.get(self.method, "action")
+
+    @property
+    def causality_threshold(self) -> float:
+        """|r_t1 − r_t2| a causality pair must exceed."""
+        if self.reward_difference is not None:
+            return float(self.reward_difference)
+        return 0.5 if self.pairs_by == "reward" else 0.0
 
     @property
     def loss_weights(self) -> dict[str, float]:
@@ -65,7 +95,7 @@ class SRLConfig:
     def from_kwargs(cls, **kwargs: Any) -> SRLConfig:
         """A config from keywords; ValueError names unknown ones."""
         check_keywords(cls, kwargs, "SRL")
-        return cls(**as_tuples(kwargs, ("obs_keys",)))
+        return cls(**as_tuples(kwargs, ("obs_keys", "passthrough_keys")))
 
 
 def _flat_dim(sp: spaces.Box) -> int:
@@ -87,7 +117,7 @@ class SRLModel(nn.Module):
     def __init__(self, obs_space: spaces.Dict, action_space: spaces.Space, cfg: SRLConfig):
         super().__init__()
         self.cfg, self.obs_space, self.action_space = cfg, obs_space, action_space
-        self.encoder: FusionEncoder = make_encoder(obs_space, cfg.obs_keys, cfg.state_dim)
+        self.encoder: FusionEncoder = make_encoder(obs_space, cfg.obs_keys, cfg.state_dim, cfg.passthrough_keys)
         self.discrete = isinstance(action_space, spaces.Discrete)
         self.action_dim = int(action_space.n) if self.discrete else _flat_dim(action_space)
         n, w, h = cfg.state_dim, cfg.loss_weights, 64
@@ -129,9 +159,9 @@ class SRLModel(nn.Module):
         if "causality" in w:
             out["causality"] = L.causality(s, pairs["causality"])
         if "proportionality" in w:
-            out["proportionality"] = L.proportionality(s, s2, pairs["same_action"])
+            out["proportionality"] = L.proportionality(s, s2, pairs["similar"])
         if "repeatability" in w:
-            out["repeatability"] = L.repeatability(s, s2, pairs["same_action"])
+            out["repeatability"] = L.repeatability(s, s2, pairs["similar"])
         return out
 
 
@@ -141,18 +171,37 @@ def _batch(data: Transitions, idx: np.ndarray, keys: tuple[str, ...]):
     return o, o2, th.as_tensor(data.actions[idx]), th.as_tensor(data.rewards[idx], dtype=th.float32)
 
 
+def prior_pairs(cfg: SRLConfig, groups: np.ndarray, rewards: np.ndarray, reward_change: np.ndarray | None,
+                rng: np.random.Generator) -> dict[str, th.Tensor]:
+    """One batch's prior pairs: "similar" (proportionality, repeatability) and "causality".
+
+    Action pairing: the same action, and causality also different rewards. Reward pairing (Eqs 4.2–4.4): similar
+    reward changes, and different rewards, whatever the actions."""
+    n, eps_r = cfg.pairs_per_batch, cfg.causality_threshold
+    if cfg.pairs_by == "action":
+        return {"similar": th.as_tensor(L.sample_pairs(groups, rewards, n, rng)),
+                "causality": th.as_tensor(L.sample_pairs(groups, rewards, n, rng, different_reward=True,
+                                                         reward_difference=eps_r))}
+    return {"similar": th.as_tensor(L.threshold_pairs(reward_change, n, rng, cfg.reward_change_tolerance, similar=True)),
+            "causality": th.as_tensor(L.threshold_pairs(rewards, n, rng, eps_r, similar=False))}
+
+
 def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Space, cfg: SRLConfig,
-              progress: Any = None) -> tuple[SRLModel, dict[str, list[float]]]:
-    """Fit an :class:`SRLModel` on ``data``; returns it and the per-epoch mean of each loss (and the total)."""
+              progress: Any = None, init: FusionEncoder | None = None) -> tuple[SRLModel, dict[str, list[float]]]:
+    """Fit an :class:`SRLModel` on ``data`` (its encoder starting from ``init``'s weights when given, else random);
+    returns it and the per-epoch mean of each loss (and the total)."""
     if len(data) < cfg.batch_size:
         raise ValueError(f"dataset of {len(data)} transitions is smaller than batch_size {cfg.batch_size}")
     th.manual_seed(cfg.seed)
     th.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
     model = SRLModel(obs_space, action_space, cfg)
+    if init is not None:                                  # continue from a trained encoder (online SRL)
+        model.encoder.load_state_dict(init.state_dict())
     opt = th.optim.Adam(model.parameters(), lr=cfg.learning_rate, weight_decay=cfg.l2)
     weights = cfg.loss_weights
     groups = L.action_groups(data.actions, cfg.action_tolerance)
+    reward_change = L.reward_change(data.rewards, data.dones) if cfg.pairs_by == "reward" else None
     history: dict[str, list[float]] = {k: [] for k in list(weights) + ["total"]}
     for _ in range(cfg.epochs):
         order = rng.permutation(len(data))
@@ -160,12 +209,9 @@ def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Sp
         batches = 0
         for start in range(0, len(order) - cfg.batch_size + 1, cfg.batch_size):
             idx = order[start:start + cfg.batch_size]
-            o, o2, a, r = _batch(data, idx, cfg.obs_keys)
-            pairs = {
-                "same_action": th.as_tensor(L.sample_pairs(groups[idx], data.rewards[idx], cfg.pairs_per_batch, rng)),
-                "causality": th.as_tensor(L.sample_pairs(groups[idx], data.rewards[idx], cfg.pairs_per_batch, rng,
-                                                         different_reward=True)),
-            }
+            o, o2, a, r = _batch(data, idx, model.encoder.keys)
+            pairs = prior_pairs(cfg, groups[idx], data.rewards[idx],
+                                None if reward_change is None else reward_change[idx], rng)
             parts = model.losses(o, o2, a, r, pairs)
             total = sum(weights[k] * v for k, v in parts.items())
             opt.zero_grad()
