@@ -6,7 +6,7 @@ agent configs, load without torch: the command line checks a run's parameters in
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 from priorlib.config import as_tuples, check_keywords
@@ -113,6 +113,19 @@ class AgentConfig:
                     raise ValueError(f"{name} applies to DDPG and TD3 only, not {self.algo}")
             if self.critic_action_layer or self.critic_l2:
                 raise ValueError(f"critic_action_layer / critic_l2 apply to DDPG and TD3 only, not {self.algo}")
+
+    def record(self) -> dict[str, Any]:
+        """The settings a results file records: the algorithm and every field that differs from its default.
+
+        A field added later with a default that keeps the old behaviour leaves the record unchanged, so stored
+        results stay current; a changed value changes the record and makes them stale."""
+        out: dict[str, Any] = {"algo": self.algo}
+        for f in fields(self):
+            default = f.default_factory() if f.default_factory is not MISSING else f.default
+            value = getattr(self, f.name)
+            if f.name != "algo" and value != default:
+                out[f.name] = value
+        return out
 
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> AgentConfig:

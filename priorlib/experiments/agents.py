@@ -9,7 +9,7 @@ The presets and tasks themselves live in :mod:`priorlib.agents.nav_presets` and
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -103,7 +103,7 @@ def run_learning(store: ResultStore, prof: AgentsProfile) -> ExperimentRecord:
     names = prof.presets + prof.thesis_presets
     rec = store.experiment("learning", {
         "presets": {n: {"task": PRESETS[n].task, "task_config": TASKS[PRESETS[n].task], "n_envs": PRESETS[n].n_envs,
-                        "agent": asdict(PRESETS[n].agent), "thesis": PRESETS[n].thesis,
+                        "agent": PRESETS[n].agent.record(), "thesis": PRESETS[n].thesis,
                         "deviations": list(PRESETS[n].deviations)} for n in names},
         "budget_scale": prof.budget_scale, "thesis_scale": prof.thesis_scale, "thesis_seeds": prof.thesis_seeds,
         "checkpoints": list(prof.checkpoints), "test_pairs": prof.test_pairs, "test_seed": TEST_SEED},

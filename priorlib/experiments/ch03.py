@@ -7,7 +7,7 @@ and ``3.priors``, fixed here before any result was seen.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -160,7 +160,7 @@ def run_reward_shaping(store: ResultStore, prof: Ch03Profile) -> ExperimentRecor
     rec = store.experiment("ex3.3_reward_shaping", {"grid": "6x6, two walls", "start": GRID_START,
                                                     "target": GRID.target, "q_episodes": prof.grid_episodes,
                                                     "dqn_steps": prof.grid_dqn_steps, "q_learning": GRID_Q,
-                                                    "dqn": asdict(GRID_DQN)}, seeds=list(prof.seeds))
+                                                    "dqn": GRID_DQN.record()}, seeds=list(prof.seeds))
     units = [GridUnit(lr, kind, s, prof.grid_episodes if lr == "q_learning" else prof.grid_dqn_steps)
              for lr in GRID_LEARNERS for kind in GRID_REWARDS for s in prof.seeds]
     store.run_units_parallel(rec, units, grid_run)
@@ -241,7 +241,7 @@ def control_run(spec: ControlUnit) -> tuple[dict[str, Any], dict[str, np.ndarray
 def run_control(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
     """DQN and PPO on CartPole-v1, DDPG and TD3 on Pendulum-v1, every seed; each evaluated as RL-Zoo does."""
     rec = store.experiment("sb3_classic_control",
-                           {a: {"env": e, "config": asdict(c), "n_envs": n} for a, (e, c, n) in CONTROL.items()}
+                           {a: {"env": e, "config": c.record(), "n_envs": n} for a, (e, c, n) in CONTROL.items()}
                            | {"cartpole_steps": prof.cartpole_steps, "ppo_steps": prof.ppo_steps,
                               "pendulum_steps": prof.pendulum_steps,
                               "eval_episodes": prof.eval_episodes}, seeds=list(prof.seeds))

@@ -144,3 +144,12 @@ def test_ppo_starts_from_the_configured_log_std_and_other_algorithms_refuse_it()
         with pytest.raises(ValueError, match="log_std_init applies to PPO only"):
             AgentConfig("td3", log_std_init=value)
     env.close()
+
+
+def test_a_config_records_its_algorithm_and_only_the_fields_off_their_defaults():
+    cfg = AgentConfig("dqn", learning_rate=1e-3, net_arch=(64, 64), batch_size=32)
+    rec = cfg.record()
+    assert rec["algo"] == "dqn" and rec["learning_rate"] == 1e-3 and rec["batch_size"] == 32
+    assert "net_arch" not in rec and "features_kwargs" not in rec     # (64, 64) and {} are the defaults
+    assert AgentConfig("dqn", net_arch=(32,)).record()["net_arch"] == (32,)
+    assert AgentConfig("ppo").record() == {"algo": "ppo"}
