@@ -12,10 +12,16 @@ SB3 wraps them in) as a share of the
 wall time of ``model.learn``, and training steps per second. The baseline is the same model's own
 training loop in the same run. Goal: env share ≤ 15 % for the thesis's configurations (the SB3-default
 DQN figure is reported beside it, not judged).
+
+``--part ch04`` (or ``all``) measures chapter 4's learners on its task (Env-1, 32×24 camera + 40-beam LiDAR,
+``priorlib.experiments.ch04``): DQN on the State-Net's state (env + encoder forward inside the timed VecEnv,
+1 robot and 4 robots stepped together) and end-to-end DQN (the State-Net trained by the TD loss). Goal: the
+env + encoder share of a learned-state DQN step ≤ 25 %.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 
 import gymnasium as gym
@@ -41,7 +47,44 @@ def measure(env_id: str, cfg: AgentConfig) -> dict:
             "env_steps_per_s_inside_training": round(split["env_steps_per_s"] / max(split["env_share"], 1e-9), 1)}
 
 
+GOAL_CH04_SHARE = 0.25
+
+
+def measure_ch04(condition: str, n_envs: int, replay_ratio: float, steps: int = 3000) -> dict:
+    """Chapter 4's DQN on its task: env (and, for the State-Net, encoder) share and training steps/s."""
+    from dataclasses import replace
+
+    from priorlib.experiments import ch04
+
+    prof = replace(ch04.PROFILES["default"], n_envs=n_envs, replay_ratio=replay_ratio)
+    model, env, _ = ch04.build_learner(prof, ch04.CONDITION_SPECS[condition], seed=0)
+    model.learn(1200)
+    split = time_split(model, steps)
+    env.close()
+    return {"steps_per_s": round(split["env_steps_per_s"], 1), "env_share": round(split["env_share"], 4),
+            "update_share": round(split["update_share"], 4), "n_envs": n_envs, "replay_ratio": replay_ratio}
+
+
+def ch04_part() -> dict:
+    th.set_num_threads(1)
+    out = {"learned_state_1env": measure_ch04("srl_fusion", 1, 1.0),
+           "learned_state_4env": measure_ch04("srl_fusion", 4, 0.25),
+           "true_pose_4env": measure_ch04("true_pose", 4, 0.25),
+           "end_to_end_4env": measure_ch04("end_to_end", 4, 0.25, steps=1500)}
+    out["goal_env_share_max"] = GOAL_CH04_SHARE
+    out["goals_met"] = {k: out[k]["env_share"] <= GOAL_CH04_SHARE for k in ("learned_state_1env", "learned_state_4env")}
+    out["ratio_4env_vs_1env"] = round(out["learned_state_4env"]["steps_per_s"] / out["learned_state_1env"]["steps_per_s"], 2)
+    return out
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--part", choices=("all", "nav", "ch04"), default="all")
+    part = ap.parse_args().part
+    if part == "ch04":
+        print(json.dumps({"benchmark": "agents", "baseline": "the same model's training loop (model.learn wall time)",
+                          "ch04": ch04_part()}))
+        return
     th.set_num_threads(1)
     dqn = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000, train_freq=1))
     dqn_sb3 = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000))
@@ -53,6 +96,8 @@ def main() -> None:
            "env": "ch8_env1, turtlebot3, 100-beam LiDAR + target_rel + prev_action, flattened", "steps": STEPS,
            "dqn": dqn, "ddpg": ddpg, "dqn_sb3_default_train_freq4": dqn_sb3, "goal_env_share_max": GOAL_ENV_SHARE,
            "goals_met": {k: v["env_share"] <= GOAL_ENV_SHARE for k, v in (("dqn", dqn), ("ddpg", ddpg))}}
+    if part == "all":
+        out["ch04"] = ch04_part()
     print(json.dumps(out))
 
 

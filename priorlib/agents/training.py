@@ -64,6 +64,21 @@ class EpisodeLogger(BaseCallback):
                 "end_steps": np.asarray(self.end_steps)}
 
 
+class StopAfterEpisodes(BaseCallback):
+    """Stop training once ``episodes`` training episodes (over all sub-envs) have finished: a budget in episodes,
+    as the thesis counts it, for ``model.learn(<a step cap>, callback=...)``."""
+
+    def __init__(self, episodes: int):
+        super().__init__()
+        if episodes < 1:
+            raise ValueError(f"episodes must be >= 1, got {episodes}")
+        self.episodes, self.finished = int(episodes), 0
+
+    def _on_step(self) -> bool:
+        self.finished += int(np.sum(self.locals["dones"]))
+        return self.finished < self.episodes
+
+
 class TqdmProgress(BaseCallback):
     """A tqdm progress bar over training timesteps (SB3's own bar needs rich, which we do not install)."""
 

@@ -76,7 +76,8 @@ class OnlineStateNet(BaseCallback):
     reward and whether the episode ended there. An update trains on the latest ``memory`` transitions (each
     sub-env's in time order, so Δr never spans two episodes), starting from the current encoder's weights, then
     re-encodes the whole replay buffer, the agent's last observation and the transition of this step.
-    ``updates`` lists (episode, transitions used, final SRL loss) of each update."""
+    ``updates`` lists (episode, transitions used, final SRL loss) of each update; an update that finds fewer
+    transitions than one SRL batch is skipped, and listed with ``skipped``."""
 
     def __init__(self, wrapper: OnlineEncoderVecObs, cfg: SRLConfig, update_episodes: Sequence[int] = (200, 400),
                  memory: int = 30_000):
@@ -156,13 +157,15 @@ class OnlineStateNet(BaseCallback):
         slots = self.stored(pos)
         slots = slots[max(0, len(slots) - max(1, self.memory // w.num_envs)):]
         data = self.transitions(slots)
-        if len(data) < self.cfg.batch_size:
-            return                                          # too little experience for one batch: keep the encoder
+        if len(data) < self.cfg.batch_size:                 # too little experience for one batch: keep the encoder
+            self.updates.append({"episode": int(episode), "transitions": len(data), "skipped": True,
+                                 "step": int(self.num_timesteps)})
+            return
         cfg = replace(self.cfg, seed=self.cfg.seed + len(self.updates))
         model, history = train_srl(data, w.venv.observation_space, self.model.action_space, cfg, init=w.encoder)
         w.set_encoder(model.encoder)
         self.reencode(pos)
-        self.updates.append({"episode": int(episode), "transitions": len(data),
+        self.updates.append({"episode": int(episode), "transitions": len(data), "skipped": False,
                              "final_loss": float(history["total"][-1]), "step": int(self.num_timesteps)})
 
     def _convert(self, raw: dict[str, np.ndarray], slots: np.ndarray) -> np.ndarray:
