@@ -28,7 +28,8 @@ import numpy as np
 import torch as th
 
 from priorlib.experiments.ch04_profile import CONDITIONS, Ch04Profile, PROFILES, make_profile  # noqa: F401
-from priorlib.report.store import Unit
+from priorlib.report.claims import ClaimRule
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 
 CHAPTER = "ch04"
 
@@ -253,7 +254,8 @@ def analysis_run(spec: AnalysisUnit) -> tuple[dict[str, Any], dict[str, np.ndarr
     curves = {"pc": pcs[:, :2], "distance": states[:, 3], "heading_error": heading, "reward": test.rewards}
     if spec.case == "two_targets":
         from sklearn.linear_model import LogisticRegression
-        label = np.argmin(np.abs(tgt[:, None, :] - _map_targets(spec.map)[None]).sum(-1), axis=1)
+        choices = _map_targets(spec.map)[list(TWO_TARGETS)]           # label k: the episode's target TWO_TARGETS[k]
+        label = np.argmin(np.abs(tgt[:, None, :] - choices[None]).sum(-1), axis=1)
         half = len(s) // 2
         clf = LogisticRegression(max_iter=1000).fit(s[:half], label[:half])
         metrics["target_accuracy"] = float(clf.score(s[half:], label[half:])) if len(set(label[half:])) > 1 else None
@@ -382,7 +384,7 @@ def rl_units(prof: Ch04Profile) -> list[RLUnit]:
     return sorted(units, key=lambda u: -cost.get(u.condition, 1) * u.episodes)
 
 
-def run_rl(store: Any, prof: Ch04Profile) -> Any:
+def run_rl(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     """All DQN runs of Figs 4.5–4.8 and the Env-4 transfer policy."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
     store.run_units_parallel(rec, rl_units(prof), rl_run)
@@ -393,7 +395,7 @@ def run_rl(store: Any, prof: Ch04Profile) -> Any:
     return rec
 
 
-def run_random(store: Any, prof: Ch04Profile) -> Any:
+def run_random(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     """The random policy on Env-1 and Env-4's tasks, every seed."""
     rec = store.experiment("random_policy", {"task": TASK, "max_steps": prof.max_steps, "n_envs": prof.n_envs,
                                              "episodes": prof.random_episodes}, seeds=list(prof.seeds))
@@ -409,7 +411,7 @@ def analysis_units(prof: Ch04Profile) -> list[AnalysisUnit]:
     return [AnalysisUnit(c, m, s, prof) for c, m in cases for s in prof.seeds]
 
 
-def run_analysis(store: Any, prof: Ch04Profile) -> Any:
+def run_analysis(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     """State-Nets on random-exploration data, analysed (Tables 4.1 / 4.2, Figs 4.9 / 4.10)."""
     rec = store.experiment("representation", {"task": TASK, "steps": prof.analysis_steps,
                                               "epochs": prof.analysis_epochs, "state_dim": STATE_DIM,
@@ -418,16 +420,14 @@ def run_analysis(store: Any, prof: Ch04Profile) -> Any:
                                               "orientation_reward": REWARD_ORIENTATION},
                            seeds=list(prof.seeds))
     store.run_units_parallel(rec, analysis_units(prof), analysis_run)
-    rec.finish({m: {"uncorrelated_components": [rec.metrics(UnitKey(f"pca/{m}", s))["uncorrelated_components"]
+    rec.finish({m: {"uncorrelated_components": [rec.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"]
                                                 for s in prof.seeds]} for m in ANALYSIS_MAPS})
     return rec
 
 
-from priorlib.report.store import UnitKey  # noqa: E402 - used by the run functions above
 
 
 # ---- claims ---------------------------------------------------------------------------------------------
-from priorlib.report.claims import ClaimRule  # noqa: E402
 
 LEARN_MARGIN = 0.2          # a learner "learned" when its last-200-episode success ratio beats random's by this
 WINDOW = 50                 # episodes per window of the training curves
@@ -685,22 +685,22 @@ def _varies(rep: Any, cond: str, seeds: Any) -> tuple[bool, str]:
 
 def claim_table4_1(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["4.table4.1"]
-    counts = {m: int(np.median([rep.metrics(UnitKey(f"pca/{m}", s))["uncorrelated_components"] for s in prof.seeds]))
+    counts = {m: int(np.median([rep.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"] for s in prof.seeds]))
               for m in ANALYSIS_MAPS}
-    pre = {why: ok for ok, why in (_varies(rep, f"pca/{m}", prof.seeds) for m in ANALYSIS_MAPS)}
+    pre = {why: ok for ok, why in (_varies(rep, condition("pca", m), prof.seeds) for m in ANALYSIS_MAPS)}
     others = [counts[m] for m in ANALYSIS_MAPS if m != "ch4_env3"]
     checks = {f"Env-3's {counts['ch4_env3']} > median of the others {np.median(others):g}":
               counts["ch4_env3"] > np.median(others),
               f"the others {others} within ±1 of each other": max(others) - min(others) <= 2}
     ours = {"components (median over seeds)": {m.replace("ch4_env", "Env-"): c for m, c in counts.items()},
-            "per seed": {m: [rep.metrics(UnitKey(f"pca/{m}", s))["uncorrelated_components"] for s in prof.seeds]
+            "per seed": {m: [rep.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"] for s in prof.seeds]
                          for m in ANALYSIS_MAPS}}
     return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
 def table_4_2(rep: Any, seed: int) -> dict[str, dict[str, float]]:
     """PC × property correlations of the Env-1 State-Net of ``seed`` (PC1..PC4 rows)."""
-    corr = rep.metrics(UnitKey("pca/ch4_env1", seed))["correlations"]
+    corr = rep.metrics(UnitKey(condition("pca", "ch4_env1"), seed))["correlations"]
     props = ("x", "y", "orientation", "distance")
     n = len(corr[props[0]])
     return {f"PC{i + 1}": {p: round(float(corr[p][i]), 2) for p in props} for i in range(n)}
@@ -717,7 +717,7 @@ def pattern_holds(table: dict[str, dict[str, float]]) -> bool:
 
 def claim_table4_2(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["4.table4.2"]
-    ok, why = _varies(rep, "pca/ch4_env1", prof.seeds)
+    ok, why = _varies(rep, condition("pca", "ch4_env1"), prof.seeds)
     tables = {s: table_4_2(rep, s) for s in prof.seeds}
     held = [pattern_holds(t) for t in tables.values()]
     checks = {f"pattern holds on {sum(held)} of {len(held)} seeds (majority)": sum(held) > len(held) / 2}
@@ -729,23 +729,23 @@ def claim_table4_2(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
 
 def claim_fig4_9(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["4.fig4.9"]
-    pre = dict((why, ok) for ok, why in (_varies(rep, "pca/ch4_env1", prof.seeds),
-                                         _varies(rep, "orientation/ch4_env1", prof.seeds)))
+    pre = dict((why, ok) for ok, why in (_varies(rep, condition("pca", "ch4_env1"), prof.seeds),
+                                         _varies(rep, condition("orientation", "ch4_env1"), prof.seeds)))
     m = lambda c, k: float(np.mean(rep.per_seed(c, k)))  # noqa: E731
-    dist_d, dist_o = m("pca/ch4_env1", "knn_distance"), m("pca/ch4_env1", "knn_orientation")
-    ori_o = m("orientation/ch4_env1", "knn_orientation")
+    dist_d, dist_o = m(condition("pca", "ch4_env1"), "knn_distance"), m(condition("pca", "ch4_env1"), "knn_orientation")
+    ori_o = m(condition("orientation", "ch4_env1"), "knn_orientation")
     checks = {f"reward 4.6: distance KNN error {dist_d:.3f} < orientation's {dist_o:.3f}": dist_d < dist_o,
               f"orientation KNN error under 4.7 {ori_o:.3f} < under 4.6 {dist_o:.3f}": ori_o < dist_o}
     ours = {"knn (k=20, standardised) under reward 4.6": {"distance": round(dist_d, 4), "orientation": round(dist_o, 4)},
-            "knn under reward 4.7": {"distance": round(m("orientation/ch4_env1", "knn_distance"), 4),
+            "knn under reward 4.7": {"distance": round(m(condition("orientation", "ch4_env1"), "knn_distance"), 4),
                                      "orientation": round(ori_o, 4)}}
     return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
 def claim_fig4_10(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["4.fig4.10"]
-    ok, why = _varies(rep, "two_targets/ch4_env1", prof.seeds)
-    acc = rep.per_seed("two_targets/ch4_env1", "target_accuracy")
+    ok, why = _varies(rep, condition("two_targets", "ch4_env1"), prof.seeds)
+    acc = rep.per_seed(condition("two_targets", "ch4_env1"), "target_accuracy")
     checks = {f"held-out target accuracy >= 0.9 on every seed: {acc}": all(a is not None and a >= 0.9 for a in acc)}
     return rule.judge({"target_accuracy per seed": acc}, checks, evidence, prof.name, prof.seeds,
                       preconditions={why: ok})
@@ -834,3 +834,69 @@ def evaluate_claims(store: Any, prof: Ch04Profile, rl: Any, rnd: Any, rep: Any, 
               claim_fig4_10(rep, prof, evidence["fig4.10"]), claim_transfer(rl, rnd, prof, evidence["fig4.11"])]
     store.write_claims(claims)
     return claims
+
+
+FIGURE_NAMES = {"fig4.5": "fig4.5_sensor_modalities.png", "fig4.6": "fig4.6_new_vs_original_priors.png",
+                "fig4.7": "fig4.7_state_dimension.png", "fig4.8": "fig4.8_pose_srl_end_to_end.png",
+                "fig4.9": "fig4.9_reward_shaped_tsne.png", "fig4.10": "fig4.10_two_targets.png",
+                "fig4.11": "fig4.11_transfer_lights_off.png"}
+FIGURE_SOURCES = {"fig4.5": ("rl",), "fig4.6": ("rl",), "fig4.7": ("rl",), "fig4.8": ("rl",),
+                  "fig4.9": ("representation",), "fig4.10": ("representation",), "fig4.11": ("rl",)}
+
+
+# ---- tables for the notebook ----------------------------------------------------------------------------
+THESIS_TABLE_4_1 = {"ch4_env1": 4, "ch4_env2": 4, "ch4_env3": 5, "ch4_env4": 4, "ch4_env5": 4}
+
+
+def training_text(rl: Any, rnd: Any, prof: Ch04Profile) -> str:
+    """Per condition: episodes, env steps, crash ratio over training, final success ratio (mean over seeds) and the
+    random policy's success ratio on the same task."""
+    from priorlib.report.text import text_table
+    rows = []
+    for c in prof.conditions:
+        seeds = prof.seeds_of(c)
+        ms = [rl.metrics(UnitKey(c, s)) for s in seeds]
+        rmap = CONDITION_SPECS[c].map
+        rows.append((c, len(seeds), prof.episodes_of(c), int(np.mean([m["env_steps"] for m in ms])),
+                     float(np.mean([m["crash_ratio"] for m in ms])), float(np.mean([m["final_success_ratio"] for m in ms])),
+                     random_success(rnd, rmap)))
+    return text_table(("condition", "seeds", "episodes", "env steps", "crash ratio", f"success, last {LAST}",
+                       "random policy"), rows, ("", "d", "d", "d", ".3f", ".3f", ".3f"))
+
+
+def table_4_1_text(rep: Any, prof: Ch04Profile) -> str:
+    """Table 4.1 beside ours: components for 95 % of the variance (median and per seed) and the first ratios."""
+    from priorlib.report.text import text_table
+    rows = []
+    for m in ANALYSIS_MAPS:
+        per = [rep.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"] for s in prof.seeds]
+        evr = rep.metrics(UnitKey(condition("pca", m), prof.seeds[0]))["explained_variance_ratio"][:5]
+        rows.append((m.replace("ch4_env", "Env-"), STATE_DIM, THESIS_TABLE_4_1[m], int(np.median(per)), str(per),
+                     " ".join(f"{v:.2f}" for v in evr)))
+    return text_table(("map", "state dim", "thesis", "ours (median)", "per seed", "explained variance, PC1-5 (seed 0)"),
+                      rows, ("", "d", "d", "d", "", ""))
+
+
+def table_4_2_text(rep: Any, prof: Ch04Profile) -> str:
+    """Table 4.2 beside ours (seed 0): Pearson correlation of PC1-4 with x, y, orientation, distance."""
+    from priorlib.report.text import text_table
+    thesis = CLAIM_RULES["4.table4.2"].thesis
+    ours = table_4_2(rep, prof.seeds[0])
+    props = ("x", "y", "orientation", "distance")
+    rows = [(pc, *(f"{thesis[pc][p]:+.2f} / {ours[pc][p]:+.2f}" if pc in ours else f"{thesis[pc][p]:+.2f} / -"
+                   for p in props)) for pc in thesis]
+    return text_table(("PC (thesis / ours)",) + props, rows)
+
+
+def transfer_text(rl: Any, prof: Ch04Profile) -> str:
+    """The Env-4 policy's runs in the 2-D world and the twin, per light mode."""
+    from priorlib.report.text import text_table
+    m = rl.metrics(UnitKey("transfer_env4", prof.seeds_of("transfer_env4")[0]))
+    rows = []
+    for backend in ("2d", "pybullet"):
+        for mode in TRANSFER_MODES:
+            s = m[f"transfer_{backend}"][mode]
+            rows.append((backend, mode, s["runs"], s["reached"], s["crashed"], s["crashed_in_dark"], s["timeout"],
+                         float(np.median(s["steps"]))))
+    return text_table(("world", "lights", "runs", "reached", "crashed", "crashed in the dark", "timeout",
+                       "median steps"), rows, ("", "", "d", "d", "d", "d", "d", ".0f"))

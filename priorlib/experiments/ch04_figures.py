@@ -1,0 +1,221 @@
+"""Figures of chapter 4: training curves (Figs 4.5–4.8), the learned state's PCA and t-SNE maps (Figs 4.9, 4.10)
+and the twin's trajectories with the lights on and off (Fig. 4.11)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from priorlib.experiments import ch04
+from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
+from priorlib.report.store import UnitKey, condition
+from priorlib.stats import band_label
+
+LABELS = {"srl_fusion": "SRL+DQN, camera + LiDAR", "srl_camera": "SRL+DQN, camera only",
+          "srl_lidar": "SRL+DQN, LiDAR only", "srl_original": "SRL+DQN, original priors [63]",
+          "true_pose": "DQN on the true pose", "end_to_end": "end-to-end DQN (raw camera + LiDAR)"}
+
+
+def _curves(rl: Any, cond: str, prof: Any, code: int | None, n: int | None = None) -> np.ndarray:
+    """Per seed, the 50-episode windowed outcome ratio (``code``) or return (None), first ``n`` episodes."""
+    out = []
+    for s in prof.seeds_of(cond):
+        key = UnitKey(cond, s)
+        if code is None:
+            r = rl.curve(key, "episode_return")[:n]
+            c = np.cumsum(r)
+            w = ch04.WINDOW
+            sm = c / np.arange(1, len(r) + 1)
+            sm[w:] = (c[w:] - c[:-w]) / w
+            out.append(sm)
+        else:
+            out.append(ch04.windowed(rl.curve(key, "episode_outcome")[:n], code))
+    m = min(len(c) for c in out)
+    return np.array([c[:m] for c in out])
+
+
+def _band(ax: Any, rl: Any, cond: str, prof: Any, code: int | None, colour: str, n: int | None = None,
+          label: str | None = None) -> None:
+    arr = _curves(rl, cond, prof, code, n)
+    x = np.arange(1, arr.shape[1] + 1)
+    if len(arr) > 1:
+        plot_band(ax, x, arr, f"{label or LABELS.get(cond, cond)} ({len(arr)} seeds)", colour)
+    else:
+        ax.plot(x, arr[0], color=colour, lw=1.5, label=f"{label or LABELS.get(cond, cond)} (1 seed, no band)")
+
+
+def _updates(ax: Any, prof: Any) -> None:
+    for k, e in enumerate(prof.srl_update_episodes):
+        ax.axvline(e, color="grey", lw=0.8, ls=":", label="State-Net update" if k == 0 else None)
+
+
+def fig4_5(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 4.5: crash ratio (a) and return (b) during training for both sensors, camera only, LiDAR only."""
+    use_house_style()
+    conds = [c for c in ("srl_fusion", "srl_camera", "srl_lidar") if c in prof.conditions]
+    n = ch04._common(prof, conds)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
+    for ax, code, ylab, title in ((axes[0], 1, "crash ratio (50-episode window)", "(a) crash ratio"),
+                                  (axes[1], None, "episode return (50-episode mean)", "(b) return")):
+        for k, c in enumerate(conds):
+            _band(ax, rl, c, prof, code, PALETTE[k], n)
+        _updates(ax, prof)
+        ax.set_xlabel("training episode")
+        ax.set_ylabel(ylab)
+        ax.set_title(f"Fig. 4.5{title}: bands {band_label(len(prof.seeds))}", fontsize=9)
+    axes[0].set_ylim(-0.02, 1.02)
+    axes[0].legend(fontsize=7)
+    savefig(fig, path)
+    return fig
+
+
+def fig4_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 4.6: crash ratio during training, new vs original priors (a), and each seed's curve (b)."""
+    use_house_style()
+    conds = [c for c in ("srl_fusion", "srl_original") if c in prof.conditions]
+    n = ch04._common(prof, conds)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
+    labels = {"srl_fusion": "new reward-shaped priors (Eqs 4.1–4.5)", "srl_original": "original priors [63]"}
+    for k, c in enumerate(conds):
+        _band(axes[0], rl, c, prof, 1, PALETTE[k], n, labels[c])
+        for j, curve in enumerate(_curves(rl, c, prof, 1, n)):
+            axes[1].plot(np.arange(1, len(curve) + 1), curve, color=PALETTE[k], lw=0.9, alpha=0.8,
+                         label=f"{labels[c]}, one line per seed" if j == 0 else None)
+    for ax, t in ((axes[0], f"mean, band {band_label(len(prof.seeds))}"), (axes[1], "each seed (the spread is Fig. 4.6's variance)")):
+        _updates(ax, prof)
+        ax.set_xlabel("training episode")
+        ax.set_ylabel("crash ratio (50-episode window)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(f"Fig. 4.6: {t}", fontsize=9)
+        ax.legend(fontsize=7)
+    savefig(fig, path)
+    return fig
+
+
+def fig4_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 4.7: crash ratio over training against the state dimension (each seed a dot, the IQM a bar)."""
+    use_house_style()
+    dims = ch04._dims(prof)
+    n = ch04._common(prof, dims.values())
+    fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
+    for k, (d, c) in enumerate(dims.items()):
+        cr = ch04.crash_ratios(rl, c, prof.seeds, n)
+        iqm = ch04._iqm(cr)
+        ax.bar(k, iqm.point, color=PALETTE[0], alpha=0.5, label="IQM over seeds, 95 % CI" if k == 0 else None)
+        ax.errorbar(k, iqm.point, yerr=[[iqm.point - iqm.low], [iqm.high - iqm.point]], color="black", capsize=3)
+        ax.plot(np.full(len(cr), k), cr, "o", color=PALETTE[1], ms=4, label="one seed" if k == 0 else None)
+    ax.set_xticks(range(len(dims)), [str(d) for d in dims])
+    ax.set_xlabel("state dimension n")
+    ax.set_ylabel(f"crash ratio over the first {n} episodes")
+    ax.set_title(f"Fig. 4.7: crash ratio vs state size ({len(prof.seeds)} seeds)", fontsize=9)
+    ax.legend(fontsize=7)
+    savefig(fig, path)
+    return fig
+
+
+def fig4_8(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 4.8: success ratio (a) and return (b) over training: true pose, SRL+DQN, end to end."""
+    use_house_style()
+    conds = [c for c in ("true_pose", "srl_fusion", "end_to_end") if c in prof.conditions]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
+    colours = {"true_pose": PALETTE[0], "srl_fusion": PALETTE[1], "end_to_end": PALETTE[2]}
+    for ax, code, ylab, t in ((axes[0], 0, "success ratio (50-episode window)", "(a) success ratio"),
+                              (axes[1], None, "episode return (50-episode mean)", "(b) return")):
+        for c in conds:
+            _band(ax, rl, c, prof, code, colours[c])
+        _updates(ax, prof)
+        ax.set_xlabel("training episode")
+        ax.set_ylabel(ylab)
+        ax.set_title(f"Fig. 4.8{t}: bands {band_label(len(prof.seeds))}", fontsize=9)
+    axes[0].set_ylim(-0.02, 1.02)
+    axes[0].legend(fontsize=7)
+    savefig(fig, path)
+    return fig
+
+
+def fig4_9(path: Path, rep: Any, seed: int) -> plt.Figure:
+    """Fig. 4.9: t-SNE of the learned states under reward 4.6 (a, b) and 4.7 (c, d), coloured by distance to the
+    target and by heading error."""
+    use_house_style()
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6), layout="constrained")
+    for j, (case, reward) in enumerate((("pca", "reward 4.6 (distance)"), ("orientation", "reward 4.7 (orientation)"))):
+        key = UnitKey(condition(case, "ch4_env1"), seed)
+        emb = rep.curve(key, "tsne")
+        n = len(emb)
+        for i, (prop, unit) in enumerate((("distance", "distance to target (m)"),
+                                          ("heading_error", "heading error to target (rad)"))):
+            ax = axes[2 * j + i]
+            sc = ax.scatter(emb[:, 0], emb[:, 1], c=rep.curve(key, prop)[:n], s=3, cmap="viridis")
+            fig.colorbar(sc, ax=ax, label=unit)
+            ax.set_title(f"({'abcd'[2 * j + i]}) {reward}", fontsize=9)
+            ax.set_xlabel("t-SNE 1")
+            ax.set_ylabel("t-SNE 2")
+    savefig(fig, path)
+    return fig
+
+
+def fig4_10(path: Path, rep: Any, seed: int) -> plt.Figure:
+    """Fig. 4.10: PCA (a) and t-SNE (b) of the two-target State-Net, coloured by reward 4.6, marked by target."""
+    use_house_style()
+    key = UnitKey(condition("two_targets", "ch4_env1"), seed)
+    pc, emb, label, reward = (rep.curve(key, k) for k in ("pc", "tsne", "target_label", "reward"))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    for ax, pts, t, xl in ((axes[0], pc, "(a) PCA", "PC"), (axes[1], emb, "(b) t-SNE", "t-SNE ")):
+        n = len(pts)
+        for k, marker in enumerate(("o", "^")):
+            m = label[:n] == k
+            sc = ax.scatter(pts[m, 0], pts[m, 1], c=np.clip(reward[:n][m], -1.5, 0.0), s=5, marker=marker,
+                            cmap="viridis", vmin=-1.5, vmax=0.0, label=f"episodes to map target {ch04.TWO_TARGETS[k]}")
+        fig.colorbar(sc, ax=ax, label="reward 4.6 (shaping; terminal ±50 clipped)")
+        ax.set_xlabel(f"{xl}1")
+        ax.set_ylabel(f"{xl}2")
+        ax.set_title(f"Fig. 4.10{t}: two targets (marker), reward (colour)", fontsize=9)
+        ax.legend(fontsize=7)
+    savefig(fig, path)
+    return fig
+
+
+def fig4_11(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 4.11: the Env-4 policy's trajectories in the 2-D world and the pybullet twin, lights on (left) and
+    lights off then on (right; the dark part of each path in purple)."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.render import draw_map
+
+    use_house_style()
+    seed = prof.seeds_of("transfer_env4")[0]
+    key = UnitKey("transfer_env4", seed)
+    spec = load_map("ch4_env4")
+    t0, t1 = ch04.LIGHTS_OFF[0][:2]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
+    m = rl.metrics(key)
+    for ax, mode in zip(axes, ch04.TRANSFER_MODES):
+        draw_map(ax, spec, starts=True, targets=False)
+        target = spec.targets[ch04.TARGET_ID]
+        ax.plot(*target, "*", color="red", ms=12, label="target")
+        for backend, colour, ls in (("2d", "grey", "--"), ("pybullet", PALETTE[0], "-")):
+            paths = rl.curve(key, f"path_{backend}_{mode}")
+            for i, p in enumerate(paths):
+                p = p[~np.isnan(p[:, 0])]
+                name = "2-D world" if backend == "2d" else "pybullet twin"
+                ax.plot(p[:, 0], p[:, 1], ls, color=colour, lw=1, alpha=0.8, label=name if i == 0 else None)
+                if mode == "lights_off_on" and backend == "pybullet":
+                    dark = p[t0:t1 + 1]
+                    ax.plot(dark[:, 0], dark[:, 1], "-", color="purple", lw=2.2,
+                            label="lights off (twin)" if i == 0 else None)
+        s = m["transfer_pybullet"][mode]
+        ax.set_title(f"{mode.replace('_', ' ')}: twin reached {s['reached']}/{s['runs']}, crashed {s['crashed']}"
+                     f" (in the dark {s['crashed_in_dark']})", fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_aspect("equal")
+        ax.legend(fontsize=7, loc="upper right")
+    savefig(fig, path)
+    return fig
+
+
+#: The drawing function of each figure (file names: ``ch04.FIGURE_NAMES``).
+FIGURES = {"fig4.5": fig4_5, "fig4.6": fig4_6, "fig4.7": fig4_7, "fig4.8": fig4_8, "fig4.9": fig4_9,
+           "fig4.10": fig4_10, "fig4.11": fig4_11}
