@@ -68,7 +68,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                          "full": Cost(720, 20, measured=False)}),
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
                         "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(46 / 60, 0.3), "default": Cost(24, 0.4), "full": Cost(3000, 2, measured=False)}),
+                        {"smoke": Cost(46 / 60, 0.3), "default": Cost(38, 0.5), "full": Cost(1350, 2, measured=False)}),
 }
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+from matplotlib.ticker import FuncFormatter
 import numpy as np
 
 from priorlib.plotting import PALETTE, savefig, use_house_style
@@ -186,6 +187,7 @@ def skill_curves(rec, seeds, steps: int, path: Path) -> plt.Figure:
         task = SKILL_TASKS[sk]
         ax.set_title(f"{sk} in '{task['network']}' ({task['max_steps']}-step episodes)", fontsize=9)
         ax.set_xlabel("training steps (20 Hz)")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v / 1000:g}k"))
         ax.legend(fontsize=8)
     axes[0][0].set_ylabel("distance per episode (m)")
     fig.suptitle("HRL VISUAL's skill pre-training: mean (thick) and each seed (thin), episodes binned by the step "
