@@ -126,7 +126,9 @@ def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[A
     from priorlib.srl.online import OnlineEncoderVecObs, OnlineStateNet
 
     th.manual_seed(seed)
-    venv = BatchedNavVecEnv(prof.n_envs, seed=seed, **task_kwargs(prof, condition.map))
+    keys = ("pose",) if condition.kind == "pose" else condition.sensors      # render only what the learner reads
+    venv = BatchedNavVecEnv(prof.n_envs, seed=seed, **task_kwargs(prof, condition.map, obs_keys=keys,
+                                                                  camera="camera" in keys))
     callbacks: list[Any] = []
     if condition.kind == "srl":
         enc = make_encoder(venv.observation_space, condition.sensors, condition.state_dim)
@@ -350,7 +352,8 @@ def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]
     prof = spec.prof
     from priorlib.envs.vec import BatchedNavVecEnv
 
-    venv = BatchedNavVecEnv(prof.n_envs, seed=spec.seed, **task_kwargs(prof, spec.map))
+    venv = BatchedNavVecEnv(prof.n_envs, seed=spec.seed, **task_kwargs(prof, spec.map, obs_keys=("lidar",),
+                                                                       camera=False))
     venv.reset()
     rng = np.random.default_rng(spec.seed)
     outcomes: list[str] = []
@@ -613,10 +616,15 @@ def _dims(prof: Ch04Profile) -> dict[int, str]:
     return dict(sorted(out.items()))
 
 
+def dim_seeds(prof: Ch04Profile) -> tuple[int, ...]:
+    """The seeds every run of the state-size sweep has (the sweep may run fewer seeds than the main run)."""
+    return min((prof.seeds_of(c) for c in _dims(prof).values()), key=len)
+
+
 def claim_fig4_7(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["4.fig4.7"]
-    seeds = prof.seeds
     dims = _dims(prof)
+    seeds = dim_seeds(prof)
     inter = {d: c for d, c in dims.items() if 3 < d < 100}
     n = _common(prof, dims.values())
     crash = {d: crash_ratios(rl, c, seeds, n) for d, c in dims.items()}

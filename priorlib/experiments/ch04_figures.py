@@ -102,7 +102,7 @@ def fig4_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
     n = ch04._common(prof, dims.values())
     fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
     for k, (d, c) in enumerate(dims.items()):
-        cr = ch04.crash_ratios(rl, c, prof.seeds, n)
+        cr = ch04.crash_ratios(rl, c, ch04.dim_seeds(prof), n)
         iqm = ch04._iqm(cr)
         ax.bar(k, iqm.point, color=PALETTE[0], alpha=0.5, label="IQM over seeds, 95 % CI" if k == 0 else None)
         ax.errorbar(k, iqm.point, yerr=[[iqm.point - iqm.low], [iqm.high - iqm.point]], color="black", capsize=3)
@@ -110,7 +110,7 @@ def fig4_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
     ax.set_xticks(range(len(dims)), [str(d) for d in dims])
     ax.set_xlabel("state dimension n")
     ax.set_ylabel(f"crash ratio over the first {n} episodes")
-    ax.set_title(f"Fig. 4.7: crash ratio vs state size ({len(prof.seeds)} seeds)", fontsize=9)
+    ax.set_title(f"Fig. 4.7: crash ratio vs state size ({len(ch04.dim_seeds(prof))} seeds)", fontsize=9)
     ax.legend(fontsize=7)
     savefig(fig, path)
     return fig

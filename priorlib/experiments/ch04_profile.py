@@ -21,7 +21,8 @@ class Ch04Profile:
     """Budgets of one chapter-4 run.
 
     seeds: seeds of the main comparisons; conditions: the RL conditions run (names in :data:`CONDITIONS`);
-    single_seed: conditions run on the first seed only (the costliest, e.g. end-to-end DQN).
+    single_seed / two_seeds: conditions run on the first seed / the first two seeds only (the costliest, e.g.
+    end-to-end DQN, and the state-size sweep).
     episodes: training episodes of every RL condition (the thesis's window is 1200, Fig. 4.8);
     short_episodes / short_conditions: a smaller episode budget for the listed conditions.
     n_envs: robots stepped together; replay_ratio: DQN gradient steps per env step over all robots (the thesis:
@@ -47,6 +48,7 @@ class Ch04Profile:
     short_episodes: int = 0
     short_conditions: tuple[str, ...] = ()
     single_seed: tuple[str, ...] = ("end_to_end", "transfer_env4")
+    two_seeds: tuple[str, ...] = ()     # conditions run on the first two seeds only
     analysis_steps: int = 10_000
     analysis_epochs: int = 20
     tsne_points: int = 2000
@@ -58,7 +60,8 @@ class Ch04Profile:
         check_seeds(self.seeds)
         check_counts(self, ("episodes", "n_envs", "srl_epochs", "srl_memory", "srl_batch", "analysis_steps", "analysis_epochs",
                             "tsne_points", "twin_runs", "random_episodes", "max_steps"))
-        bad = [c for c in self.conditions + self.short_conditions + self.single_seed if c not in CONDITIONS]
+        bad = [c for c in self.conditions + self.short_conditions + self.single_seed + self.two_seeds
+               if c not in CONDITIONS]
         if bad:
             raise ValueError(f"unknown chapter-4 condition(s) {bad}; available: {', '.join(CONDITIONS)}")
         if "srl_fusion" not in self.conditions:
@@ -78,7 +81,9 @@ class Ch04Profile:
 
     def seeds_of(self, condition: str) -> tuple[int, ...]:
         """The seeds ``condition`` runs."""
-        return self.seeds[:1] if condition in self.single_seed else self.seeds
+        if condition in self.single_seed:
+            return self.seeds[:1]
+        return self.seeds[:2] if condition in self.two_seeds else self.seeds
 
 
 PROFILES = {
@@ -90,9 +95,10 @@ PROFILES = {
     "default": Ch04Profile("default", seeds=(0, 1, 2),
                            conditions=("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "srl_dim2",
                                        "srl_dim3", "srl_dim100", "true_pose", "end_to_end", "transfer_env4"),
-                           episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=800,
+                           episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=600,
                            short_conditions=("srl_camera", "srl_lidar", "srl_original", "srl_dim2", "srl_dim3",
-                                             "srl_dim100", "transfer_env4")),
+                                             "srl_dim100", "transfer_env4"),
+                           two_seeds=("srl_dim2", "srl_dim3", "srl_dim100"), analysis_steps=8000, analysis_epochs=15),
     "full": Ch04Profile("full", seeds=(0, 1, 2, 3, 4), conditions=CONDITIONS, episodes=1200, n_envs=1,
                         replay_ratio=1.0, single_seed=(), analysis_steps=30_000, tsne_points=4000),
 }

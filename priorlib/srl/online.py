@@ -40,13 +40,27 @@ class OnlineEncoderVecObs(FrozenEncoderVecObs):
         self.raw_obs: dict[str, np.ndarray] | None = None
         self.raw_prev: dict[str, np.ndarray] | None = None
         self.raw_next: dict[str, np.ndarray] | None = None
+        self.shift = np.zeros(encoder.state_dim, np.float32)     # the state is (φ(o) − shift) / scale
+        self.scale = np.ones(encoder.state_dim, np.float32)
 
-    def set_encoder(self, encoder: FusionEncoder) -> None:
-        """Encode with ``encoder`` from now on (same keys; frozen)."""
+    def set_encoder(self, encoder: FusionEncoder, shift: np.ndarray | None = None, scale: np.ndarray | None = None) -> None:
+        """Encode with ``encoder`` from now on (same keys; frozen), its states standardised as
+        (φ(o) − shift) / scale (none by default)."""
         if tuple(encoder.keys) != tuple(self.encoder.keys) or encoder.state_dim != self.encoder.state_dim:
             raise ValueError(f"the new encoder reads {encoder.keys} into {encoder.state_dim} dims; this wrapper's "
                              f"reads {self.encoder.keys} into {self.encoder.state_dim}")
         self.encoder = frozen(encoder, self.venv.observation_space, self.extra_keys, "OnlineEncoderVecObs")
+        n = encoder.state_dim
+        self.shift = np.zeros(n, np.float32) if shift is None else np.asarray(shift, np.float32).reshape(n)
+        self.scale = np.ones(n, np.float32) if scale is None else np.asarray(scale, np.float32).reshape(n)
+        if not np.all(self.scale > 0):
+            raise ValueError(f"scale must be > 0, got {self.scale}")
+
+    def convert(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        out = super().convert(obs)
+        n = self.encoder.state_dim
+        out[:, :n] = (out[:, :n] - self.shift) / self.scale
+        return out
 
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()
@@ -75,12 +89,15 @@ class OnlineStateNet(BaseCallback):
     The callback keeps, for every replay-buffer slot, the raw observation and next observation, the action, the
     reward and whether the episode ended there. An update trains on the latest ``memory`` transitions (each
     sub-env's in time order, so Δr never spans two episodes), starting from the current encoder's weights, then
-    re-encodes the whole replay buffer, the agent's last observation and the transition of this step.
+    re-encodes the whole replay buffer, the agent's last observation and the transition of this step. With
+    ``standardize`` (the default) the agent sees each new state standardised by its mean and standard deviation over
+    the transitions it was trained on, as the true pose reaches it scaled to [-1, 1]: the State-Net's raw outputs
+    sit wherever its losses left them (offsets of ±10 with spreads under 1 were measured).
     ``updates`` lists (episode, transitions used, final SRL loss) of each update; an update that finds fewer
     transitions than one SRL batch is skipped, and listed with ``skipped``."""
 
     def __init__(self, wrapper: OnlineEncoderVecObs, cfg: SRLConfig, update_episodes: Sequence[int] = (200, 400),
-                 memory: int = 30_000):
+                 memory: int = 30_000, standardize: bool = True):
         super().__init__()
         if not isinstance(wrapper, OnlineEncoderVecObs):
             raise ValueError(f"OnlineStateNet needs an OnlineEncoderVecObs, got {type(wrapper).__name__}")
@@ -95,6 +112,7 @@ class OnlineStateNet(BaseCallback):
                              f"{cfg.state_dim} dims; the wrapper's encoder reads {wrapper.encoder.keys} into "
                              f"{wrapper.encoder.state_dim}")
         self.wrapper, self.cfg, self.update_episodes, self.memory = wrapper, cfg, eps, int(memory)
+        self.standardize = bool(standardize)
         self.episodes = 0
         self.updates: list[dict[str, Any]] = []
         self._raw: dict[str, np.ndarray] = {}
@@ -163,7 +181,12 @@ class OnlineStateNet(BaseCallback):
             return
         cfg = replace(self.cfg, seed=self.cfg.seed + len(self.updates))
         model, history = train_srl(data, w.venv.observation_space, self.model.action_space, cfg, init=w.encoder)
-        w.set_encoder(model.encoder)
+        shift = scale = None
+        if self.standardize:                                # the agent sees the new state standardised over its data
+            from priorlib.srl.trainer import encode
+            states = encode(model.encoder, {k: data.obs[k] for k in model.encoder.keys})
+            shift, scale = states.mean(axis=0), np.maximum(states.std(axis=0), 1e-6)
+        w.set_encoder(model.encoder, shift, scale)
         self.reencode(pos)
         self.updates.append({"episode": int(episode), "transitions": len(data), "skipped": False,
                              "final_loss": float(history["total"][-1]), "step": int(self.num_timesteps)})

@@ -38,8 +38,8 @@ def test_updates_fire_at_the_episodes_and_leave_no_stale_state():
     assert not all(th.equal(a, b) for a, b in zip(start, wrapper.encoder.parameters()))
     # every stored observation (and next observation) is the current encoder's state of its raw observation
     slots = cb.stored()
-    np.testing.assert_allclose(buf.observations[slots], cb._convert(cb._raw, slots), rtol=1e-5, atol=1e-6)
-    np.testing.assert_allclose(buf.next_observations[slots], cb._convert(cb._raw_next, slots), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(buf.observations[slots], cb._convert(cb._raw, slots), rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(buf.next_observations[slots], cb._convert(cb._raw_next, slots), rtol=1e-4, atol=1e-4)
     # and the raw mirror is what the env produced: each stored next observation is the following observation
     # of the same sub-env unless its episode ended there
     nxt, obs = cb._raw_next["lidar"], cb._raw["lidar"]
@@ -48,7 +48,7 @@ def test_updates_fire_at_the_episodes_and_leave_no_stale_state():
         for e in range(2):
             if not cb._dones[a, e]:
                 np.testing.assert_array_equal(nxt[a, e], obs[b, e])
-    np.testing.assert_allclose(model._last_obs, wrapper.convert(wrapper.raw_obs), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(model._last_obs, wrapper.convert(wrapper.raw_obs), rtol=1e-4, atol=1e-4)
 
 
 def test_the_stored_states_change_at_an_update():
@@ -81,3 +81,23 @@ def test_bad_online_settings_name_themselves():
         OnlineStateNet(wrapper.venv, cb.cfg)
     with pytest.raises(ValueError, match="the new encoder reads"):
         wrapper.set_encoder(make_encoder(wrapper.venv.observation_space, ("lidar",), 4))
+
+
+def test_the_agent_sees_each_new_state_standardised_over_its_training_data():
+    wrapper, cb, model, _ = _setup(episodes=(6,))
+    seen = {}
+
+    class Peek(OnlineStateNet):
+        def update(self, episode, pos):
+            super().update(episode, pos)
+            slots = self.stored(pos)
+            data = self.transitions(slots[max(0, len(slots) - self.memory // 2):])
+            seen["states"] = wrapper.convert({k: data.obs[k] for k in wrapper.raw_keys})[:, :4]
+
+    model.learn(200, callback=Peek(wrapper, cb.cfg, update_episodes=(6,)))
+    np.testing.assert_allclose(seen["states"].mean(0), 0.0, atol=1e-3)
+    np.testing.assert_allclose(seen["states"].std(0), 1.0, atol=1e-3)
+    with pytest.raises(ValueError, match="scale must be > 0"):
+        wrapper.set_encoder(wrapper.encoder, np.zeros(4), np.zeros(4))
+    unscaled = OnlineStateNet(wrapper, cb.cfg, update_episodes=(6,), standardize=False)
+    assert not unscaled.standardize
