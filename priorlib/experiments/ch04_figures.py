@@ -52,24 +52,33 @@ def _updates(ax: Any, prof: Any) -> None:
         ax.axvline(e, color="grey", lw=0.8, ls=":", label="State-Net update" if k == 0 else None)
 
 
-def fig4_5(path: Path, rl: Any, prof: Any) -> plt.Figure:
-    """Fig. 4.5: crash ratio (a) and return (b) during training for both sensors, camera only, LiDAR only."""
-    use_house_style()
-    conds = [c for c in ("srl_fusion", "srl_camera", "srl_lidar") if c in prof.conditions]
-    n = ch04._common(prof, conds)
+def _two_panels(path: Path, rl: Any, prof: Any, conds: list[str], number: str, panels: tuple, n: int | None,
+                colours: dict[str, str]) -> plt.Figure:
+    """Fig. ``number``'s two panels, each a windowed outcome ratio (a code) or the return (None) per condition."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
-    for ax, code, ylab, title in ((axes[0], 1, "crash ratio (50-episode window)", "(a) crash ratio"),
-                                  (axes[1], None, "episode return (50-episode mean)", "(b) return")):
-        for k, c in enumerate(conds):
-            _band(ax, rl, c, prof, code, PALETTE[k], n)
+    for ax, (code, ylab, title) in zip(axes, panels):
+        for c in conds:
+            _band(ax, rl, c, prof, code, colours[c], n)
         _updates(ax, prof)
         ax.set_xlabel("training episode")
         ax.set_ylabel(ylab)
-        ax.set_title(f"Fig. 4.5{title}: bands {band_label(len(prof.seeds))}", fontsize=9)
+        ax.set_title(f"Fig. {number}{title}: bands {band_label(len(prof.seeds))}", fontsize=9)
     axes[0].set_ylim(-0.02, 1.02)
     axes[0].legend(fontsize=7)
     savefig(fig, path)
     return fig
+
+
+RETURN_PANEL = (None, "episode return (50-episode mean)", "(b) return")
+
+
+def fig4_5(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 4.5: crash ratio (a) and return (b) during training for both sensors, camera only, LiDAR only."""
+    use_house_style()
+    conds = [c for c in ("srl_fusion", "srl_camera", "srl_lidar") if c in prof.conditions]
+    return _two_panels(path, rl, prof, conds, "4.5", ((1, "crash ratio (50-episode window)", "(a) crash ratio"),
+                                                      RETURN_PANEL), ch04._common(prof, conds),
+                       {c: PALETTE[k] for k, c in enumerate(conds)})
 
 
 def fig4_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
@@ -120,20 +129,9 @@ def fig4_8(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 4.8: success ratio (a) and return (b) over training: true pose, SRL+DQN, end to end."""
     use_house_style()
     conds = [c for c in ("true_pose", "srl_fusion", "end_to_end") if c in prof.conditions]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
     colours = {"true_pose": PALETTE[0], "srl_fusion": PALETTE[1], "end_to_end": PALETTE[2]}
-    for ax, code, ylab, t in ((axes[0], 0, "success ratio (50-episode window)", "(a) success ratio"),
-                              (axes[1], None, "episode return (50-episode mean)", "(b) return")):
-        for c in conds:
-            _band(ax, rl, c, prof, code, colours[c])
-        _updates(ax, prof)
-        ax.set_xlabel("training episode")
-        ax.set_ylabel(ylab)
-        ax.set_title(f"Fig. 4.8{t}: bands {band_label(len(prof.seeds))}", fontsize=9)
-    axes[0].set_ylim(-0.02, 1.02)
-    axes[0].legend(fontsize=7)
-    savefig(fig, path)
-    return fig
+    return _two_panels(path, rl, prof, conds, "4.8", ((0, "success ratio (50-episode window)", "(a) success ratio"),
+                                                      RETURN_PANEL), None, colours)
 
 
 def fig4_9(path: Path, rep: Any, seed: int) -> plt.Figure:
