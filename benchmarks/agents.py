@@ -69,7 +69,9 @@ def ch04_part() -> dict:
     th.set_num_threads(1)
     out = {"learned_state_1env": measure_ch04("srl_fusion", 1, 1.0),
            "learned_state_4env": measure_ch04("srl_fusion", 4, 0.25),
+           "true_pose_1env": measure_ch04("true_pose", 1, 1.0),
            "true_pose_4env": measure_ch04("true_pose", 4, 0.25),
+           "end_to_end_1env": measure_ch04("end_to_end", 1, 1.0, steps=800),
            "end_to_end_4env": measure_ch04("end_to_end", 4, 0.25, steps=1500)}
     out["goal_env_share_max"] = GOAL_CH04_SHARE
     out["goals_met"] = {k: out[k]["env_share"] <= GOAL_CH04_SHARE for k in ("learned_state_1env", "learned_state_4env")}

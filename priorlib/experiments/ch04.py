@@ -908,3 +908,51 @@ def transfer_text(rl: Any, prof: Ch04Profile) -> str:
                          float(np.median(s["steps"]))))
     return text_table(("world", "lights", "runs", "reached", "crashed", "crashed in the dark", "timeout",
                        "median steps"), rows, ("", "", "d", "d", "d", "d", "d", ".0f"))
+
+
+# ---- what full costs -----------------------------------------------------------------------------------
+#: Training rates of one robot at the thesis's one gradient step per env step (``benchmarks/agents.py --part ch04``:
+#: env steps / s on this project's 2-core machine, the other core busy).
+FULL_RATES = {"srl": 422.7, "pose": 750.1, "end_to_end": 83.1}
+
+
+def full_estimate(rl: ExperimentRecord, prof: Ch04Profile, full: Ch04Profile | None = None) -> dict[str, Any]:
+    """Core-hours of ``full``'s DQN runs: its episodes × the mean episode length measured in this run (per kind of
+    learner) ÷ the one-robot rates of :data:`FULL_RATES`."""
+    full = full or PROFILES["full"]
+    steps = {}
+    for c in prof.conditions:
+        kind = CONDITION_SPECS[c].kind
+        ms = [rl.metrics(UnitKey(c, s)) for s in prof.seeds_of(c)]
+        steps.setdefault(kind, []).extend(m["env_steps"] / max(1, m["episodes"]) for m in ms)
+    length = {k: float(np.mean(v)) for k, v in steps.items()}
+    seconds = 0.0
+    for c in full.conditions:
+        kind = CONDITION_SPECS[c].kind
+        rate = FULL_RATES[kind]
+        if not rate > 0:
+            return {"core_hours": None, "reason": f"no measured one-robot rate for {kind}"}
+        seconds += len(full.seeds_of(c)) * full.episodes_of(c) * length.get(kind, length["srl"]) / rate
+    return {"core_hours": seconds / 3600, "days_on_2_cores": seconds / 3600 / 2 / 24,
+            "hours_on_24_cores": seconds / 3600 / 24, "mean_episode_steps": length, "rates": dict(FULL_RATES)}
+
+
+def reward_incentives(prof: Ch04Profile) -> dict[str, float]:
+    """Returns of three ways to end an Env-1 episode under Eq. 4.6 with the chapter's constants (no discount): reach
+    the target along the straight line at full speed (after turning to face it), crash at once, or stay at the start
+    until the step limit. A learner that cannot find the target does better crashing than wandering."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.robots import robot_profile
+
+    spec, robot = load_map("ch4_env1"), robot_profile(TASK["robot"])
+    start, target = np.asarray(spec.starts[0], float), np.asarray(spec.targets[TARGET_ID], float)
+    d0 = float(np.hypot(*(target - start[:2])))
+    eta, dt = REWARD_DISTANCE["eta"], 0.1
+    shaping = lambda d: 1.0 - np.exp(eta * d)  # noqa: E731
+    bearing = np.arctan2(*(target - start[:2])[::-1]) - start[2]
+    turns = int(np.ceil(abs((bearing + np.pi) % (2 * np.pi) - np.pi) / (robot.w_max * dt)))
+    d = np.arange(d0 - robot.v_max * dt, TASK["d_min"], -robot.v_max * dt)
+    reach = turns * shaping(d0) + float(np.sum(shaping(d))) + REWARD_DISTANCE["r_reached"]
+    return {"start distance (m)": round(d0, 2), "reach along the straight line": round(float(reach), 1),
+            "steps to reach": turns + len(d) + 1, "crash at once": float(REWARD_DISTANCE["r_crashed"]),
+            f"stay until the {prof.max_steps}-step limit": round(float(prof.max_steps * shaping(d0)), 1)}

@@ -64,7 +64,8 @@ def _two_panels(path: Path, rl: Any, prof: Any, conds: list[str], number: str, p
         ax.set_ylabel(ylab)
         ax.set_title(f"Fig. {number}{title}: bands {band_label(len(prof.seeds))}", fontsize=9)
     axes[0].set_ylim(-0.02, 1.02)
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8, frameon=False)
     savefig(fig, path)
     return fig
 
@@ -99,7 +100,9 @@ def fig4_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
         ax.set_ylabel("crash ratio (50-episode window)")
         ax.set_ylim(-0.02, 1.02)
         ax.set_title(f"Fig. 4.6: {t}", fontsize=9)
-        ax.legend(fontsize=7)
+    for ax in axes:
+        handles, labels = ax.get_legend_handles_labels()
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     savefig(fig, path)
     return fig
 
@@ -110,15 +113,21 @@ def fig4_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
     dims = ch04._dims(prof)
     n = ch04._common(prof, dims.values())
     fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
+    seeds = ch04.dim_seeds(prof)
     for k, (d, c) in enumerate(dims.items()):
-        cr = ch04.crash_ratios(rl, c, ch04.dim_seeds(prof), n)
+        cr = ch04.crash_ratios(rl, c, seeds, n)
         iqm = ch04._iqm(cr)
-        ax.bar(k, iqm.point, color=PALETTE[0], alpha=0.5, label="IQM over seeds, 95 % CI" if k == 0 else None)
-        ax.errorbar(k, iqm.point, yerr=[[iqm.point - iqm.low], [iqm.high - iqm.point]], color="black", capsize=3)
+        if len(seeds) >= 3:
+            ax.bar(k, iqm.point, color=PALETTE[0], alpha=0.5, label="IQM over seeds, 95 % CI" if k == 0 else None)
+            ax.errorbar(k, iqm.point, yerr=[[iqm.point - iqm.low], [iqm.high - iqm.point]], color="black", capsize=3)
+        else:                     # two seeds give no useful interval: the bar is their mean, the dots each seed
+            ax.bar(k, float(np.mean(cr)), color=PALETTE[0], alpha=0.5,
+                   label=f"mean of {len(seeds)} seeds (too few for an interval)" if k == 0 else None)
         ax.plot(np.full(len(cr), k), cr, "o", color=PALETTE[1], ms=4, label="one seed" if k == 0 else None)
     ax.set_xticks(range(len(dims)), [str(d) for d in dims])
     ax.set_xlabel("state dimension n")
     ax.set_ylabel(f"crash ratio over the first {n} episodes")
+    ax.set_ylim(0, 1.05)
     ax.set_title(f"Fig. 4.7: crash ratio vs state size ({len(ch04.dim_seeds(prof))} seeds)", fontsize=9)
     ax.legend(fontsize=7)
     savefig(fig, path)
@@ -176,6 +185,9 @@ def fig4_10(path: Path, rep: Any, seed: int) -> plt.Figure:
     return fig
 
 
+MODE_LABELS = {"lights_on": "lights on", "lights_off_on": "lights off (2-6 s), then on"}
+
+
 def fig4_11(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 4.11: the Env-4 policy's trajectories in the 2-D world and the pybullet twin, lights on (left) and
     lights off then on (right; the dark part of each path in purple)."""
@@ -204,7 +216,7 @@ def fig4_11(path: Path, rl: Any, prof: Any) -> plt.Figure:
                     ax.plot(dark[:, 0], dark[:, 1], "-", color="purple", lw=2.2,
                             label="lights off (twin)" if i == 0 else None)
         s = m["transfer_pybullet"][mode]
-        ax.set_title(f"{mode.replace('_', ' ')}: twin reached {s['reached']}/{s['runs']}, crashed {s['crashed']}"
+        ax.set_title(f"{MODE_LABELS[mode]}: twin reached {s['reached']}/{s['runs']}, crashed {s['crashed']}"
                      f" (in the dark {s['crashed_in_dark']})", fontsize=9)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
