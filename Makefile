@@ -21,7 +21,7 @@ figures: $(STAMP)
 	$(PY) -m priorlib figures all
 
 ## recompute every published result from scratch into data/verify/recomputed-<commit>/ (never over the
-## published ones) and compare: data/verify/README.md (~1.5 h on 2 cores)
+## published ones) and compare: data/verify/README.md (~2 h on 2 cores)
 reproduce: $(STAMP)
 	$(PY) -m priorlib reproduce all
 
