@@ -120,3 +120,29 @@ def test_heading_error_is_the_absolute_bearing_difference():
     states = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, np.pi / 2], [0.0, 0.0, -3.0]])
     target = np.array([1.0, 0.0])
     np.testing.assert_allclose(ch04.heading_error(states, target), [0.0, np.pi / 2, 3.0])
+
+
+def test_what_eq_4_6_pays_for_each_ending():
+    inc = ch04.reward_incentives(ch04.PROFILES["default"])
+    d0 = inc["start distance (m)"]
+    assert d0 == pytest.approx(2.6, abs=0.01)               # (0.7, 0.7) to (3.3, 0.7)
+    assert inc["stay until the 400-step limit"] == pytest.approx(400 * (1 - np.exp(0.18 * d0)), abs=0.1)
+    assert inc["crash at once"] == -50.0
+    # 45° of turning at 1.82 rad/s x 0.1 s (5 steps), then 2.3 m at 2.6 cm per step (89 steps)
+    assert inc["steps to reach"] == 94
+    assert inc["reach along the straight line"] > 0 > inc["crash at once"] > inc["stay until the 400-step limit"]
+
+
+def test_full_estimate_scales_measured_episode_lengths_by_the_one_robot_rates(tmp_path):
+    prof = _prof()
+    store = ResultStore("ch04", "smoke", root=tmp_path)
+    rl = store.experiment("rl", {}, seeds=list(prof.seeds))
+    for cond, steps in (("srl_fusion", 200), ("true_pose", 100), ("end_to_end", 150)):
+        for s in prof.seeds:
+            rl.add(UnitKey(cond, s), {"env_steps": steps * 400, "episodes": 400})
+    full = replace(ch04.PROFILES["full"], conditions=("srl_fusion", "true_pose", "end_to_end"), seeds=(0, 1))
+    est = ch04.full_estimate(rl, prof, full)
+    r = ch04.FULL_RATES
+    want = 2 * 1200 * (200 / r["srl"] + 100 / r["pose"] + 150 / r["end_to_end"]) / 3600
+    assert est["core_hours"] == pytest.approx(want)
+    assert est["mean_episode_steps"] == {"srl": 200, "pose": 100, "end_to_end": 150}
