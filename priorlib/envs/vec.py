@@ -109,7 +109,10 @@ class DictToVectorVecEnv(VecEnvWrapper):
         return self.convert(self.venv.reset())
 
     def step_wait(self):
-        obs, reward, done, infos = self.venv.step_wait()
+        return self.converted(*self.venv.step_wait())
+
+    def converted(self, obs, reward, done, infos):
+        """One step of the wrapped VecEnv with its observations (and terminal observations) converted."""
         for info in infos:
             if "terminal_observation" in info:
                 term = info["terminal_observation"]

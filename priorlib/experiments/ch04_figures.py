@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch04
-from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
+from priorlib.plotting import PALETTE, plot_band, savefig, smooth, use_house_style
 from priorlib.report.store import UnitKey, condition
 from priorlib.stats import band_label
 
@@ -25,12 +25,7 @@ def _curves(rl: Any, cond: str, prof: Any, code: int | None, n: int | None = Non
     for s in prof.seeds_of(cond):
         key = UnitKey(cond, s)
         if code is None:
-            r = rl.curve(key, "episode_return")[:n]
-            c = np.cumsum(r)
-            w = ch04.WINDOW
-            sm = c / np.arange(1, len(r) + 1)
-            sm[w:] = (c[w:] - c[:-w]) / w
-            out.append(sm)
+            out.append(smooth(rl.curve(key, "episode_return")[:n], ch04.WINDOW))
         else:
             out.append(ch04.windowed(rl.curve(key, "episode_outcome")[:n], code))
     m = min(len(c) for c in out)

@@ -35,7 +35,8 @@ THESIS_PPO = AgentConfig(
 #: -0.03 -> -0.05 m; std 0.37: -0.03 -> 0.17 m; and lr 1e-3: -0.03 -> 0.19 m; and rollout 500: -0.02 -> 0.89 m
 #: (std 0.14 instead: 0.01 -> 0.09 m). Wheels at full speed and the joints still drive 0.61 m. And SB3's target_kl
 #: 0.03 (an update stops its epochs once its KL divergence passes 0.045; RLlib's PPO, which the thesis ran, adapts a
-#: KL penalty towards 0.01): without it HRL VISUAL seed 1's Exit Turn diverged to NaN at 27,500 steps.
+#: KL penalty towards 0.01), added after HRL VISUAL seed 1's Exit Turn diverged to NaN at 27,500 steps; the cause
+#: proved to be a non-finite depth pixel from TinyRenderer (now read as out of range), and the setting was kept.
 DEFAULT_PPO = dataclasses.replace(THESIS_PPO, learning_rate=1e-3, n_steps=500, batch_size=250, n_epochs=10,
                                   log_std_init=-1.0, extra={"target_kl": 0.03})
 
