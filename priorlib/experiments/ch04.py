@@ -30,6 +30,7 @@ import torch as th
 from priorlib.experiments.ch04_profile import CONDITIONS, Ch04Profile, PROFILES, make_profile  # noqa: F401
 from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
+from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
 CHAPTER = "ch04"
 
@@ -45,7 +46,7 @@ TASK = dict(map="ch4_env1", robot="turtlebot3_waffle_pi", actions="discrete3", c
             obs_keys=("camera", "lidar", "pose", "target"), reward=REWARD_DISTANCE)
 
 #: Eq. 4.5's weights (ω1..ω4; ω5 is the weight decay) and [63]'s, as the trainer names the terms.
-NEW_PRIORS = {"temporal": 3.0, "proportionality": 15.0, "causality": 15.0, "repeatability": 15.0}
+NEW_PRIORS = dict(SRL_PRESETS["reward_priors"])
 ORIGINAL_PRIORS = {"temporal": 1.0, "causality": 1.0, "proportionality": 5.0, "repeatability": 5.0}
 L2 = 3e-3
 STATE_DIM = 10
@@ -167,7 +168,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
               "episode_end_step": arr["end_steps"][: spec.episodes]}
     if cond.map == "ch4_env4":                  # the transfer policy: the same runs in the 2-D world and the twin
         for backend in ("2d", "pybullet"):
-            runs = transfer_runs(model, env.encoder, prof, spec.seed, backend)
+            runs = transfer_runs(model, env, prof, spec.seed, backend)
             metrics[f"transfer_{backend}"] = transfer_summary(runs)
             for mode, rs in runs.items():
                 curves[f"path_{backend}_{mode}"] = padded_paths(rs)
@@ -280,14 +281,14 @@ TRANSFER_MODES = ("lights_on", "lights_off_on")
 START_JITTER = (0.05, np.deg2rad(5.0))     # seeded start perturbation of each run (m, rad): the lab's runs differ
 
 
-def transfer_runs(model: Any, encoder: Any, prof: Ch04Profile, seed: int, backend: str) -> dict[str, Any]:
-    """Run the trained policy unchanged (greedy, encoder frozen) from the Env-4 start, ``prof.twin_runs`` times per
-    light mode, in the 2-D world or the pybullet twin; outcome, steps, crash step and trajectory of each run."""
+def transfer_runs(model: Any, wrapper: Any, prof: Ch04Profile, seed: int, backend: str) -> dict[str, Any]:
+    """Run the trained policy unchanged (greedy; the training wrapper's frozen encoder and state scaling) from the
+    Env-4 start, ``prof.twin_runs`` times per light mode, in the 2-D world or the pybullet twin; outcome, steps,
+    crash step and trajectory of each run."""
     import gymnasium as gym
 
     import priorlib.envs  # noqa: F401
     from priorlib.envs.maps import load_map
-    from priorlib.srl.wrapper import FrozenEncoderObs
 
     env_id = "priorlib/NavDiscreteBullet-v0" if backend == "pybullet" else "priorlib/NavDiscrete-v0"
     start0 = np.asarray(load_map("ch4_env4").starts[0], dtype=float)
@@ -296,8 +297,8 @@ def transfer_runs(model: Any, encoder: Any, prof: Ch04Profile, seed: int, backen
     out: dict[str, Any] = {}
     for mode in TRANSFER_MODES:
         sched = LIGHTS_OFF if mode == "lights_off_on" else ()
-        env = FrozenEncoderObs(gym.make(env_id, **task_kwargs(prof, "ch4_env4", backend=backend,
-                                                              light_schedule=sched)), encoder)
+        env = wrapper.single_env(gym.make(env_id, **task_kwargs(prof, "ch4_env4", backend=backend,
+                                                                light_schedule=sched)))
         runs = []
         for k in range(prof.twin_runs):
             obs, _ = env.reset(seed=seed * 1000 + k, options={"start": tuple(start0 + jitter[k])})
@@ -515,12 +516,8 @@ CLAIM_RULES = {r.id: r for r in (
 
 def windowed(outcomes: np.ndarray, code: int, window: int = WINDOW) -> np.ndarray:
     """Share of episodes with outcome ``code`` in each trailing window (the first window - 1 episodes: so far)."""
-    hit = (np.asarray(outcomes) == code).astype(float)
-    c = np.cumsum(hit)
-    n = np.arange(1, len(hit) + 1)
-    out = c / n
-    out[window:] = (c[window:] - c[:-window]) / window
-    return out
+    from priorlib.plotting import smooth
+    return smooth((np.asarray(outcomes) == code).astype(float), window)
 
 
 def episodes_to(outcomes: np.ndarray, threshold: float, window: int = WINDOW) -> int:

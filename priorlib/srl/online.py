@@ -15,14 +15,13 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
 from priorlib.srl.data import Transitions
 from priorlib.srl.encoders import FusionEncoder
-from priorlib.srl.trainer import SRLConfig, train_srl
-from priorlib.srl.wrapper import FrozenEncoderVecObs, frozen
+from priorlib.srl.trainer import SRLConfig, encode, train_srl
+from priorlib.srl.wrapper import FrozenEncoderVecObs, frozen, state_scaling
 
 
 def _copy(obs: dict[str, np.ndarray], keys: Sequence[str]) -> dict[str, np.ndarray]:
@@ -40,8 +39,6 @@ class OnlineEncoderVecObs(FrozenEncoderVecObs):
         self.raw_obs: dict[str, np.ndarray] | None = None
         self.raw_prev: dict[str, np.ndarray] | None = None
         self.raw_next: dict[str, np.ndarray] | None = None
-        self.shift = np.zeros(encoder.state_dim, np.float32)     # the state is (φ(o) − shift) / scale
-        self.scale = np.ones(encoder.state_dim, np.float32)
 
     def set_encoder(self, encoder: FusionEncoder, shift: np.ndarray | None = None, scale: np.ndarray | None = None) -> None:
         """Encode with ``encoder`` from now on (same keys; frozen), its states standardised as
@@ -49,18 +46,8 @@ class OnlineEncoderVecObs(FrozenEncoderVecObs):
         if tuple(encoder.keys) != tuple(self.encoder.keys) or encoder.state_dim != self.encoder.state_dim:
             raise ValueError(f"the new encoder reads {encoder.keys} into {encoder.state_dim} dims; this wrapper's "
                              f"reads {self.encoder.keys} into {self.encoder.state_dim}")
+        self.shift, self.scale = state_scaling(encoder.state_dim, shift, scale)
         self.encoder = frozen(encoder, self.venv.observation_space, self.extra_keys, "OnlineEncoderVecObs")
-        n = encoder.state_dim
-        self.shift = np.zeros(n, np.float32) if shift is None else np.asarray(shift, np.float32).reshape(n)
-        self.scale = np.ones(n, np.float32) if scale is None else np.asarray(scale, np.float32).reshape(n)
-        if not np.all(self.scale > 0):
-            raise ValueError(f"scale must be > 0, got {self.scale}")
-
-    def convert(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        out = super().convert(obs)
-        n = self.encoder.state_dim
-        out[:, :n] = (out[:, :n] - self.shift) / self.scale
-        return out
 
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()
@@ -73,13 +60,11 @@ class OnlineEncoderVecObs(FrozenEncoderVecObs):
         nxt = _copy(obs, self.raw_keys)
         for i, info in enumerate(infos):
             if "terminal_observation" in info:
-                term = info["terminal_observation"]
                 for k in self.raw_keys:
-                    nxt[k][i] = term[k]
-                info["terminal_observation"] = self.convert({k: np.asarray(v)[None] for k, v in term.items()})[0]
+                    nxt[k][i] = info["terminal_observation"][k]
         self.raw_next = nxt
         self.raw_obs = _copy(obs, self.raw_keys)
-        return self.convert(obs), reward, done, infos
+        return self.converted(obs, reward, done, infos)
 
 
 class OnlineStateNet(BaseCallback):
@@ -171,7 +156,7 @@ class OnlineStateNet(BaseCallback):
     # ---- one update ------------------------------------------------------------------------------------
     def update(self, episode: int, pos: int) -> None:
         """Retrain the encoder on the latest ``memory`` transitions and re-encode what the agent holds."""
-        w, buf = self.wrapper, self.model.replay_buffer
+        w = self.wrapper
         slots = self.stored(pos)
         slots = slots[max(0, len(slots) - max(1, self.memory // w.num_envs)):]
         data = self.transitions(slots)
@@ -183,11 +168,10 @@ class OnlineStateNet(BaseCallback):
         model, history = train_srl(data, w.venv.observation_space, self.model.action_space, cfg, init=w.encoder)
         shift = scale = None
         if self.standardize:                                # the agent sees the new state standardised over its data
-            from priorlib.srl.trainer import encode
-            states = encode(model.encoder, {k: data.obs[k] for k in model.encoder.keys})
+            states = encode(model.encoder, data.obs)
             shift, scale = states.mean(axis=0), np.maximum(states.std(axis=0), 1e-6)
         w.set_encoder(model.encoder, shift, scale)
-        self.reencode(pos)
+        self.reencode()
         self.updates.append({"episode": int(episode), "transitions": len(data), "skipped": False,
                              "final_loss": float(history["total"][-1]), "step": int(self.num_timesteps)})
 
@@ -198,7 +182,7 @@ class OnlineStateNet(BaseCallback):
                               for i in range(0, n, 4096)])
         return out.reshape(len(slots), self.wrapper.num_envs, -1)
 
-    def reencode(self, pos: int) -> None:
+    def reencode(self) -> None:
         """Every stored observation, the agent's last observation and this step's new observation (and terminal
         observations) through the current encoder."""
         buf, w = self.model.replay_buffer, self.wrapper
@@ -206,9 +190,8 @@ class OnlineStateNet(BaseCallback):
         if len(slots):
             buf.observations[slots] = self._convert(self._raw, slots).astype(buf.observations.dtype)
             buf.next_observations[slots] = self._convert(self._raw_next, slots).astype(buf.next_observations.dtype)
-        with th.no_grad():
-            self.model._last_obs[...] = w.convert(w.raw_prev)       # the obs of the transition being stored
-            self.locals["new_obs"][...] = w.convert(w.raw_obs)      # what the agent sees next
+        self.model._last_obs[...] = w.convert(w.raw_prev)           # the obs of the transition being stored
+        self.locals["new_obs"][...] = w.convert(w.raw_obs)          # what the agent sees next
         for i, info in enumerate(self.locals["infos"]):
             if "terminal_observation" in info:
                 info["terminal_observation"] = w.convert({k: v[i:i + 1] for k, v in w.raw_next.items()})[0]

@@ -15,6 +15,18 @@ from priorlib.envs.vec import BoxEntries, DictToVectorVecEnv
 from priorlib.srl.encoders import FusionEncoder
 
 
+def state_scaling(state_dim: int, shift: np.ndarray | None, scale: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """(shift, scale) float32 vectors of a learned state read as (φ(o) − shift) / scale (identity when None);
+    ValueError for a wrong size or a scale that is not positive."""
+    sh = np.zeros(state_dim, np.float32) if shift is None else np.asarray(shift, np.float32).reshape(-1)
+    sc = np.ones(state_dim, np.float32) if scale is None else np.asarray(scale, np.float32).reshape(-1)
+    if sh.shape != (state_dim,) or sc.shape != (state_dim,):
+        raise ValueError(f"shift and scale need {state_dim} entries, got {sh.shape} and {sc.shape}")
+    if not np.all(sc > 0):
+        raise ValueError(f"scale must be > 0, got {sc}")
+    return sh, sc
+
+
 def frozen(encoder: FusionEncoder, space: spaces.Space, extra_keys: Sequence[str], wrapper: str) -> FusionEncoder:
     """``encoder`` in eval mode with its parameters frozen, after checking that ``space`` is a Dict holding its
     keys and ``extra_keys`` (ValueError names what is missing)."""
@@ -31,12 +43,16 @@ def frozen(encoder: FusionEncoder, space: spaces.Space, extra_keys: Sequence[str
 
 class FrozenEncoderObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     """Replace the Dict observation by the encoder's state, optionally followed by raw entries (e.g. chapter 5's
-    target (x, y) and previous action): a float32 Box of size state_dim + Σ extras."""
+    target (x, y) and previous action): a float32 Box of size state_dim + Σ extras. The state is
+    (φ(o) − shift) / scale (:func:`state_scaling`; the identity by default)."""
 
-    def __init__(self, env: gym.Env, encoder: FusionEncoder, extra_keys: Sequence[str] = ()):
-        gym.utils.RecordConstructorArgs.__init__(self, encoder=encoder, extra_keys=tuple(extra_keys))
+    def __init__(self, env: gym.Env, encoder: FusionEncoder, extra_keys: Sequence[str] = (),
+                 shift: np.ndarray | None = None, scale: np.ndarray | None = None):
+        gym.utils.RecordConstructorArgs.__init__(self, encoder=encoder, extra_keys=tuple(extra_keys), shift=shift,
+                                                 scale=scale)
         gym.ObservationWrapper.__init__(self, env)
         self.encoder = frozen(encoder, env.observation_space, extra_keys, "FrozenEncoderObs")
+        self.shift, self.scale = state_scaling(encoder.state_dim, shift, scale)
         self.extra_keys = tuple(extra_keys)
         lows = [np.full(encoder.state_dim, -np.inf, np.float32)]
         highs = [np.full(encoder.state_dim, np.inf, np.float32)]
@@ -49,7 +65,7 @@ class FrozenEncoderObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     def observation(self, observation):
         with th.no_grad():
             s = self.encoder({k: th.as_tensor(np.asarray(observation[k])[None]) for k in self.encoder.keys})[0].numpy()
-        parts = [s.astype(np.float32)] + [np.asarray(observation[k], np.float32).ravel() for k in self.extra_keys]
+        parts = [(s.astype(np.float32) - self.shift) / self.scale] + [np.asarray(observation[k], np.float32).ravel() for k in self.extra_keys]
         return np.concatenate(parts)
 
 
@@ -57,11 +73,14 @@ class FrozenEncoderVecObs(DictToVectorVecEnv):
     """:class:`FrozenEncoderObs` for a VecEnv with Dict observations (e.g. ``BatchedNavVecEnv``): one encoder
     forward for all envs per step; the ``terminal_observation`` of a finished episode is encoded too.
 
-    ``extra_keys`` follow the state raw, or scaled from their Box bounds to [-1, 1] with ``scale_extras``."""
+    ``extra_keys`` follow the state raw, or scaled from their Box bounds to [-1, 1] with ``scale_extras``; the state
+    is (φ(o) − shift) / scale as in :class:`FrozenEncoderObs`."""
 
-    def __init__(self, venv: VecEnv, encoder: FusionEncoder, extra_keys: Sequence[str] = (), scale_extras: bool = False):
+    def __init__(self, venv: VecEnv, encoder: FusionEncoder, extra_keys: Sequence[str] = (), scale_extras: bool = False,
+                 shift: np.ndarray | None = None, scale: np.ndarray | None = None):
         space = venv.observation_space
         self.encoder = frozen(encoder, space, extra_keys, "FrozenEncoderVecObs")
+        self.shift, self.scale = state_scaling(encoder.state_dim, shift, scale)
         self.extra_keys = tuple(extra_keys)
         self.extras = BoxEntries(space, self.extra_keys, scale_extras)
         inf = np.full(encoder.state_dim, np.inf, np.float32)
@@ -71,4 +90,11 @@ class FrozenEncoderVecObs(DictToVectorVecEnv):
         """(n, state_dim + Σ extras) float32 for a batch of Dict observations."""
         with th.no_grad():
             s = self.encoder({k: th.as_tensor(np.asarray(obs[k])) for k in self.encoder.keys}).numpy()
-        return np.concatenate([s.astype(np.float32), self.extras(obs, len(s))], axis=1)
+        return np.concatenate([(s.astype(np.float32) - self.shift) / self.scale, self.extras(obs, len(s))], axis=1)
+
+    def single_env(self, env: gym.Env) -> FrozenEncoderObs:
+        """``env`` (one Gymnasium env with the same Dict observations) seen exactly as this wrapper sees its envs:
+        the same encoder, scaling and extras (e.g. to run a policy trained here in another simulator)."""
+        if self.extras.scale:
+            raise ValueError("single_env supports raw extras only (scale_extras=False)")
+        return FrozenEncoderObs(env, self.encoder, self.extra_keys, self.shift, self.scale)

@@ -101,3 +101,18 @@ def test_the_agent_sees_each_new_state_standardised_over_its_training_data():
         wrapper.set_encoder(wrapper.encoder, np.zeros(4), np.zeros(4))
     unscaled = OnlineStateNet(wrapper, cb.cfg, update_episodes=(6,), standardize=False)
     assert not unscaled.standardize
+
+
+def test_one_env_sees_the_state_the_batched_wrapper_gives_after_an_update():
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401
+    wrapper, cb, model, _ = _setup(episodes=(6,))
+    model.learn(200, callback=cb)
+    assert not np.allclose(wrapper.scale, 1.0)              # the update standardised the state
+    env = gym.make("priorlib/NavDiscrete-v0", map="ch4_env1", map_starts=True, map_target_ids=(0,), camera=True,
+                   lidar_beams=40, obs_keys=KEYS + ("target",), max_steps=15, visible_target=False)
+    single = wrapper.single_env(env)
+    raw, _ = env.reset(seed=3)
+    np.testing.assert_allclose(single.observation(raw), wrapper.convert({k: raw[k][None] for k in raw})[0],
+                               rtol=1e-5, atol=1e-5)
