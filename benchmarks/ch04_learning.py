@@ -1,0 +1,60 @@
+"""Chapter 4's learning probe: one DQN condition of ``priorlib.experiments.ch04`` trained for N episodes at the
+``default`` profile (optionally overridden), printing one JSON line: wall time, env steps, the success and crash
+ratio per 100 episodes, the State-Net updates and the spread of the states the agent stored.
+
+This is how the default's budgets and the standardised learned state were chosen (seed 0, before the first
+default run): ``python benchmarks/ch04_learning.py srl_fusion 700`` (standardised: success 0.2, 0.6, 0.41, 0.76,
+0.66 per 100 episodes from episode 200) and ``python benchmarks/ch04_learning.py true_pose 600``.
+
+    python benchmarks/ch04_learning.py CONDITION EPISODES [--seed S] [--set '{"srl_update_episodes": [50, 100]}']
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+
+import numpy as np
+import torch as th
+
+from priorlib.agents.training import EpisodeLogger, StopAfterEpisodes
+from priorlib.experiments import ch04
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("condition", choices=sorted(ch04.CONDITION_SPECS))
+    ap.add_argument("episodes", type=int)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--set", default="{}", help="profile fields to override, as JSON")
+    args = ap.parse_args()
+    overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.set).items()}
+    prof = replace(ch04.PROFILES["default"], **overrides)
+    th.set_num_threads(1)
+    model, env, callbacks = ch04.build_learner(prof, ch04.CONDITION_SPECS[args.condition], args.seed)
+    log = EpisodeLogger()
+    t0 = time.perf_counter()
+    model.learn(args.episodes * prof.max_steps + prof.n_envs,
+                callback=[log, *callbacks, StopAfterEpisodes(args.episodes)])
+    wall = time.perf_counter() - t0
+    o = log.arrays()["outcomes"]
+    buf = model.replay_buffer
+    out = {"benchmark": "ch04_learning", "condition": args.condition, "seed": args.seed, "overrides": overrides,
+           "wall_s": round(wall, 1), "env_steps": int(model.num_timesteps), "episodes": int(len(o)),
+           "success_per_100": [round(float(np.mean(o[k:k + 100] == 0)), 2) for k in range(0, len(o), 100)],
+           "crash_per_100": [round(float(np.mean(o[k:k + 100] == 1)), 2) for k in range(0, len(o), 100)],
+           "srl_updates": [(u["episode"], u["transitions"], u.get("skipped")) for u in
+                           (callbacks[0].updates if callbacks else [])]}
+    if not isinstance(buf.observations, dict):
+        n = buf.buffer_size if buf.full else buf.pos
+        states = buf.observations[:n].reshape(-1, buf.observations.shape[-1])
+        out["stored_state_mean"] = np.round(states.mean(0), 3).tolist()
+        out["stored_state_std"] = np.round(states.std(0), 3).tolist()
+    env.close()
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
