@@ -50,6 +50,7 @@ NEW_PRIORS = dict(SRL_PRESETS["reward_priors"])
 ORIGINAL_PRIORS = {"temporal": 1.0, "causality": 1.0, "proportionality": 5.0, "repeatability": 5.0}
 L2 = 3e-3
 STATE_DIM = 10
+DQN_GAMMA = 0.99
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,7 @@ def dqn_config(prof: Ch04Profile, condition: Condition):
     if condition.kind == "end_to_end":
         kw = dict(features_extractor="state_net", features_kwargs={"state_dim": condition.state_dim,
                                                                     "obs_keys": condition.sensors})
-    return AgentConfig("dqn", net_arch=(64, 64), learning_rate=1e-3, gamma=0.99, batch_size=64, buffer_size=50_000,
+    return AgentConfig("dqn", net_arch=(64, 64), learning_rate=1e-3, gamma=DQN_GAMMA, batch_size=64, buffer_size=50_000,
                        learning_starts=1000, target_update_interval=1000, replay_ratio=prof.replay_ratio,
                        exploration_fraction=1e-6, exploration_final_eps=0.1,
                        extra={"exploration_initial_eps": 0.1}, **kw)
@@ -774,7 +775,8 @@ def claim_transfer(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
                   safe >= int(np.ceil(0.8 * n)),
               f"twin, lights off then on: {off['reached']} of {n} reach (>= {need})": off["reached"] >= need}
     ours = {"2-D world": flat, "pybullet twin": twin, "seed": seed,
-            "training final success": m["final_success_ratio"]}
+            "training final success": m["final_success_ratio"],
+            "Env-4 incentives (Eq. 4.6)": reward_incentives(prof, "ch4_env4")}
     return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre)
 
 
@@ -934,14 +936,16 @@ def full_estimate(rl: ExperimentRecord, prof: Ch04Profile, full: Ch04Profile | N
             "hours_on_24_cores": seconds / 3600 / 24, "mean_episode_steps": length, "rates": dict(FULL_RATES)}
 
 
-def reward_incentives(prof: Ch04Profile) -> dict[str, float]:
-    """Returns of three ways to end an Env-1 episode under Eq. 4.6 with the chapter's constants (no discount): reach
-    the target along the straight line at full speed (after turning to face it), crash at once, or stay at the start
-    until the step limit. A learner that cannot find the target does better crashing than wandering."""
+def reward_incentives(prof: Ch04Profile, map_name: str = "ch4_env1", gamma: float = DQN_GAMMA) -> dict[str, float]:
+    """Returns of three ways to end an episode on ``map_name``'s task under Eq. 4.6 with the chapter's constants,
+    undiscounted and discounted by DQN's γ: reach the target along the straight line at full speed (after turning to
+    face it; obstacles ignored, so an upper bound), crash at once, or stay at the start until the step limit. A
+    learner that cannot find the target does better crashing than wandering; where even the straight-line reach
+    pays less than crashing at once (Env-4's 4.6 m), the constants make crashing the optimal policy."""
     from priorlib.envs.maps import load_map
     from priorlib.envs.robots import robot_profile
 
-    spec, robot = load_map("ch4_env1"), robot_profile(TASK["robot"])
+    spec, robot = load_map(map_name), robot_profile(TASK["robot"])
     start, target = np.asarray(spec.starts[0], float), np.asarray(spec.targets[TARGET_ID], float)
     d0 = float(np.hypot(*(target - start[:2])))
     eta, dt = REWARD_DISTANCE["eta"], 0.1
@@ -949,7 +953,13 @@ def reward_incentives(prof: Ch04Profile) -> dict[str, float]:
     bearing = np.arctan2(*(target - start[:2])[::-1]) - start[2]
     turns = int(np.ceil(abs((bearing + np.pi) % (2 * np.pi) - np.pi) / (robot.w_max * dt)))
     d = np.arange(d0 - robot.v_max * dt, TASK["d_min"], -robot.v_max * dt)
-    reach = turns * shaping(d0) + float(np.sum(shaping(d))) + REWARD_DISTANCE["r_reached"]
-    return {"start distance (m)": round(d0, 2), "reach along the straight line": round(float(reach), 1),
-            "steps to reach": turns + len(d) + 1, "crash at once": float(REWARD_DISTANCE["r_crashed"]),
-            f"stay until the {prof.max_steps}-step limit": round(float(prof.max_steps * shaping(d0)), 1)}
+    path = np.concatenate([np.full(turns, shaping(d0)), shaping(d)])       # the shaping paid on the way
+    steps = len(path) + 1
+    reach = float(np.sum(path)) + REWARD_DISTANCE["r_reached"]
+    reach_g = float(np.sum(path * gamma ** np.arange(len(path)))) + gamma ** len(path) * REWARD_DISTANCE["r_reached"]
+    stay_g = float(shaping(d0) * np.sum(gamma ** np.arange(prof.max_steps)))
+    return {"map": map_name, "start distance (m)": round(d0, 2), "reach along the straight line": round(reach, 1),
+            "steps to reach": steps, "crash at once": float(REWARD_DISTANCE["r_crashed"]),
+            f"stay until the {prof.max_steps}-step limit": round(float(prof.max_steps * shaping(d0)), 1),
+            f"reach, discounted (γ {gamma})": round(reach_g, 1),
+            f"stay, discounted (γ {gamma})": round(stay_g, 1)}

@@ -23,10 +23,10 @@ def test_profiles_refuse_unknown_conditions_and_need_the_main_run():
     with pytest.raises(ValueError, match="episodes must be >= 1"):
         ch04.make_profile("smoke", episodes=0)
     d = ch04.PROFILES["default"]
-    assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 600
+    assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 500
     assert d.seeds_of("end_to_end") == (0,) and d.seeds_of("srl_fusion") == (0, 1, 2)
     assert d.seeds_of("srl_dim100") == (0, 1) and ch04.dim_seeds(d) == (0, 1)
-    assert ch04.make_profile("default", episodes=500).episodes_of("srl_camera") == 500   # never above the main
+    assert ch04.make_profile("default", episodes=400).episodes_of("srl_camera") == 400   # never above the main
 
 
 def test_windowed_ratios_and_episodes_to_a_threshold():
@@ -131,6 +131,20 @@ def test_what_eq_4_6_pays_for_each_ending():
     # 45° of turning at 1.82 rad/s x 0.1 s (5 steps), then 2.3 m at 2.6 cm per step (89 steps)
     assert inc["steps to reach"] == 94
     assert inc["reach along the straight line"] > 0 > inc["crash at once"] > inc["stay until the 400-step limit"]
+    # with γ = 1 the discounted returns are the undiscounted ones
+    flat = ch04.reward_incentives(ch04.PROFILES["default"], gamma=1.0)
+    assert flat["reach, discounted (γ 1.0)"] == pytest.approx(inc["reach along the straight line"], abs=0.1)
+    assert flat["stay, discounted (γ 1.0)"] == pytest.approx(inc["stay until the 400-step limit"], abs=0.1)
+    # discounting: a constant shaping c for 400 steps pays c (1 − γ^400) / (1 − γ)
+    c = 1 - np.exp(0.18 * d0)
+    assert inc["stay, discounted (γ 0.99)"] == pytest.approx(c * (1 - 0.99 ** 400) / 0.01, abs=0.1)
+
+
+def test_env4s_constants_make_crashing_at_once_beat_even_the_straight_line_reach():
+    inc = ch04.reward_incentives(ch04.PROFILES["default"], "ch4_env4")
+    assert inc["start distance (m)"] == pytest.approx(4.6, abs=0.01)  # (0.7, 0.7) to (5.3, 0.7), facing it
+    assert inc["steps to reach"] == 166                                 # 4.3 m at 2.6 cm per step, no turn
+    assert inc["stay, discounted (γ 0.99)"] < inc["reach, discounted (γ 0.99)"] < inc["crash at once"]
 
 
 def test_full_estimate_scales_measured_episode_lengths_by_the_one_robot_rates(tmp_path):
