@@ -7,6 +7,12 @@ default run): ``python benchmarks/ch04_learning.py srl_fusion 700`` (standardise
 0.66 per 100 episodes from episode 200) and ``python benchmarks/ch04_learning.py true_pose 600``.
 
     python benchmarks/ch04_learning.py CONDITION EPISODES [--seed S] [--set '{"srl_update_episodes": [50, 100]}']
+        [--map ch4_env4]
+
+``--map`` runs the condition on another map's task (its start, its target 1). Env-4, after the default run's
+transfer policy learned nothing: ``python benchmarks/ch04_learning.py true_pose 800 --map ch4_env4`` (seeds 0 and 1,
+at 9a3e7ff: success 0.00 and at most 0.04 per 100 episodes, crash ratio 0.86-1.0: even DQN on the true pose does
+not learn that task; ``ch04.reward_incentives(prof, "ch4_env4")`` says why).
 """
 
 from __future__ import annotations
@@ -29,11 +35,18 @@ def main() -> None:
     ap.add_argument("episodes", type=int)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--set", default="{}", help="profile fields to override, as JSON")
+    ap.add_argument("--map", default=None, help="run the condition on this map's task instead of its own")
     args = ap.parse_args()
     overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.set).items()}
     prof = replace(ch04.PROFILES["default"], **overrides)
     th.set_num_threads(1)
-    model, env, callbacks = ch04.build_learner(prof, ch04.CONDITION_SPECS[args.condition], args.seed)
+    cond = ch04.CONDITION_SPECS[args.condition]
+    if args.map is not None:
+        from priorlib.envs.maps import available_maps
+        if args.map not in available_maps():
+            ap.error(f"unknown map {args.map!r}; available: {', '.join(available_maps())}")
+        cond = replace(cond, map=args.map)
+    model, env, callbacks = ch04.build_learner(prof, cond, args.seed)
     log = EpisodeLogger()
     t0 = time.perf_counter()
     model.learn(args.episodes * prof.max_steps + prof.n_envs,
@@ -41,7 +54,8 @@ def main() -> None:
     wall = time.perf_counter() - t0
     o = log.arrays()["outcomes"]
     buf = model.replay_buffer
-    out = {"benchmark": "ch04_learning", "condition": args.condition, "seed": args.seed, "overrides": overrides,
+    out = {"benchmark": "ch04_learning", "condition": args.condition, "map": cond.map, "seed": args.seed,
+           "overrides": overrides,
            "wall_s": round(wall, 1), "env_steps": int(model.num_timesteps), "episodes": int(len(o)),
            "success_per_100": [round(float(np.mean(o[k:k + 100] == 0)), 2) for k in range(0, len(o), 100)],
            "crash_per_100": [round(float(np.mean(o[k:k + 100] == 1)), 2) for k in range(0, len(o), 100)],
