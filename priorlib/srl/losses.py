@@ -14,6 +14,13 @@ Chapter 4's reward-shaped priors (Eqs 4.2–4.4) keep the same four formulas and
 action condition is dropped, proportionality and repeatability pair transitions whose reward *changes*
 Δr_t = r_{t+1} − r_t are similar (:func:`reward_change`, ``|Δr_t1 − Δr_t2| < ε_Δr``), and causality pairs
 transitions whose rewards differ (``|r_t1 − r_t2| > ε_r``); :func:`threshold_pairs` draws both.
+
+Chapter 5's priors for continuous actions (Eqs 5.1–5.4) pair transitions at random and weight each term by an
+action kernel instead of selecting pairs: temporal coherence by e^{−α‖a_t‖} (:func:`kernel_temporal_coherence`, the
+weight inside the square as printed), proportionality, repeatability and causality by
+k_β(a_t1, a_t2) = e^{−β‖a_t1 − a_t2‖²} (:func:`action_kernel`); :func:`random_pairs` draws the pairs. Chapter 5's
+adaptation of [63] keeps the pair rules but calls two continuous actions the same when ``‖a_t1 − a_t2‖ < ε_a``
+(:func:`similar_action_pairs`, every pair of a batch compared, not a grid of bins).
 """
 
 from __future__ import annotations
@@ -106,6 +113,75 @@ def threshold_pairs(values: np.ndarray, n: int, rng: np.random.Generator, thresh
         j = order[np.where(k < below, k, above + (k - below))]
         ok = (i != j) & (np.abs(v[i] - v[j]) > threshold)
     return np.column_stack([i[ok], j[ok]])[:n].astype(np.int64)
+
+
+def random_pairs(size: int, n: int, rng: np.random.Generator) -> np.ndarray:
+    """n index pairs (i, j), i ≠ j, drawn uniformly from ``size`` samples (chapter 5: two independent random draws,
+    no selection; the action kernels weight them)."""
+    if size < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    i = rng.integers(0, size, n)
+    j = (i + rng.integers(1, size, n)) % size              # uniform over the other size − 1 samples
+    return np.column_stack([i, j]).astype(np.int64)
+
+
+def similar_action_pairs(actions: np.ndarray, n: int, rng: np.random.Generator, tolerance: float,
+                         rewards: np.ndarray | None = None, reward_difference: float = 0.0) -> np.ndarray:
+    """Up to n pairs (i, j), i ≠ j, of continuous actions with ``‖a_i − a_j‖ < tolerance`` (chapter 5's adaptation of
+    [63]'s "same action"); with ``rewards``, also ``|r_i − r_j| > reward_difference`` (its causality pairs).
+
+    Every pair of the batch is compared (n² distances; meant for batches of a few hundred), and n are drawn
+    uniformly from the valid ones, so no pair across a bin edge is missed."""
+    if not tolerance > 0:
+        raise ValueError(f"tolerance must be > 0, got {tolerance}")
+    a = np.asarray(actions, dtype=float).reshape(len(actions), -1)
+    ok = ((a[:, None, :] - a[None, :, :]) ** 2).sum(-1) < tolerance ** 2
+    np.fill_diagonal(ok, False)
+    if rewards is not None:
+        r = np.asarray(rewards, dtype=float).reshape(-1)
+        diff = np.abs(r[:, None] - r[None, :])
+        ok &= (diff > reward_difference) if reward_difference > 0 else (diff != 0)
+    i, j = np.nonzero(ok)
+    if len(i) > n:
+        keep = rng.choice(len(i), n, replace=False)
+        i, j = i[keep], j[keep]
+    return np.column_stack([i, j]).astype(np.int64)
+
+
+def action_kernel(a: th.Tensor, pairs: th.Tensor, beta: float) -> th.Tensor:
+    """k_β = exp(−β ‖a_t1 − a_t2‖²) per pair (Eqs 5.2–5.4)."""
+    a = a.float().reshape(len(a), -1)
+    return th.exp(-beta * ((a[pairs[:, 0]] - a[pairs[:, 1]]) ** 2).sum(dim=1))
+
+
+def kernel_temporal_coherence(s: th.Tensor, s_next: th.Tensor, a: th.Tensor, alpha: float) -> th.Tensor:
+    """Eq. 5.1 as printed: mean (‖Δŝ_t‖ e^{−α‖a_t‖})² (a large action lets the state move further)."""
+    w = th.exp(-alpha * a.float().reshape(len(a), -1).norm(dim=1))
+    return (((s_next - s) ** 2).sum(dim=1) * w ** 2).mean()
+
+
+def kernel_proportionality(s: th.Tensor, s_next: th.Tensor, a: th.Tensor, pairs: th.Tensor, beta: float) -> th.Tensor:
+    """Eq. 5.2: mean (‖Δŝ_t2‖ − ‖Δŝ_t1‖)² k_β over random pairs."""
+    if len(pairs) == 0:
+        return s.new_zeros(())
+    n = (s_next - s).norm(dim=1)
+    return ((n[pairs[:, 1]] - n[pairs[:, 0]]) ** 2 * action_kernel(a, pairs, beta)).mean()
+
+
+def kernel_repeatability(s: th.Tensor, s_next: th.Tensor, a: th.Tensor, pairs: th.Tensor, beta: float) -> th.Tensor:
+    """Eq. 5.3: mean ‖Δŝ_t2 − Δŝ_t1‖² e^{−‖ŝ_t2 − ŝ_t1‖²} k_β over random pairs."""
+    if len(pairs) == 0:
+        return s.new_zeros(())
+    ds = s_next - s
+    near = th.exp(-((s[pairs[:, 1]] - s[pairs[:, 0]]) ** 2).sum(dim=1))
+    return (((ds[pairs[:, 1]] - ds[pairs[:, 0]]) ** 2).sum(dim=1) * near * action_kernel(a, pairs, beta)).mean()
+
+
+def kernel_causality(s: th.Tensor, a: th.Tensor, pairs: th.Tensor, beta: float) -> th.Tensor:
+    """Eq. 5.4: mean e^{−‖ŝ_t2 − ŝ_t1‖²} k_β over random pairs (pushes apart states reached by similar actions)."""
+    if len(pairs) == 0:
+        return s.new_zeros(())
+    return (th.exp(-((s[pairs[:, 1]] - s[pairs[:, 0]]) ** 2).sum(dim=1)) * action_kernel(a, pairs, beta)).mean()
 
 
 def temporal_coherence(s: th.Tensor, s_next: th.Tensor) -> th.Tensor:

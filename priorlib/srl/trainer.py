@@ -4,8 +4,11 @@
 presets are ``ae`` (reconstruction), ``mdp`` (forward + inverse + reward models), ``priors``
 (temporal coherence + causality + proportionality + repeatability, Jonschkowski & Brock's pairs by
 action) and ``reward_priors`` (chapter 4, Eq. 4.5: the same four terms weighted 3, 15, 15, 15, with
-pairs by reward, see :mod:`priorlib.srl.losses`). ``SRLConfig.pairing`` says how prior pairs are drawn
-("action" or "reward"; by default the method's). L2 regularisation is the optimiser's weight decay
+pairs by reward, see :mod:`priorlib.srl.losses`) and ``action_priors`` (chapter 5, Eq. 5.5: the four terms weighted
+1, 1, 1, 2 with random pairs weighted by action kernels, Eqs 5.1–5.4). ``SRLConfig.pairing`` says how prior pairs are
+drawn ("action": equal actions, continuous ones binned by ``action_tolerance``; "action_distance": continuous
+actions closer than ``action_similarity``, chapter 5's adaptation of [63]; "reward"; "kernel": random pairs, each
+term weighted by e^{−α‖a‖} or e^{−β‖a1 − a2‖²}; by default the method's). L2 regularisation is the optimiser's weight decay
 (Eq. 4.5's ω5 L_reg). Training is seeded and single-threaded.
 """
 
@@ -30,10 +33,11 @@ PRESETS: dict[str, dict[str, float]] = {
     "mdp": {"forward": 1.0, "inverse": 1.0, "reward": 1.0},
     "priors": {"temporal": 1.0, "causality": 1.0, "proportionality": 1.0, "repeatability": 1.0},
     "reward_priors": {"temporal": 3.0, "proportionality": 15.0, "causality": 15.0, "repeatability": 15.0},
+    "action_priors": {"temporal": 1.0, "proportionality": 1.0, "repeatability": 1.0, "causality": 2.0},
 }
-PAIRINGS = ("action", "reward")
+PAIRINGS = ("action", "action_distance", "reward", "kernel")
 #: The pairing a preset implies when ``SRLConfig.pairing`` is not given.
-METHOD_PAIRING = {"reward_priors": "reward"}
+METHOD_PAIRING = {"reward_priors": "reward", "action_priors": "kernel"}
 
 
 @dataclass(frozen=True)
@@ -51,10 +55,13 @@ class SRLConfig:
     l2: float = 1e-4
     pairs_per_batch: int = 256
     action_tolerance: float = 0.1      # continuous actions closer than this in every component count as equal
-    pairing: str | None = None         # "action" (Jonschkowski & Brock) or "reward" (Eqs 4.2-4.4); None: the method's
+    pairing: str | None = None         # "action", "action_distance", "reward" or "kernel" (see above); None: the method's
     reward_change_tolerance: float = 0.05   # reward pairing: |Δr_t1 − Δr_t2| below this counts as "Δr_t1 ∼ Δr_t2"
     reward_difference: float | None = None  # causality: |r_t1 − r_t2| above this counts as "r_t1 ≠ r_t2";
     #                                         None: 0 for action pairing (any difference), 0.5 for reward pairing
+    action_similarity: float = 0.05    # action_distance pairing: ‖a_t1 − a_t2‖ below this counts as the same action
+    alpha: float = 2.0                 # kernel pairing: temporal coherence weighted by e^{−α‖a_t‖} (Eq. 5.1)
+    beta: float = 10.0                 # kernel pairing: pair terms weighted by e^{−β‖a_t1 − a_t2‖²} (Eqs 5.2–5.4)
     seed: int = 0
 
     def __post_init__(self):
@@ -74,6 +81,10 @@ class SRLConfig:
             raise ValueError(f"reward_change_tolerance must be > 0, got {self.reward_change_tolerance}")
         if self.reward_difference is not None and not self.reward_difference >= 0:
             raise ValueError(f"reward_difference must be >= 0, got {self.reward_difference}")
+        if not self.action_similarity > 0:
+            raise ValueError(f"action_similarity must be > 0, got {self.action_similarity}")
+        if not (self.alpha >= 0 and self.beta >= 0):
+            raise ValueError(f"alpha and beta must be >= 0, got {self.alpha}, {self.beta}")
 
     @property
     def pairs_by(self) -> str:
@@ -154,6 +165,17 @@ class SRLModel(nn.Module):
                                              self.discrete)
         if "reward" in w:
             out["reward"] = L.reward_model(r, self.reward_model(th.cat([s, ai], dim=1)))
+        if self.cfg.pairs_by == "kernel":              # chapter 5: random pairs weighted by action kernels
+            alpha, beta = self.cfg.alpha, self.cfg.beta
+            if "temporal" in w:
+                out["temporal"] = L.kernel_temporal_coherence(s, s2, ai, alpha)
+            if "causality" in w:
+                out["causality"] = L.kernel_causality(s, ai, pairs["causality"], beta)
+            if "proportionality" in w:
+                out["proportionality"] = L.kernel_proportionality(s, s2, ai, pairs["similar"], beta)
+            if "repeatability" in w:
+                out["repeatability"] = L.kernel_repeatability(s, s2, ai, pairs["similar"], beta)
+            return out
         if "temporal" in w:
             out["temporal"] = L.temporal_coherence(s, s2)
         if "causality" in w:
@@ -172,16 +194,27 @@ def _batch(data: Transitions, idx: np.ndarray, keys: tuple[str, ...]):
 
 
 def prior_pairs(cfg: SRLConfig, groups: np.ndarray, rewards: np.ndarray, reward_change: np.ndarray | None,
-                rng: np.random.Generator) -> dict[str, th.Tensor]:
+                rng: np.random.Generator, actions: np.ndarray | None = None) -> dict[str, th.Tensor]:
     """One batch's prior pairs: "similar" (proportionality, repeatability) and "causality".
 
-    Action pairing: the same action, and causality also different rewards. Reward pairing (Eqs 4.2–4.4): similar
-    reward changes, and different rewards, whatever the actions."""
+    Action pairing: the same action, and causality also different rewards. Action-distance pairing: the same with
+    "same" meaning ``‖a_t1 − a_t2‖ < action_similarity`` (needs ``actions``). Reward pairing (Eqs 4.2–4.4): similar
+    reward changes, and different rewards, whatever the actions. Kernel pairing (Eqs 5.2–5.4): one set of random
+    pairs for every term."""
     n, eps_r = cfg.pairs_per_batch, cfg.causality_threshold
     if cfg.pairs_by == "action":
         return {"similar": th.as_tensor(L.sample_pairs(groups, rewards, n, rng)),
                 "causality": th.as_tensor(L.sample_pairs(groups, rewards, n, rng, different_reward=True,
                                                          reward_difference=eps_r))}
+    if cfg.pairs_by in ("action_distance", "kernel") and actions is None:
+        raise ValueError(f"{cfg.pairs_by} pairing needs the batch's actions")
+    if cfg.pairs_by == "action_distance":
+        eps_a = cfg.action_similarity
+        return {"similar": th.as_tensor(L.similar_action_pairs(actions, n, rng, eps_a)),
+                "causality": th.as_tensor(L.similar_action_pairs(actions, n, rng, eps_a, rewards, eps_r))}
+    if cfg.pairs_by == "kernel":
+        pairs = th.as_tensor(L.random_pairs(len(actions), n, rng))
+        return {"similar": pairs, "causality": pairs}
     return {"similar": th.as_tensor(L.threshold_pairs(reward_change, n, rng, cfg.reward_change_tolerance, similar=True)),
             "causality": th.as_tensor(L.threshold_pairs(rewards, n, rng, eps_r, similar=False))}
 
@@ -192,6 +225,8 @@ def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Sp
     returns it and the per-epoch mean of each loss (and the total)."""
     if len(data) < cfg.batch_size:
         raise ValueError(f"dataset of {len(data)} transitions is smaller than batch_size {cfg.batch_size}")
+    if cfg.pairs_by in ("kernel", "action_distance") and not isinstance(action_space, spaces.Box):
+        raise ValueError(f"{cfg.pairs_by} pairing is for continuous (Box) actions, got {action_space}")
     th.manual_seed(cfg.seed)
     th.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
@@ -211,7 +246,7 @@ def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Sp
             idx = order[start:start + cfg.batch_size]
             o, o2, a, r = _batch(data, idx, model.encoder.keys)
             pairs = prior_pairs(cfg, groups[idx], data.rewards[idx],
-                                None if reward_change is None else reward_change[idx], rng)
+                                None if reward_change is None else reward_change[idx], rng, actions=data.actions[idx])
             parts = model.losses(o, o2, a, r, pairs)
             total = sum(weights[k] * v for k, v in parts.items())
             opt.zero_grad()
