@@ -37,6 +37,7 @@ class BulletWorld:
         self.spec, self.robot, self.n, self.cfg = spec, robot, 1, cfg
         self.wheel_friction = wheel_friction
         self.moving_obstacle = bool(getattr(cfg, "moving_obstacle", False))
+        self.appears_at = getattr(cfg, "obstacle_on_path_at", None)   # None: the box moves from the episode's start
         self.substeps = int(round(CONTROL_DT / PHYSICS_DT))
         self.cid = pb.connect(pb.DIRECT)
         self._build()
@@ -58,6 +59,8 @@ class BulletWorld:
         self._moving: int | None = None
         self._moving_ab = np.zeros(4)
         self._moving_t = 0
+        self._moving_on = False          # the box is in the room and moving
+        self.moving_placed: np.ndarray | None = None   # where it appeared across the path (its two end points)
         if self.moving_obstacle:
             hx, hy, hz = (s / 2 for s in MOVING_OBSTACLE_SIZE)
             col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[hx, hy, hz], physicsClientId=c)
@@ -166,6 +169,13 @@ class BulletWorld:
         """New path for the moving obstacle (two free points away from ``keep_clear`` (x, y) points)."""
         if self._moving is None:
             return
+        self.moving_placed = None
+        if self.appears_at is not None:                  # parked outside the room until it appears on the path
+            self._moving_on = False
+            pb.resetBasePositionAndOrientation(self._moving, [-10, -10, MOVING_OBSTACLE_SIZE[2] / 2], [0, 0, 0, 1],
+                                               physicsClientId=self.cid)
+            return
+        self._moving_on = True
         for _ in range(100):
             ab = self.spec.sample_free(rng, 2, 0.45).ravel()
             if keep_clear is None or min(np.hypot(*(keep_clear - ab[:2]).T).min(),
@@ -173,6 +183,24 @@ class BulletWorld:
                 break
         self._moving_ab, self._moving_t = ab, 0
         self._place_moving()
+
+    def place_moving_across(self, robot_xy: np.ndarray, target_xy: np.ndarray, half_sweep: float = 0.5) -> bool:
+        """Put the moving box on the robot–target segment, halfway, sliding across it (±``half_sweep`` m, starting on
+        the path). Skipped (False) when the robot is under 1 m from the target: the box would land on it."""
+        if self._moving is None:
+            raise ValueError("place_moving_across needs moving_obstacle=True")
+        d = np.asarray(target_xy, float) - np.asarray(robot_xy, float)
+        dist = float(np.hypot(*d))
+        if dist < 1.0:
+            return False
+        mid = np.asarray(robot_xy, float) + 0.5 * d
+        u = np.array([-d[1], d[0]]) / dist
+        self._moving_ab = np.concatenate([mid - half_sweep * u, mid + half_sweep * u])
+        self._moving_t = int(round(np.pi / 2 / 0.05))      # s = 1/2: the middle of the sweep, on the path
+        self._moving_on = True
+        self.moving_placed = self._moving_ab.copy()
+        self._place_moving()
+        return True
 
     def _place_moving(self) -> None:
         a, b = self._moving_ab[:2], self._moving_ab[2:]
@@ -191,7 +219,7 @@ class BulletWorld:
         right = -(v + w * r.wheel_base / 2) / r.wheel_radius
         pb.setJointMotorControlArray(self.body, [0, 1], pb.VELOCITY_CONTROL, targetVelocities=[left, right],
                                      forces=[self.max_torque] * 2, physicsClientId=c)
-        if self._moving is not None:
+        if self._moving is not None and self._moving_on:
             self._moving_t += 1
             self._place_moving()
         crashed = False

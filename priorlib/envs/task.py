@@ -72,6 +72,8 @@ class NavConfig:
     actuation_noise: tuple[float, float] = (0.0, 0.0)   # std of executed (v, ω) as fractions of the command
     odometry_noise: OdometryNoise = field(default_factory=OdometryNoise)
     moving_obstacle: bool = False           # pybullet twin only: a box sliding across the room
+    obstacle_on_path_at: int | None = None  # pybullet twin, moving_obstacle: the box stays out of the room until this
+    #                                         episode step, then appears across the robot–target segment (Ch. 5)
     wheel_friction: float = 0.9             # pybullet twin only: wheel-floor friction coefficient (lower: more slip)
 
     @classmethod
@@ -119,6 +121,12 @@ class NavConfig:
         if self.max_target_distance is not None and not self.max_target_distance > self.min_target_distance:
             raise ValueError(f"max_target_distance must be > min_target_distance ({self.min_target_distance}), "
                              f"got {self.max_target_distance}")
+        if self.obstacle_on_path_at is not None:
+            if self.obstacle_on_path_at < 1:
+                raise ValueError(f"obstacle_on_path_at must be >= 1, got {self.obstacle_on_path_at}")
+            if not self.moving_obstacle or self.backend != "pybullet":
+                raise ValueError("obstacle_on_path_at needs moving_obstacle=True and the pybullet backend "
+                                 "(the 2-D world has no moving obstacles)")
         if not self.wheel_friction > 0:
             raise ValueError(f"wheel_friction must be > 0, got {self.wheel_friction}")
         if min(self.actuation_noise) < 0:
@@ -335,6 +343,8 @@ class NavTask:
                         rng.standard_normal((self.n, 3)), self.odom_increment)
         self.steps += 1
         self.prev_action = cmd
+        if self.cfg.obstacle_on_path_at is not None and self.steps[0] == self.cfg.obstacle_on_path_at:
+            self.world.place_moving_across(after[0, :2], self.target[0])
         d, heading = np.empty(self.n), np.empty(self.n)
         motion.target_geometry(after, self.target, d, heading)
         reached = (d <= self.cfg.d_min) & ~crashed & self.cfg.target_terminates

@@ -125,3 +125,31 @@ def test_a_policy_trained_in_2d_runs_unchanged_in_the_twin():
         if te or tr:
             obs, _ = env.reset()
     env.close()
+
+
+def test_an_obstacle_appears_across_the_robots_path_at_the_given_step():
+    env = twin(map="ch4_env4", moving_obstacle=True, obstacle_on_path_at=5, max_steps=100, lidar_max_range=10.0)
+    start, target = (0.7, 0.7, 0.0), (5.3, 0.7)
+    obs, _ = env.reset(seed=0, options={"start": start, "target": target})
+    ahead = [float(obs["lidar"][0])]                        # beam 0 looks straight ahead, towards the target
+    for _ in range(8):
+        obs, *_ = env.step(np.array([0.0, 0.0], np.float32))
+        ahead.append(float(obs["lidar"][0]))
+    # parked outside the room for 4 steps, then on the path, halfway (2.3 m ahead), sliding across it
+    assert max(ahead[:5]) - min(ahead[:5]) < 0.01 and env.task.world.moving_placed is not None
+    a, b = env.task.world.moving_placed[:2], env.task.world.moving_placed[2:]
+    np.testing.assert_allclose((a + b) / 2, [3.0, 0.7], atol=0.02)     # the robot settles by millimetres
+    assert abs(a[0] - b[0]) < 0.01 and abs(a[1] - b[1]) == pytest.approx(1.0, abs=0.01)   # the sweep is across the path
+    assert ahead[5] < ahead[0] - 0.5 and ahead[5] == pytest.approx(2.3 - 0.15, abs=0.1)
+    env.reset(seed=1, options={"start": start, "target": target})
+    assert env.task.world.moving_placed is None                  # parked again for the next episode
+    env.close()
+
+
+def test_the_on_path_obstacle_is_refused_where_the_world_cannot_move_it():
+    with pytest.raises(ValueError, match="moving_obstacle=True and the pybullet backend"):
+        gym.make("priorlib/NavContinuous-v0", moving_obstacle=True, obstacle_on_path_at=5)
+    with pytest.raises(ValueError, match="moving_obstacle=True"):
+        twin(obstacle_on_path_at=5)
+    with pytest.raises(ValueError, match="obstacle_on_path_at must be >= 1"):
+        twin(moving_obstacle=True, obstacle_on_path_at=0)
