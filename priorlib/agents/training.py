@@ -209,3 +209,36 @@ def evaluate(model: Any, env: Any, episodes: list[dict[str, Any] | None] | int, 
         if name in outcomes:
             res[f"{name}_ratio"] = outcomes.count(name) / len(plan)
     return res
+
+
+def follow_targets(model: Any, env: Any, start: Any, targets: list[Any], deterministic: bool = True) -> dict[str, Any]:
+    """Drive a trained policy through a sequence of targets without resetting the robot (Fig. 5.7): the first
+    episode starts at ``start``; each time a target is reached the env is reset with the robot's current pose as the
+    start and the next target (a reset also zeroes the previous-action entry of the observation). Stops at the first
+    target not reached (crash or step limit).
+
+    Returns the outcome and steps per target tried, how many were reached in a row, whether all were, and the path:
+    (T + 1, 3) poses with the index at which each target was reached."""
+    if len(targets) == 0:
+        raise ValueError("follow_targets needs at least one target")
+    base = env.unwrapped
+    obs, _ = env.reset(options={"start": start, "target": targets[0]})
+    path, outcomes, steps, reached_at = [base.pose.copy()], [], [], []
+    for k, target in enumerate(targets):
+        if k > 0:
+            obs, _ = env.reset(options={"start": base.pose.copy(), "target": target})
+        n, done, info, trunc, term = 0, False, {}, False, False
+        while not done:
+            action, _ = model.predict(obs, deterministic=deterministic)
+            obs, _, term, trunc, info = env.step(action)
+            path.append(base.pose.copy())
+            n, done = n + 1, term or trunc
+        outcomes.append(episode_outcome(info, trunc and not term))
+        steps.append(n)
+        if outcomes[-1] != "reached":
+            break
+        reached_at.append(len(path) - 1)
+    n_reached = len(reached_at)
+    return {"targets": [list(map(float, t)) for t in targets], "outcomes": outcomes, "steps": steps,
+            "reached": n_reached, "completed": n_reached == len(targets), "path": np.asarray(path),
+            "reached_at": reached_at}

@@ -41,6 +41,30 @@ def navigation_state(env: gym.Env) -> np.ndarray:
     return np.array([pose[0], pose[1], pose[2], np.hypot(*(pose[:2] - target))])
 
 
+class OUActions:
+    """Random continuous actions that drift like a robot's: an Ornstein–Uhlenbeck process x ← (1 − θ) x + σ ε per step
+    (dt = 1) in the box's normalised coordinates, clipped to [−1, 1] and mapped onto the box (0 is its middle).
+
+    A policy for :func:`collect_random` (chapter 5's "randomly generated trajectories": i.i.d. uniform actions change
+    every step, so the action-magnitude weight of Eq. 5.1 would be nearly the same for every transition)."""
+
+    def __init__(self, space: gym.spaces.Box, theta: float = 0.15, sigma: float = 0.3, seed: int = 0):
+        if not isinstance(space, gym.spaces.Box) or not (np.isfinite(space.low).all() and np.isfinite(space.high).all()):
+            raise ValueError(f"OUActions needs a bounded Box action space, got {space}")
+        if not (0 < theta <= 1 and sigma > 0):
+            raise ValueError(f"OUActions needs 0 < theta <= 1 and sigma > 0, got theta={theta}, sigma={sigma}")
+        self.low, self.high = space.low.astype(np.float64), space.high.astype(np.float64)
+        self.dtype = space.dtype
+        self.theta, self.sigma = theta, sigma
+        self.rng = np.random.default_rng(seed)
+        self.x = np.zeros(space.shape)
+
+    def __call__(self, obs: Any = None) -> np.ndarray:
+        self.x = (1 - self.theta) * self.x + self.sigma * self.rng.standard_normal(self.x.shape)
+        u = np.clip(self.x, -1.0, 1.0)
+        return (self.low + (u + 1.0) / 2.0 * (self.high - self.low)).astype(self.dtype)
+
+
 def collect_random(env: gym.Env, steps: int, seed: int = 0, policy: Callable[[Any], Any] | None = None,
                    true_state: Callable[[gym.Env], np.ndarray] = navigation_state) -> Transitions:
     """``steps`` transitions of a random (or given) policy in an env with Dict observations, resetting at episode ends."""

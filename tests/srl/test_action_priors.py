@@ -138,3 +138,22 @@ def test_action_priors_train_and_refuse_discrete_actions():
                      action_similarity=0.2)
     _, hist = train_srl(_data(128), SPACE, BOX, dist)
     assert np.isfinite(hist["total"]).all()
+
+
+def test_ou_actions_stay_in_the_box_drift_slowly_and_repeat_with_the_seed():
+    from priorlib.srl.data import OUActions
+
+    pol = OUActions(BOX, theta=0.15, sigma=0.3, seed=3)
+    a = np.array([pol() for _ in range(5000)])
+    assert a.dtype == np.float32 and (a >= BOX.low).all() and (a <= BOX.high).all()
+    # lag-1 autocorrelation of the drift: about 1 − θ (clipping at the box edges lowers it a little)
+    for d in range(2):
+        x = a[:, d] - a[:, d].mean()
+        assert 0.75 < float(np.dot(x[1:], x[:-1]) / np.dot(x, x)) < 0.9
+    assert abs(a[:, 0].mean() - 0.5) < 0.1 and abs(a[:, 1].mean()) < 0.2       # centred on the box's middle
+    again = OUActions(BOX, theta=0.15, sigma=0.3, seed=3)
+    np.testing.assert_array_equal(a[:10], [again() for _ in range(10)])
+    with pytest.raises(ValueError, match="bounded Box"):
+        OUActions(spaces.Discrete(3))
+    with pytest.raises(ValueError, match="theta"):
+        OUActions(BOX, theta=0.0)
