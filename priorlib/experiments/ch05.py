@@ -1,0 +1,240 @@
+"""Chapter 5 experiments: robotics priors for continuous actions (Eqs 5.1–5.5), Table 5.1 against three baselines.
+
+The chapter's choices the thesis leaves open are fixed here, before any result was seen (reproduction spec
+``ch04_ch05.md`` §2.6, its recommended values unless said):
+
+* the task: chapter 4's Env-1 (4 m × 4 m), TurtleBot3, continuous (v, ω) with v ∈ [0, 1] and ω ∈ [−1, 1] of the
+  robot's limits (v through SB3's squashing: forward only), a 32×24 camera (60°) and a 40-beam 360° LiDAR; reward
+  Eq. 5.6 with ζ = 10, r_reached = +10, r_crashed = −10, a timeout paid and ended like a crash, d_min = 0.4 m, 600
+  steps (the public chapter-5 code's values; the same task as ``nav_tasks.TASKS["ch5_env1"]``); the target is not
+  drawn;
+* Table 5.1's data set: random trajectories in Env-1 with the target fixed in the bottom-left corner (0.7, 0.7)
+  (Fig. 5.5's caption) and random starts, the actions an Ornstein–Uhlenbeck drift (θ 0.15, σ 0.3, dt = 1; i.i.d.
+  actions would make Eq. 5.1's action weight nearly the same for every transition); a random fifth of the
+  transitions is held out for the metrics;
+* ours: Eqs 5.1–5.5 with weights (1, 1, 1, 2), α = 2, β = 10 (the public code's), Eq. 5.1 as printed (the weight
+  inside the square), the actions in the kernels as the agent emits them; random pairs, one per sample;
+* [63] adapted: Jonschkowski & Brock's four priors (weights 1, 1, 5, 5), two actions "the same" when
+  ‖a_t1 − a_t2‖ < 0.05 (every pair of a batch compared), causality also |r_t1 − r_t2| > 0.5;
+* [12]: chapter 4's reward-shaped priors (3, 15, 15, 15; |Δr| similarity 0.05, reward difference 0.5) on Eq. 5.6's
+  rewards, L2 3e-3 (ω5 = 3);
+* [83]: not run — the thesis names it without its priors (the sentence describing it is cut in our text) and no
+  faithful version can be written from the chapter; its Table 5.1 row is printed from the thesis only;
+* the auto-encoder: latent 20, 200 epochs, a decoder per modality;
+* every method: the State-Net of Fig. 5.2 (chapter 4's: a CNN for the camera, a 1-D convolution for the LiDAR, a
+  mixing layer) with state dimension 5 (the AE 20), Adam 5e-4, batch 256, 20 epochs, L2 1e-3 (ω5 = 1);
+* Table 5.1's metrics on the held-out states against the true (x, y) in metres: mean GTC, KNN-MSE with k = 20
+  (m²), LRE (held-out linear-regression MSE, m²; the thesis does not define it); (x, y, θ) GTC beside them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from priorlib.experiments.ch05_profile import METHODS, Ch05Profile, PROFILES, make_profile  # noqa: F401
+from priorlib.report.claims import ClaimRule
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
+
+CHAPTER = "ch05"
+
+#: Eq. 5.6 with the public chapter-5 code's constants (a timeout pays and ends like a crash).
+REWARD = dict(name="distance_difference", zeta=10.0, r_reached=10.0, r_crashed=-10.0, r_timeout=-10.0)
+SENSORS = ("camera", "lidar")
+STATE_DIM = 5
+#: The navigation task of every run: random starts and targets unless a run fixes them.
+TASK = dict(map="ch4_env1", robot="turtlebot3_waffle_pi", actions="continuous", camera=True, lidar_beams=40,
+            visible_target=False, d_min=0.4, max_steps=600, reward=REWARD,
+            obs_keys=("camera", "lidar", "pose", "target", "prev_action"))
+#: Table 5.1's fixed target: Env-1's bottom-left corner (Fig. 5.5's caption).
+BOTTOM_LEFT = (0.7, 0.7)
+#: The random trajectories' Ornstein–Uhlenbeck drift (per step, in the action box's normalised coordinates).
+OU_THETA, OU_SIGMA = 0.15, 0.3
+
+#: The SRL methods as the trainer runs them; ``weights`` are Eq. 5.5's ω1..ω4 (ω5 is the weight decay).
+ALPHA, BETA = 2.0, 10.0
+SRL_LR, SRL_L2 = 5e-4, 1e-3
+METHOD_SPECS: dict[str, dict[str, Any]] = {
+    "ours": dict(method="action_priors", alpha=ALPHA, beta=BETA, l2=SRL_L2),
+    "priors63": dict(method="priors", weights={"temporal": 1.0, "causality": 1.0, "proportionality": 5.0,
+                                               "repeatability": 5.0},
+                     pairing="action_distance", action_similarity=0.05, reward_difference=0.5, l2=SRL_L2),
+    "priors12": dict(method="reward_priors", reward_change_tolerance=0.05, reward_difference=0.5, l2=3e-3),
+    "ae": dict(method="ae", l2=SRL_L2),
+}
+assert set(METHOD_SPECS) == set(METHODS)
+LABELS = {"ours": "ours (Eqs 5.1–5.4)", "priors63": "priors [63], adapted", "priors12": "priors [12]",
+          "priors83": "priors [83]", "ae": "auto-encoder"}
+#: Table 5.1 as printed: (mean GTC ↑, mean KNN k = 20 ↓, mean LRE ↓).
+THESIS_TABLE_5_1 = {"ours": (0.7318, 1.8207, 1.6289), "priors63": (0.6971, 1.8029, 1.7032),
+                    "priors12": (0.7002, 1.8305, 1.7022), "priors83": (0.6508, 1.8283, 1.6405),
+                    "ae": (0.6266, 1.7862, 1.6415)}
+
+
+def srl_config(method: str, prof: Ch05Profile, seed: int, batch: int | None = None):
+    """The trainer's config of one Table 5.1 method at the profile's budget."""
+    from priorlib.srl import SRLConfig
+
+    if method not in METHOD_SPECS:
+        raise ValueError(f"unknown chapter-5 method {method!r}; available: {', '.join(METHOD_SPECS)}")
+    ae = method == "ae"
+    return SRLConfig(**METHOD_SPECS[method], state_dim=prof.ae_dim if ae else STATE_DIM, obs_keys=SENSORS,
+                     epochs=prof.ae_epochs if ae else prof.srl_epochs, batch_size=batch or prof.srl_batch,
+                     pairs_per_batch=batch or prof.srl_batch, learning_rate=SRL_LR, seed=seed)
+
+
+def table_map():
+    """Env-1 with the bottom-left corner as its only target."""
+    from priorlib.envs.maps import load_map
+
+    spec = load_map(TASK["map"])
+    return replace(spec, name=f"{spec.name}_bottom_left", targets=(BOTTOM_LEFT,))
+
+
+def table_data(prof: Ch05Profile, seed: int):
+    """Table 5.1's data set: ``prof.srl_steps`` transitions of OU-drifting random actions in Env-1, random starts,
+    the bottom-left target; and the env's spaces."""
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.srl import collect_random
+    from priorlib.srl.data import OUActions
+
+    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": table_map(), "map_targets": True})
+    policy = OUActions(env.action_space, theta=OU_THETA, sigma=OU_SIGMA, seed=seed)
+    data = collect_random(env, prof.srl_steps, seed=seed, policy=policy)
+    spaces = env.observation_space, env.action_space
+    env.close()
+    return data, spaces
+
+
+@dataclass(frozen=True)
+class SRLUnit(Unit):
+    """One Table 5.1 method trained on one seed's data set."""
+
+    method: str
+    seed: int
+    prof: Ch05Profile
+    condition_fields = ("method",)
+
+
+def held_out_split(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(train, test) indices: a random fifth held out, both in time order."""
+    n_test = max(20, n // 5)
+    order = np.random.default_rng(seed).permutation(n)
+    return np.sort(order[n_test:]), np.sort(order[:n_test])
+
+
+def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Train one method on 80 % of the seed's data (a held-out step ends its episode there, so reward changes never
+    skip it) and score the held-out states against the true pose."""
+    from priorlib.srl import encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
+
+    prof = spec.prof
+    th.set_num_threads(1)
+    th.manual_seed(spec.seed)
+    data, (obs_space, act_space) = table_data(prof, spec.seed)
+    train_idx, test_idx = held_out_split(len(data), spec.seed)
+    train = data.subset(train_idx)
+    train.dones = train.dones | np.append(np.diff(train_idx) != 1, True)
+    cfg = srl_config(spec.method, prof, spec.seed, batch=min(prof.srl_batch, len(train_idx)))
+    model, history = train_srl(train, obs_space, act_space, cfg)
+    test = data.subset(test_idx)
+    s = encode(model, test.obs)
+    xy, pose = test.states[:, :2], test.states[:, :3]
+    pca = pca_summary(s)
+    metrics = {"method": spec.method, "seed": spec.seed, "transitions": len(data), "state_dim": cfg.state_dim,
+               "epochs": cfg.epochs, "gtc_xy": gtc(s, xy), "gtc_pose": gtc(s, pose),
+               "knn_mse_xy": knn_mse(s, xy, k=prof.knn_k), "lre_xy": lre(s, xy, seed=spec.seed),
+               "uncorrelated_components": pca["uncorrelated_components"],
+               "total_variance": float(s.var(axis=0).sum()),
+               "final_losses": {k: float(v[-1]) for k, v in history.items()}}
+    crashed = test.dones & (test.rewards <= REWARD["r_crashed"])
+    curves = {"pc": principal_components(s, 2), "true_states": test.states, "crashed": crashed.astype(np.int8),
+              "loss_total": np.asarray(history["total"])}
+    return metrics, curves
+
+
+TABLE_METRICS = ("gtc_xy", "knn_mse_xy", "lre_xy", "gtc_pose")
+
+
+def _table_params(prof: Ch05Profile) -> dict[str, Any]:
+    return {"task": {k: (list(v) if isinstance(v, tuple) else v) for k, v in TASK.items()},
+            "target": list(BOTTOM_LEFT), "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}, "steps": prof.srl_steps,
+            "epochs": prof.srl_epochs, "ae": {"epochs": prof.ae_epochs, "dim": prof.ae_dim}, "batch": prof.srl_batch,
+            "state_dim": STATE_DIM, "lr": SRL_LR, "knn_k": prof.knn_k,
+            "methods": {m: {k: v for k, v in METHOD_SPECS[m].items()} for m in prof.methods}}
+
+
+def run_table(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
+    """Table 5.1: every method on every seed's data set."""
+    rec = store.experiment("table5.1", _table_params(prof), seeds=list(prof.seeds))
+    cost = {"ae": prof.ae_epochs / prof.srl_epochs}         # the costliest first, so two workers end together
+    units = sorted((SRLUnit(m, s, prof) for m in prof.methods for s in prof.seeds),
+                   key=lambda u: -cost.get(u.method, 1.0))
+    store.run_units_parallel(rec, units, srl_run)
+    rec.finish({m: {k: rec.mean_over_seeds(m, k) for k in TABLE_METRICS} for m in prof.methods})
+    return rec
+
+
+# ---- claims: rules written before the first default run ---------------------------------------------------
+COLLAPSE = 1e-8
+
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("5.table5.1", "result", "Env-1: ours has the highest mean GTC and the lowest mean LRE, and the third "
+              "best KNN (Table 5.1)", {m: dict(zip(("GTC", "KNN", "LRE"), v)) for m, v in THESIS_TABLE_5_1.items()},
+              "on the held-out states against the true (x, y), mean over seeds: (a) ours' mean GTC above every "
+              "baseline run ([63] adapted, [12], AE); (b) ours' mean LRE below every baseline's; reproduced if both, "
+              "partial if one; the KNN order is reported, not judged; [83] not run",
+              precondition="every representation varies on the held-out data (a collapsed state scores nothing)"),
+)}
+
+
+def _per_seed(rec: Any, method: str, key: str, seeds: Any) -> np.ndarray:
+    return np.array([rec.metrics(UnitKey(method, s))[key] for s in seeds], dtype=float)
+
+
+def claim_table5_1(rec: Any, prof: Ch05Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["5.table5.1"]
+    base = [m for m in prof.methods if m != "ours"]
+    mean = {m: {k: float(np.mean(_per_seed(rec, m, k, prof.seeds))) for k in TABLE_METRICS} for m in prof.methods}
+    pre = {}
+    for m in prof.methods:
+        v = _per_seed(rec, m, "total_variance", prof.seeds)
+        pre[f"{m}: held-out states vary (smallest total variance {v.min():.3g} > {COLLAPSE:g})"] = v.min() > COLLAPSE
+    checks = {}
+    if base:
+        best_gtc = max(base, key=lambda m: mean[m]["gtc_xy"])
+        best_lre = min(base, key=lambda m: mean[m]["lre_xy"])
+        checks[f"ours' GTC {mean['ours']['gtc_xy']:.3f} > best baseline's ({best_gtc}: "
+               f"{mean[best_gtc]['gtc_xy']:.3f})"] = mean["ours"]["gtc_xy"] > mean[best_gtc]["gtc_xy"]
+        checks[f"ours' LRE {mean['ours']['lre_xy']:.3f} m² < best baseline's ({best_lre}: "
+               f"{mean[best_lre]['lre_xy']:.3f} m²)"] = mean["ours"]["lre_xy"] < mean[best_lre]["lre_xy"]
+    knn_order = sorted(prof.methods, key=lambda m: mean[m]["knn_mse_xy"])
+    ours = {"mean over seeds": mean, "KNN order (best first)": knn_order,
+            "per seed": {m: {k: _per_seed(rec, m, k, prof.seeds).tolist() for k in TABLE_METRICS} for m in prof.methods}}
+    untested = ["[83]: its priors are not in the thesis"] + [f"{m}: not run at this profile"
+                                                            for m in METHODS if m not in prof.methods]
+    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, untested=untested)
+
+
+def table_5_1_text(rec: Any, prof: Ch05Profile) -> str:
+    """Table 5.1, ours (mean [95 % CI] over seeds) beside the thesis's single numbers."""
+    from priorlib.report.text import text_table
+    from priorlib.stats import aggregate
+
+    rows = []
+    for m in list(prof.methods) + ["priors83"]:
+        thesis = THESIS_TABLE_5_1[m]
+        if m in prof.methods:
+            ours = [str(aggregate(_per_seed(rec, m, k, prof.seeds), "mean")) for k in ("gtc_xy", "knn_mse_xy", "lre_xy")]
+        else:
+            ours = ["not run"] * 3
+        rows.append((LABELS[m], f"{thesis[0]:.4f}", ours[0], f"{thesis[1]:.4f}", ours[1], f"{thesis[2]:.4f}", ours[2]))
+    return text_table(("approach", "GTC thesis", "GTC ours ↑", "KNN thesis", f"KNN-MSE ours (k={prof.knn_k}, m²) ↓",
+                       "LRE thesis", "LRE ours (m²) ↓"), rows) + \
+        f"\nours: mean [95 % Student-t CI] over {len(prof.seeds)} seeds, held-out states vs the true (x, y); the " \
+        "thesis's rooms and simulator differ, so compare orderings, not magnitudes"

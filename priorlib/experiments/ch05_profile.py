@@ -1,0 +1,62 @@
+"""Chapter ch05 run profiles (smoke / default / full) and their overrides.
+
+Kept apart from :mod:`priorlib.experiments.ch05` so that the command line checks ``-p`` values against them
+without loading torch, gymnasium or the simulators.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
+
+#: The state representation methods of Table 5.1: ours (Eqs 5.1–5.5), the adaptation of [63] with continuous-action
+#: similarity, the reward-shaped priors of [12] (chapter 4) and the auto-encoder. [83]'s prior set is not in the
+#: thesis (the sentence that describes it is cut in our text), so its row is reported as not run.
+METHODS = ("ours", "priors63", "priors12", "ae")
+
+
+@dataclass(frozen=True)
+class Ch05Profile:
+    """Budgets of one chapter-5 run.
+
+    seeds: seeds of Table 5.1's representations; methods: the SRL methods trained (names in :data:`METHODS`);
+    srl_steps: random-trajectory transitions of each data set (the thesis does not say; the public code's SRL memory
+    holds 30 000); srl_epochs: epochs of every prior-based method (the thesis: 20); ae_epochs / ae_dim: the
+    auto-encoder's epochs and latent size (the thesis: 200 and 20); srl_batch: batch size of every method; knn_k:
+    neighbours of the KNN-MSE (Table 5.1: 20).
+    """
+
+    name: str
+    seeds: tuple[int, ...]
+    methods: tuple[str, ...] = METHODS
+    srl_steps: int = 10_000
+    srl_epochs: int = 20
+    ae_epochs: int = 200
+    ae_dim: int = 20
+    srl_batch: int = 256
+    knn_k: int = 20
+
+    def __post_init__(self) -> None:
+        check_seeds(self.seeds)
+        check_counts(self, ("srl_steps", "srl_epochs", "ae_epochs", "ae_dim", "srl_batch", "knn_k"))
+        bad = [m for m in self.methods if m not in METHODS]
+        if bad or not self.methods:
+            raise ValueError(f"unknown chapter-5 method(s) {bad}; available: {', '.join(METHODS)}")
+        if "ours" not in self.methods:
+            raise ValueError("methods must include ours (every comparison is against it)")
+        if self.srl_steps < 5 * self.srl_batch // 4:
+            raise ValueError(f"srl_steps ({self.srl_steps}) must leave a training split of at least one batch "
+                             f"({self.srl_batch}) after the held-out fifth")
+
+
+PROFILES = {
+    "smoke": Ch05Profile("smoke", seeds=(0,), srl_steps=400, srl_epochs=1, ae_epochs=2, srl_batch=64, knn_k=5),
+    "default": Ch05Profile("default", seeds=(0, 1, 2)),
+    "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000),
+}
+
+
+def make_profile(profile: str, seeds: list[int] | None = None) -> Ch05Profile:
+    """The named profile with the notebook's overrides (None keeps the profile's value)."""
+    return override(select_profile(PROFILES, profile), seeds=seeds_override(seeds))

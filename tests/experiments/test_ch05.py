@@ -1,0 +1,102 @@
+"""Chapter 5 experiments (Table 5.1 part): profiles, the methods as the trainer runs them, the data set, the claim
+rule on hand-made records, and one smoke unit end to end."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from priorlib.experiments import ch05
+from priorlib.report import ResultStore
+from priorlib.report.store import UnitKey
+
+SMOKE = ch05.PROFILES["smoke"]
+
+
+def test_profiles_refuse_unknown_methods_and_need_ours():
+    with pytest.raises(ValueError, match="unknown chapter-5 method"):
+        replace(SMOKE, methods=("ours", "priors83"))
+    with pytest.raises(ValueError, match="must include ours"):
+        replace(SMOKE, methods=("ae",))
+    with pytest.raises(ValueError, match="training split"):
+        replace(SMOKE, srl_steps=60)
+    with pytest.raises(ValueError, match="knn_k must be >= 1"):
+        replace(SMOKE, knn_k=0)
+    d = ch05.PROFILES["default"]
+    assert (d.srl_epochs, d.ae_epochs, d.ae_dim, d.knn_k) == (20, 200, 20, 20)      # the thesis's
+    assert ch05.make_profile("default", seeds=[4]).seeds == (4,)
+
+
+def test_each_method_is_the_trainer_config_the_chapter_fixes():
+    d = ch05.PROFILES["default"]
+    ours = ch05.srl_config("ours", d, 0)
+    assert ours.loss_weights == {"temporal": 1.0, "proportionality": 1.0, "repeatability": 1.0, "causality": 2.0}
+    assert (ours.pairs_by, ours.alpha, ours.beta, ours.l2, ours.state_dim, ours.epochs) == ("kernel", 2.0, 10.0, 1e-3,
+                                                                                               5, 20)
+    j = ch05.srl_config("priors63", d, 0)
+    assert j.pairs_by == "action_distance" and j.action_similarity == 0.05 and j.causality_threshold == 0.5
+    assert j.loss_weights == {"temporal": 1.0, "causality": 1.0, "proportionality": 5.0, "repeatability": 5.0}
+    r = ch05.srl_config("priors12", d, 0)
+    assert r.pairs_by == "reward" and r.l2 == 3e-3
+    assert r.loss_weights == {"temporal": 3.0, "proportionality": 15.0, "causality": 15.0, "repeatability": 15.0}
+    ae = ch05.srl_config("ae", d, 0)
+    assert (ae.state_dim, ae.epochs, list(ae.loss_weights)) == (20, 200, ["reconstruction"])
+    assert {c.obs_keys for c in (ours, j, r, ae)} == {("camera", "lidar")}
+    with pytest.raises(ValueError, match="unknown chapter-5 method"):
+        ch05.srl_config("priors83", d, 0)
+
+
+def test_the_table_data_drift_with_ou_actions_towards_the_bottom_left_target():
+    data, (obs_space, act_space) = ch05.table_data(replace(SMOKE, srl_steps=300), seed=0)
+    assert len(data) == 300 and set(data.obs) >= {"camera", "lidar"}
+    np.testing.assert_allclose(np.unique(data.obs["target"], axis=0), [ch05.BOTTOM_LEFT])
+    a = data.actions
+    assert (a[:, 0] >= 0).all() and (a[:, 0] <= 1).all() and (np.abs(a[:, 1]) <= 1).all()
+    step = np.abs(np.diff(a, axis=0)).mean()
+    assert step < 0.2                                       # OU drift: i.i.d. uniform actions jump ~0.33 / ~0.67
+    again, _ = ch05.table_data(replace(SMOKE, srl_steps=300), seed=0)
+    np.testing.assert_array_equal(again.actions, a)
+    train, test = ch05.held_out_split(300, 0)
+    assert len(test) == 60 and not set(train) & set(test) and (np.diff(train) > 0).all()
+
+
+def _record(tmp_path, values: dict[str, tuple[float, float, float]], variance: float = 1.0):
+    store = ResultStore("ch05", "smoke", root=tmp_path)
+    rec = store.experiment("table5.1", {}, seeds=[0, 1])
+    for m, (g, k, lr) in values.items():
+        for s in (0, 1):
+            rec.add(UnitKey(m, s), {"gtc_xy": g + 0.01 * s, "knn_mse_xy": k, "lre_xy": lr, "gtc_pose": g,
+                                    "total_variance": variance})
+    return rec
+
+
+PROF2 = replace(ch05.PROFILES["default"], seeds=(0, 1))
+
+
+def test_table_5_1_rule_on_hand_made_records(tmp_path):
+    best = {"ours": (0.8, 0.30, 0.10), "priors63": (0.6, 0.20, 0.20), "priors12": (0.7, 0.40, 0.15),
+            "ae": (0.5, 0.25, 0.30)}
+    c = ch05.claim_table5_1(_record(tmp_path / "a", best), PROF2, "table")
+    assert c.verdict == "partial"                           # both checks hold, but [83] was not tested
+    assert "[83]" in c.reason and c.ours["KNN order (best first)"] == ["priors63", "ae", "ours", "priors12"]
+    gtc_only = dict(best, priors12=(0.7, 0.40, 0.05))
+    c = ch05.claim_table5_1(_record(tmp_path / "b", gtc_only), PROF2, "table")
+    assert c.verdict == "partial" and "LRE" in c.reason
+    neither = dict(best, ae=(0.9, 0.25, 0.01))
+    assert ch05.claim_table5_1(_record(tmp_path / "c", neither), PROF2, "table").verdict == "not_reproduced"
+    flat = ch05.claim_table5_1(_record(tmp_path / "d", best, variance=0.0), PROF2, "table")
+    assert flat.verdict == "inconclusive" and "vary" in flat.reason
+
+
+def test_table_text_prints_the_thesis_beside_ours(tmp_path):
+    rec = _record(tmp_path, {m: (0.5, 0.3, 0.2) for m in ch05.METHODS})
+    text = ch05.table_5_1_text(rec, PROF2)
+    assert "0.7318" in text and "1.6405" in text and "not run" in text
+    assert text.count("\n") >= 6
+
+
+def test_one_smoke_unit_scores_its_held_out_states():
+    met, curves = ch05.srl_run(ch05.SRLUnit("ours", 0, SMOKE))
+    assert met["transitions"] == SMOKE.srl_steps and met["state_dim"] == 5
+    assert 0 <= met["gtc_xy"] <= 1 and met["knn_mse_xy"] >= 0 and met["lre_xy"] >= 0
+    assert curves["pc"].shape == (80, 2) and curves["true_states"].shape == (80, 4)
