@@ -125,6 +125,17 @@ def success_on_pairs(model: Any, task: str, pairs: list[dict[str, Any]], determi
     if not pairs:
         raise ValueError("success_on_pairs needs at least one pair")
     env = make_train_env(task, len(pairs), seed=0, **overrides)
+    try:
+        return greedy_on_pairs(model, env, pairs, deterministic)
+    finally:
+        env.close()
+
+
+def greedy_on_pairs(model: Any, env: Any, pairs: list[dict[str, Any]], deterministic: bool = True) -> dict[str, Any]:
+    """:func:`success_on_pairs` on a VecEnv the caller built (one robot per pair, any observation wrapper on a
+    :class:`~priorlib.envs.vec.BatchedNavVecEnv`, e.g. a learned state); the caller closes it."""
+    if env.num_envs != len(pairs):
+        raise ValueError(f"the env steps {env.num_envs} robots for {len(pairs)} pairs; it needs one per pair")
     env.set_options([dict(p) for p in pairs])
     obs = env.reset()
     n = len(pairs)
@@ -139,7 +150,6 @@ def success_on_pairs(model: Any, task: str, pairs: list[dict[str, Any]], determi
             if outcome[i] is None:
                 outcome[i] = infos[i]["outcome"]
                 length[i] = steps
-    env.close()
     res: dict[str, Any] = {"episodes": n, "outcomes": outcome, "lengths": length.tolist()}
     for name in ("reached", "crashed", "timeout"):
         res[f"{name}_ratio"] = outcome.count(name) / n

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch05_profile import METHODS, Ch05Profile, PROFILES, make_profile  # noqa: F401
+from priorlib.experiments.ch05_profile import METHODS, RL_AGENTS, RL_MAPS, Ch05Profile, PROFILES, make_profile  # noqa: F401
 from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
@@ -178,6 +178,118 @@ def run_table(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     store.run_units_parallel(rec, units, srl_run)
     rec.finish({m: {k: rec.mean_over_seeds(m, k) for k in TABLE_METRICS} for m in prof.methods})
     return rec
+
+
+# ---- Fig. 5.6: DDPG on each learned state and on the true pose ----------------------------------------------
+EXTRAS = ("target", "prev_action")      # the RL state: [learned state, target (x, y), previous action]
+
+
+def ddpg_config(prof: Ch05Profile):
+    """Table 8.1's DDPG with the action entering the critic's second layer (Fig. 5.3), OU noise with dt = 1, learning
+    after 20 batches of 64 (the public code), at the profile's networks and replay ratio."""
+    from priorlib.agents.config import AgentConfig
+    from priorlib.agents.nav_presets import TABLE_8_1
+
+    return AgentConfig("ddpg", **{**TABLE_8_1, "net_arch": tuple(prof.net_arch), "critic_action_layer": 1,
+                                  "replay_ratio": prof.replay_ratio, "learning_starts": 20 * 64})
+
+
+def rl_data(prof: Ch05Profile, map_name: str, seed: int):
+    """A map's random trajectories for Fig. 5.6's representations: OU-drifting actions, random starts and targets."""
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.srl import collect_random
+    from priorlib.srl.data import OUActions
+
+    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": map_name})
+    data = collect_random(env, prof.rl_srl_steps, seed=seed,
+                          policy=OUActions(env.action_space, theta=OU_THETA, sigma=OU_SIGMA, seed=seed))
+    spaces = env.observation_space, env.action_space
+    env.close()
+    return data, spaces
+
+
+def learned_state(prof: Ch05Profile, method: str, map_name: str, seed: int):
+    """(frozen encoder, shift, scale): ``method`` trained on the map's random trajectories; shift / scale are the
+    mean and standard deviation of its states on those data (the DDPG sees the state standardised, as chapter 4's
+    DQN does)."""
+    from priorlib.srl import encode, train_srl
+
+    data, (obs_space, act_space) = rl_data(prof, map_name, seed)
+    cfg = srl_config(method, prof, seed, batch=min(prof.srl_batch, len(data)))
+    model, _ = train_srl(data, obs_space, act_space, cfg)
+    s = encode(model, data.obs)
+    return model.encoder, s.mean(axis=0), np.maximum(s.std(axis=0), 1e-6)
+
+
+def rl_env(prof: Ch05Profile, agent: str, map_name: str, seed: int, n_envs: int, encoder: Any = None,
+           shift: Any = None, scale: Any = None) -> Any:
+    """``n_envs`` robots on the map seen as ``agent`` sees them: the frozen encoder's standardised state with the
+    target and previous action scaled to [−1, 1], or the true pose, target and previous action scaled to [−1, 1]."""
+    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
+    from priorlib.srl.wrapper import FrozenEncoderVecObs
+
+    if agent == "true_pose":
+        keys = ("pose",) + EXTRAS
+        env = FlattenVecObs(BatchedNavVecEnv(n_envs, seed=seed, **{**TASK, "map": map_name, "camera": False,
+                                                                    "obs_keys": keys}), keys=keys)
+    else:
+        venv = BatchedNavVecEnv(n_envs, seed=seed, **{**TASK, "map": map_name, "obs_keys": SENSORS + EXTRAS})
+        env = FrozenEncoderVecObs(venv, encoder, extra_keys=EXTRAS, scale_extras=True, shift=shift, scale=scale)
+    env.timeouts_terminal = True          # Eq. 5.6 pays a timeout like a crash: no bootstrapping through it
+    return env
+
+
+def eval_pairs(prof: Ch05Profile, map_name: str) -> list[dict[str, Any]]:
+    """The fixed (start, target) pairs every agent of a map is tested on."""
+    from priorlib.agents.nav_tasks import TEST_SEED, fixed_pairs
+
+    return fixed_pairs("ch5_env1", prof.eval_pairs, seed=TEST_SEED, map=map_name)
+
+
+@dataclass(frozen=True)
+class RLUnit(Unit):
+    """One DDPG agent of Fig. 5.6 on one map and seed."""
+
+    agent: str
+    map: str
+    seed: int
+    prof: Ch05Profile
+    condition_fields = ("agent", "map")
+
+
+def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Pre-train the representation (frozen afterwards), train DDPG for ``rl_steps`` env steps, then test it
+    greedily on the map's fixed pairs; per-episode outcomes over training."""
+    from priorlib.agents.deep import make_agent
+    from priorlib.agents.nav_tasks import greedy_on_pairs
+    from priorlib.agents.training import EpisodeLogger
+
+    prof = spec.prof
+    th.set_num_threads(1)
+    th.manual_seed(spec.seed)
+    enc = (None, None, None) if spec.agent == "true_pose" else learned_state(prof, spec.agent, spec.map, spec.seed)
+    env = rl_env(prof, spec.agent, spec.map, spec.seed, prof.n_envs, *enc)
+    model = make_agent(ddpg_config(prof), env, seed=spec.seed)
+    log = EpisodeLogger()
+    model.learn(prof.rl_steps, callback=log)
+    env.close()
+    arr = log.arrays()
+    pairs = eval_pairs(prof, spec.map)
+    test_env = rl_env(prof, spec.agent, spec.map, spec.seed, len(pairs), *enc)
+    test = greedy_on_pairs(model, test_env, pairs)
+    test_env.close()
+    outcomes = arr["outcomes"]
+    last = outcomes[-max(1, len(outcomes) // 5):]
+    metrics = {"agent": spec.agent, "map": spec.map, "seed": spec.seed, "env_steps": int(model.num_timesteps),
+               "episodes": int(len(outcomes)), "success_ratio": float(np.mean(outcomes == 0)),
+               "final_success_ratio": float(np.mean(last == 0)), "crash_ratio": float(np.mean(outcomes == 1)),
+               "test_success": test["success"], "test_crashed": test["crashed_ratio"],
+               "test_timeout": test["timeout_ratio"]}
+    curves = {"episode_outcome": outcomes, "episode_return": arr["returns"], "episode_length": arr["lengths"],
+              "episode_end_step": arr["end_steps"]}
+    return metrics, curves
 
 
 # ---- claims: rules written before the first default run ---------------------------------------------------

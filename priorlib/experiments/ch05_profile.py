@@ -14,6 +14,9 @@ from priorlib.profiles import check_counts, check_seeds, override, seeds_overrid
 #: similarity, the reward-shaped priors of [12] (chapter 4) and the auto-encoder. [83]'s prior set is not in the
 #: thesis (the sentence that describes it is cut in our text), so its row is reported as not run.
 METHODS = ("ours", "priors63", "priors12", "ae")
+#: The DDPG agents of Fig. 5.6: one on each learned state, and one on the true pose.
+RL_AGENTS = METHODS + ("true_pose",)
+RL_MAPS = ("ch4_env1", "ch4_env2", "ch4_env3")
 
 
 @dataclass(frozen=True)
@@ -25,6 +28,11 @@ class Ch05Profile:
     holds 30 000); srl_epochs: epochs of every prior-based method (the thesis: 20); ae_epochs / ae_dim: the
     auto-encoder's epochs and latent size (the thesis: 200 and 20); srl_batch: batch size of every method; knn_k:
     neighbours of the KNN-MSE (Table 5.1: 20).
+
+    Fig. 5.6's DDPG runs: rl_agents on rl_maps for rl_seeds; rl_steps env steps each (over all robots), n_envs robots
+    stepped together, replay_ratio gradient steps per env step, net_arch the actor's and the critic's hidden
+    layers (the thesis: 3 × 512); rl_srl_steps: the random trajectories each map's representations are trained on;
+    eval_pairs: fixed (start, target) pairs of the final greedy test.
     """
 
     name: str
@@ -36,6 +44,15 @@ class Ch05Profile:
     ae_dim: int = 20
     srl_batch: int = 256
     knn_k: int = 20
+    rl_agents: tuple[str, ...] = RL_AGENTS
+    rl_maps: tuple[str, ...] = ("ch4_env1",)
+    rl_seeds: tuple[int, ...] = (0, 1, 2)
+    rl_steps: int = 100_000
+    n_envs: int = 4
+    replay_ratio: float = 0.25
+    net_arch: tuple[int, ...] = (256, 256)
+    rl_srl_steps: int = 10_000
+    eval_pairs: int = 50
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
@@ -45,15 +62,30 @@ class Ch05Profile:
             raise ValueError(f"unknown chapter-5 method(s) {bad}; available: {', '.join(METHODS)}")
         if "ours" not in self.methods:
             raise ValueError("methods must include ours (every comparison is against it)")
+        check_seeds(self.rl_seeds)
+        check_counts(self, ("rl_steps", "n_envs", "rl_srl_steps", "eval_pairs"))
+        bad = [a for a in self.rl_agents if a not in RL_AGENTS] + [m for m in self.rl_maps if m not in RL_MAPS]
+        if bad or not self.rl_agents or not self.rl_maps:
+            raise ValueError(f"unknown chapter-5 agent(s) or map(s) {bad}; agents: {', '.join(RL_AGENTS)}; "
+                             f"maps: {', '.join(RL_MAPS)}")
+        if not self.replay_ratio > 0:
+            raise ValueError(f"replay_ratio must be > 0, got {self.replay_ratio}")
+        if len(self.net_arch) < 2 or min(self.net_arch) < 1:
+            raise ValueError(f"net_arch needs >= 2 hidden layers (the action enters the critic's second), "
+                             f"got {self.net_arch}")
         if self.srl_steps < 5 * self.srl_batch // 4:
             raise ValueError(f"srl_steps ({self.srl_steps}) must leave a training split of at least one batch "
                              f"({self.srl_batch}) after the held-out fifth")
 
 
 PROFILES = {
-    "smoke": Ch05Profile("smoke", seeds=(0,), srl_steps=400, srl_epochs=1, ae_epochs=2, srl_batch=64, knn_k=5),
+    "smoke": Ch05Profile("smoke", seeds=(0,), srl_steps=400, srl_epochs=1, ae_epochs=2, srl_batch=64, knn_k=5,
+                         rl_seeds=(0,), rl_steps=600, n_envs=2, replay_ratio=0.5, net_arch=(16, 16), rl_srl_steps=400,
+                         eval_pairs=4),
     "default": Ch05Profile("default", seeds=(0, 1, 2)),
-    "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000),
+    "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000, rl_maps=RL_MAPS, rl_seeds=(0, 1, 2),
+                        rl_steps=300_000, n_envs=1, replay_ratio=1.0, net_arch=(512, 512, 512), rl_srl_steps=30_000,
+                        eval_pairs=100),
 }
 
 

@@ -100,3 +100,50 @@ def test_one_smoke_unit_scores_its_held_out_states():
     assert met["transitions"] == SMOKE.srl_steps and met["state_dim"] == 5
     assert 0 <= met["gtc_xy"] <= 1 and met["knn_mse_xy"] >= 0 and met["lre_xy"] >= 0
     assert curves["pc"].shape == (80, 2) and curves["true_states"].shape == (80, 4)
+
+
+def test_rl_profile_fields_are_checked():
+    with pytest.raises(ValueError, match="unknown chapter-5 agent"):
+        replace(SMOKE, rl_agents=("ours", "sonar"))
+    with pytest.raises(ValueError, match="unknown chapter-5 agent"):
+        replace(SMOKE, rl_maps=("ch4_env4",))
+    with pytest.raises(ValueError, match="2 hidden layers"):
+        replace(SMOKE, net_arch=(64,))
+    with pytest.raises(ValueError, match="replay_ratio"):
+        replace(SMOKE, replay_ratio=0.0)
+    full = ch05.PROFILES["full"]
+    assert full.net_arch == (512, 512, 512) and full.rl_maps == ch05.RL_MAPS and full.replay_ratio == 1.0
+
+
+def test_the_ddpg_is_table_8_1s_with_the_action_at_the_critics_second_layer():
+    cfg = ch05.ddpg_config(ch05.PROFILES["full"])
+    assert (cfg.algo, cfg.net_arch, cfg.critic_action_layer, cfg.learning_starts) == ("ddpg", (512, 512, 512), 1, 1280)
+    assert (cfg.learning_rate, cfg.critic_learning_rate, cfg.critic_l2, cfg.tau, cfg.gamma) == (1e-3, 1e-4, 1e-2,
+                                                                                                 1e-3, 0.99)
+    assert (cfg.action_noise, cfg.noise_sigma, cfg.noise_theta, cfg.noise_dt, cfg.batch_size) == ("ou", 0.2, 0.15,
+                                                                                                  1.0, 64)
+
+
+def test_the_rl_state_is_the_learned_state_target_and_previous_action():
+    from priorlib.srl.encoders import make_encoder
+
+    pose = ch05.rl_env(SMOKE, "true_pose", "ch4_env1", 0, 2)
+    assert pose.observation_space.shape == (7,) and pose.timeouts_terminal      # (x, y, θ), target, prev action
+    obs = pose.reset()
+    assert np.abs(obs).max() <= 1.0
+    pose.close()
+    from priorlib.envs.vec import BatchedNavVecEnv
+    space = BatchedNavVecEnv(1, seed=0, **{**ch05.TASK, "obs_keys": ch05.SENSORS + ch05.EXTRAS}).observation_space
+    enc = make_encoder(space, ch05.SENSORS, ch05.STATE_DIM)
+    learned = ch05.rl_env(SMOKE, "ours", "ch4_env1", 0, 2, enc, np.zeros(5), np.ones(5))
+    assert learned.observation_space.shape == (9,)                               # the public code's state_size 9
+    obs = learned.reset()
+    assert obs.shape == (2, 9) and np.abs(obs[:, 5:]).max() <= 1.0               # extras scaled to [-1, 1]
+    learned.close()
+
+
+def test_one_smoke_rl_unit_trains_and_tests_on_the_fixed_pairs():
+    met, curves = ch05.rl_run(ch05.RLUnit("ours", "ch4_env1", 0, SMOKE))
+    assert met["env_steps"] >= SMOKE.rl_steps and met["episodes"] == len(curves["episode_outcome"]) >= 1
+    assert met["test_success"] + met["test_crashed"] + met["test_timeout"] == pytest.approx(1.0)
+    assert len(ch05.eval_pairs(SMOKE, "ch4_env1")) == SMOKE.eval_pairs
