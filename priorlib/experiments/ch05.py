@@ -37,7 +37,7 @@ import torch as th
 
 from priorlib.experiments.ch05_profile import METHODS, RL_AGENTS, RL_MAPS, Ch05Profile, PROFILES, make_profile  # noqa: F401
 from priorlib.report.claims import ClaimRule
-from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 
 CHAPTER = "ch05"
 
@@ -292,8 +292,75 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     return metrics, curves
 
 
+def _rl_params(prof: Ch05Profile) -> dict[str, Any]:
+    return {"task": {k: (list(v) if isinstance(v, tuple) else v) for k, v in TASK.items()},
+            "ddpg": ddpg_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.rl_steps,
+            "srl": {"steps": prof.rl_srl_steps, "epochs": prof.srl_epochs, "ae_epochs": prof.ae_epochs,
+                    "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}}, "eval_pairs": prof.eval_pairs}
+
+
+def rl_units(prof: Ch05Profile) -> list[RLUnit]:
+    """Every (agent, map, seed) DDPG run, the costliest first (the AE's 200 epochs, then the camera agents)."""
+    cost = {"ae": 3.0, "true_pose": 0.5}
+    units = [RLUnit(a, m, s, prof) for a in prof.rl_agents for m in prof.rl_maps for s in prof.rl_seeds]
+    return sorted(units, key=lambda u: -cost.get(u.agent, 1.0))
+
+
+def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
+    """Fig. 5.6: every agent on every map and seed."""
+    rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.rl_seeds))
+    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
+                                  for k in ("final_success_ratio", "test_success", "crash_ratio")}
+                for a in prof.rl_agents for m in prof.rl_maps})
+    return rec
+
+
+class RandomActions:
+    """Uniform random commands for every robot of a VecEnv, with SB3's ``predict`` signature (the baseline every
+    learning precondition compares with)."""
+
+    def __init__(self, space: Any, n: int, seed: int):
+        self.space, self.n = space, n
+        self.space.seed(seed)
+
+    def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[np.ndarray, None]:
+        return np.stack([self.space.sample() for _ in range(self.n)]), None
+
+
+@dataclass(frozen=True)
+class RandomUnit(Unit):
+    """The random policy on one map's fixed test pairs."""
+
+    map: str
+    seed: int
+    prof: Ch05Profile
+    condition_fields = ("map",)
+
+
+def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from priorlib.agents.nav_tasks import greedy_on_pairs
+
+    pairs = eval_pairs(spec.prof, spec.map)
+    env = rl_env(spec.prof, "true_pose", spec.map, spec.seed, len(pairs))
+    res = greedy_on_pairs(RandomActions(env.action_space, len(pairs), spec.seed), env, pairs)
+    env.close()
+    return {"map": spec.map, "seed": spec.seed, "test_success": res["success"],
+            "test_crashed": res["crashed_ratio"]}, {}
+
+
+def run_random(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
+    rec = store.experiment("random_policy", {"task": _rl_params(prof)["task"], "eval_pairs": prof.eval_pairs},
+                           seeds=list(prof.rl_seeds))
+    store.run_units(rec, [RandomUnit(m, s, prof) for m in prof.rl_maps for s in prof.rl_seeds], random_run)
+    rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in prof.rl_maps})
+    return rec
+
+
 # ---- claims: rules written before the first default run ---------------------------------------------------
 COLLAPSE = 1e-8
+LEARN_MARGIN = 0.2      # an agent "learned" when its greedy test success beats the random policy's by this
+CLOSE_TO_POSE = 0.1     # "close to the true pose": final success within this of the true-pose agent's
 
 CLAIM_RULES = {r.id: r for r in (
     ClaimRule("5.table5.1", "result", "Env-1: ours has the highest mean GTC and the lowest mean LRE, and the third "
@@ -302,6 +369,27 @@ CLAIM_RULES = {r.id: r for r in (
               "baseline run ([63] adapted, [12], AE); (b) ours' mean LRE below every baseline's; reproduced if both, "
               "partial if one; the KNN order is reported, not judged; [83] not run",
               precondition="every representation varies on the held-out data (a collapsed state scores nothing)"),
+    ClaimRule("5.fig5.6", "result", "success ratio over training in Env-1..3: ours above all baselines, close to (or "
+              "above) the true-pose agent (Fig. 5.6)", "ours above every baseline; about the true pose",
+              "per map run: ours' final training success ratio (last 20 % of its episodes, mean over seeds) >= every "
+              "learned-state baseline's ([63] adapted, [12], AE); reproduced if it holds on every map run, partial on "
+              "some (and when Env-2 / Env-3 were not run); 'close to the true pose' (within 0.1) is reported, not "
+              "judged",
+              precondition=f"on each map, ours or the true-pose agent learned: greedy test success beats the random "
+                           f"policy's by {LEARN_MARGIN}"),
+    ClaimRule("5.fig5.7", "result", "the trained agent reaches a labelled sequence of targets in Env-2 and Env-3 "
+              "without collisions (Fig. 5.7)", "every target of the sequence reached, no collision",
+              "ours' policy trained in each map follows that map's fixed sequence of targets from 5 seeded starts "
+              "(follow_targets: no reset of the robot between targets); reproduced if >= 4 of 5 reach the whole "
+              "sequence without a collision in both maps, partial if in one",
+              precondition="the map's ours agent learned (greedy test success beats random by 0.2)"),
+    ClaimRule("5.transfer", "result", "transfer to the 'real' robot works with lighting changes and a suddenly "
+              "appearing moving obstacle", "robust transfer (video only)",
+              "ours' Env-4 policy in the pybullet twin, 20 seeded episodes each: nominal, lights dimmed to 0.3 mid-"
+              "episode and back, and a box appearing across the path (obstacle_on_path_at); reproduced if the success "
+              "under each disturbance is >= 70 % of the nominal success, partial if under one",
+              precondition="the nominal twin success is >= 0.5 (a policy that does not transfer has nothing to "
+                           "disturb)"),
 )}
 
 
@@ -350,3 +438,35 @@ def table_5_1_text(rec: Any, prof: Ch05Profile) -> str:
                        "LRE thesis", "LRE ours (m²) ↓"), rows) + \
         f"\nours: mean [95 % Student-t CI] over {len(prof.seeds)} seeds, held-out states vs the true (x, y); the " \
         "thesis's rooms and simulator differ, so compare orderings, not magnitudes"
+
+
+def learned_on(rl: Any, rnd: Any, agent: str, map_name: str, seeds: Any) -> tuple[bool, str]:
+    """Whether ``agent`` learned ``map_name``: its greedy test success (mean over seeds) beats the random policy's by
+    :data:`LEARN_MARGIN`."""
+    ours = float(np.mean([rl.metrics(UnitKey(condition(agent, map_name), s))["test_success"] for s in seeds]))
+    bar = float(np.mean([rnd.metrics(UnitKey(map_name, s))["test_success"] for s in seeds]))
+    return ours >= bar + LEARN_MARGIN, f"{agent} in {map_name}: test success {ours:.2f} vs random {bar:.2f} + {LEARN_MARGIN}"
+
+
+def claim_fig5_6(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["5.fig5.6"]
+    seeds = prof.rl_seeds
+    final = {a: {m: float(np.mean([rl.metrics(UnitKey(condition(a, m), s))["final_success_ratio"] for s in seeds]))
+                 for m in prof.rl_maps} for a in prof.rl_agents}
+    pre, checks = {}, {}
+    for m in prof.rl_maps:
+        ok = [learned_on(rl, rnd, a, m, seeds) for a in ("ours", "true_pose") if a in prof.rl_agents]
+        pre[" or ".join(w for _, w in ok)] = any(o for o, _ in ok)
+        base = [a for a in prof.rl_agents if a not in ("ours", "true_pose")]
+        for a in base:
+            checks[f"{m}: ours {final['ours'][m]:.2f} >= {a} {final[a][m]:.2f}"] = final["ours"][m] >= final[a][m]
+    close = {m: abs(final["ours"][m] - final["true_pose"][m]) <= CLOSE_TO_POSE
+             for m in prof.rl_maps} if "true_pose" in prof.rl_agents else {}
+    ours = {"final success ratio (mean over seeds)": final, "within 0.1 of the true pose": close,
+            "greedy test success": {a: {m: float(np.mean([rl.metrics(UnitKey(condition(a, m), s))["test_success"]
+                                                          for s in seeds])) for m in prof.rl_maps}
+                                    for a in prof.rl_agents}}
+    untested = [f"{m}: not run at this profile" for m in RL_MAPS if m not in prof.rl_maps] + \
+        [f"{a}: not run at this profile" for a in RL_AGENTS if a not in prof.rl_agents] + \
+        ["[83]: its priors are not in the thesis"]
+    return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions=pre, untested=untested)

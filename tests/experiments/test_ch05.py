@@ -147,3 +147,61 @@ def test_one_smoke_rl_unit_trains_and_tests_on_the_fixed_pairs():
     assert met["env_steps"] >= SMOKE.rl_steps and met["episodes"] == len(curves["episode_outcome"]) >= 1
     assert met["test_success"] + met["test_crashed"] + met["test_timeout"] == pytest.approx(1.0)
     assert len(ch05.eval_pairs(SMOKE, "ch4_env1")) == SMOKE.eval_pairs
+
+
+def test_success_on_a_grid_of_env_steps():
+    from priorlib.experiments.ch05_figures import WINDOW, success_on_grid
+
+    outcomes = np.array([1] * WINDOW + [0] * WINDOW)             # 50 crashes, then 50 successes
+    end = np.arange(1, 2 * WINDOW + 1) * 10                      # every episode 10 steps long
+    got = success_on_grid(outcomes, end, np.array([100.0, 500.0, 1000.0]))
+    assert np.isnan(got[0])                                      # before the first full window
+    np.testing.assert_allclose(got[1:], [0.0, 1.0])
+    assert np.isnan(success_on_grid(outcomes[:10], end[:10], np.array([50.0]))).all()
+
+
+RL_PROF = replace(ch05.PROFILES["default"], rl_seeds=(0, 1))
+
+
+def _rl_records(tmp_path, final: dict[str, float], test: dict[str, float], random_success: float = 0.0):
+    from priorlib.report.store import condition
+
+    store = ResultStore("ch05", "smoke", root=tmp_path)
+    rl = store.experiment("rl", {}, seeds=[0, 1])
+    rnd = store.experiment("random_policy", {}, seeds=[0, 1])
+    for s in (0, 1):
+        rnd.add(UnitKey("ch4_env1", s), {"test_success": random_success})
+        for a in ch05.RL_AGENTS:
+            o = np.r_[np.ones(60, int), np.zeros(60, int)]
+            rl.add(UnitKey(condition(a, "ch4_env1"), s), {"final_success_ratio": final[a], "test_success": test[a]},
+                   {"episode_outcome": o, "episode_end_step": np.arange(1, 121) * 800})
+    return rl, rnd
+
+
+def test_fig_5_6_rule_on_hand_made_records(tmp_path):
+    final = {"ours": 0.8, "priors63": 0.5, "priors12": 0.6, "ae": 0.4, "true_pose": 0.85}
+    test = {"ours": 0.7, "priors63": 0.3, "priors12": 0.3, "ae": 0.2, "true_pose": 0.9}
+    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "a", final, test), RL_PROF, "fig")
+    assert c.verdict == "partial" and "ch4_env2: not run" in c.reason        # Env-1 only: at best partial
+    assert c.ours["within 0.1 of the true pose"] == {"ch4_env1": True}
+    worse = dict(final, priors12=0.9)
+    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "b", worse, test), RL_PROF, "fig")
+    assert c.verdict == "partial" and "priors12" in c.reason
+    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "c", final, {a: 0.1 for a in test}), RL_PROF, "fig")
+    assert c.verdict == "inconclusive" and "random" in c.reason
+
+
+def test_the_figures_draw_from_hand_made_records(tmp_path):
+    from priorlib.experiments import ch05_figures as figs
+
+    rl, _ = _rl_records(tmp_path, {a: 0.5 for a in ch05.RL_AGENTS}, {a: 0.5 for a in ch05.RL_AGENTS})
+    prof = replace(RL_PROF, rl_steps=96_000)
+    figs.fig5_6(tmp_path / "fig5.6.png", rl, prof)
+    store = ResultStore("ch05", "smoke", root=tmp_path / "t")
+    rec = store.experiment("table5.1", {}, seeds=[0])
+    rng = np.random.default_rng(0)
+    for m in ch05.METHODS:
+        rec.add(UnitKey(m, 0), {"gtc_xy": 0.5}, {"pc": rng.normal(size=(30, 2)), "true_states": rng.uniform(0, 4, (30, 4)),
+                                                 "crashed": (np.arange(30) % 7 == 0).astype(np.int8)})
+    figs.fig5_5(tmp_path / "fig5.5.png", rec, replace(SMOKE, seeds=(0,)))
+    assert (tmp_path / "fig5.6.png").stat().st_size > 10_000 and (tmp_path / "fig5.5.png").stat().st_size > 10_000

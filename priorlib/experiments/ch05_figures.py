@@ -1,0 +1,85 @@
+"""Figures of chapter 5: the true pose and the first two principal components of each learned state (Fig. 5.5) and
+the success ratio over DDPG training on each state and on the true pose (Fig. 5.6)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from priorlib.experiments import ch05
+from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
+from priorlib.report.store import UnitKey, condition
+from priorlib.stats import band_label
+
+WINDOW = 50          # episodes per window of the success ratio
+
+
+def fig5_5(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figure:
+    """Fig. 5.5: (a) the held-out true (x, y), (b–) PC1 against PC2 of each method's learned state, every point coloured
+    by its distance to the bottom-left target; crash transitions marked."""
+    use_house_style()
+    seed = prof.seeds[0] if seed is None else seed
+    methods = list(prof.methods)
+    fig, axes = plt.subplots(1, len(methods) + 1, figsize=(3.1 * (len(methods) + 1), 3.4), layout="constrained")
+    states = rec.curve(UnitKey(methods[0], seed), "true_states")
+    dist = states[:, 3]
+    sc = axes[0].scatter(states[:, 0], states[:, 1], c=dist, s=4, cmap="viridis")
+    axes[0].set(xlabel="x (m)", ylabel="y (m)", title="(a) true position", aspect="equal")
+    for k, (ax, m) in enumerate(zip(axes[1:], methods)):
+        key = UnitKey(m, seed)
+        pc, crashed = rec.curve(key, "pc"), rec.curve(key, "crashed").astype(bool)
+        ax.scatter(pc[:, 0], pc[:, 1], c=rec.curve(key, "true_states")[:, 3], s=4, cmap="viridis")
+        ax.scatter(pc[crashed, 0], pc[crashed, 1], marker="x", s=18, color="red", lw=0.8,
+                   label="crash transition" if k == 0 else None)
+        ax.set(xlabel="PC1 (a.u.)", ylabel="PC2 (a.u.)", title=f"({chr(98 + k)}) {ch05.LABELS[m]}")
+    fig.colorbar(sc, ax=axes, label="distance to the target (m)", shrink=0.8)
+    if any(rec.curve(UnitKey(m, seed), "crashed").any() for m in methods):
+        fig.legend(loc="outside lower center", fontsize=8, frameon=False)
+    fig.suptitle(f"Fig. 5.5: Env-1, target bottom-left, held-out transitions of seed {seed}", fontsize=10)
+    savefig(fig, path)
+    return fig
+
+
+def success_on_grid(outcomes: np.ndarray, end_steps: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """The 50-episode windowed success ratio (``outcomes == 0``) at each env step of ``grid`` (NaN before the first
+    window is full)."""
+    ok = (np.asarray(outcomes) == 0).astype(float)
+    if len(ok) < WINDOW:
+        return np.full(len(grid), np.nan)
+    win = np.convolve(ok, np.ones(WINDOW) / WINDOW, mode="valid")      # window ending at episode WINDOW-1+i
+    at = np.asarray(end_steps)[WINDOW - 1:]
+    out = np.interp(grid, at, win)
+    out[grid < at[0]] = np.nan
+    return out
+
+
+def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 5.6: success ratio over training (50-episode window) of DDPG on each learned state and on the true pose,
+    one panel per map; band over seeds."""
+    use_house_style()
+    maps = list(prof.rl_maps)
+    fig, axes = plt.subplots(1, len(maps), figsize=(5.5 * len(maps), 3.8), layout="constrained", squeeze=False)
+    grid = np.linspace(0, prof.rl_steps, 101)[1:]
+    for ax, m in zip(axes[0], maps):
+        for k, a in enumerate(prof.rl_agents):
+            rows = []
+            for s in prof.rl_seeds:
+                key = UnitKey(condition(a, m), s)
+                rows.append(success_on_grid(rl.curve(key, "episode_outcome"), rl.curve(key, "episode_end_step"), grid))
+            arr = np.array(rows)
+            label = "true pose" if a == "true_pose" else ch05.LABELS[a]
+            colour = "black" if a == "true_pose" else PALETTE[k]
+            keep = ~np.isnan(arr).any(axis=0)
+            if len(arr) > 1:
+                plot_band(ax, grid[keep] / 1000, arr[:, keep], f"{label} ({len(arr)} seeds)", colour)
+            else:
+                ax.plot(grid[keep] / 1000, arr[0, keep], color=colour, label=f"{label} (1 seed, no band)")
+        ax.set(xlabel="env steps (thousands)", ylabel=f"success ratio ({WINDOW}-episode window)", ylim=(-0.02, 1.02),
+               title=f"Fig. 5.6, {m.replace('ch4_env', 'Env-')}: bands {band_label(len(prof.rl_seeds))}")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(5, len(labels)), fontsize=8, frameon=False)
+    savefig(fig, path)
+    return fig
