@@ -42,31 +42,28 @@ def frozen(encoder: FusionEncoder, space: spaces.Space, extra_keys: Sequence[str
 
 
 class FrozenEncoderObs(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
-    """Replace the Dict observation by the encoder's state, optionally followed by raw entries (e.g. chapter 5's
-    target (x, y) and previous action): a float32 Box of size state_dim + Σ extras. The state is
-    (φ(o) − shift) / scale (:func:`state_scaling`; the identity by default)."""
+    """Replace the Dict observation by the encoder's state, optionally followed by other entries (e.g. chapter 5's
+    target (x, y) and previous action), raw or, with ``scale_extras``, scaled from their Box bounds to [-1, 1]: a
+    float32 Box of size state_dim + Σ extras. The state is (φ(o) − shift) / scale (:func:`state_scaling`; the
+    identity by default)."""
 
     def __init__(self, env: gym.Env, encoder: FusionEncoder, extra_keys: Sequence[str] = (),
-                 shift: np.ndarray | None = None, scale: np.ndarray | None = None):
+                 shift: np.ndarray | None = None, scale: np.ndarray | None = None, scale_extras: bool = False):
         gym.utils.RecordConstructorArgs.__init__(self, encoder=encoder, extra_keys=tuple(extra_keys), shift=shift,
-                                                 scale=scale)
+                                                 scale=scale, scale_extras=scale_extras)
         gym.ObservationWrapper.__init__(self, env)
         self.encoder = frozen(encoder, env.observation_space, extra_keys, "FrozenEncoderObs")
         self.shift, self.scale = state_scaling(encoder.state_dim, shift, scale)
         self.extra_keys = tuple(extra_keys)
-        lows = [np.full(encoder.state_dim, -np.inf, np.float32)]
-        highs = [np.full(encoder.state_dim, np.inf, np.float32)]
-        for k in self.extra_keys:
-            sp = env.observation_space[k]
-            lows.append(np.broadcast_to(sp.low, sp.shape).astype(np.float32).ravel())
-            highs.append(np.broadcast_to(sp.high, sp.shape).astype(np.float32).ravel())
-        self.observation_space = spaces.Box(np.concatenate(lows), np.concatenate(highs), dtype=np.float32)
+        self.extras = BoxEntries(env.observation_space, self.extra_keys, scale_extras)
+        inf = np.full(encoder.state_dim, np.inf, np.float32)
+        self.observation_space = spaces.Box(np.concatenate([-inf, self.extras.low]),
+                                            np.concatenate([inf, self.extras.high]), dtype=np.float32)
 
     def observation(self, observation):
         with th.no_grad():
             s = self.encoder({k: th.as_tensor(np.asarray(observation[k])[None]) for k in self.encoder.keys})[0].numpy()
-        parts = [(s.astype(np.float32) - self.shift) / self.scale] + [np.asarray(observation[k], np.float32).ravel() for k in self.extra_keys]
-        return np.concatenate(parts)
+        return np.concatenate([(s.astype(np.float32) - self.shift) / self.scale, self.extras(observation, 1)[0]])
 
 
 class FrozenEncoderVecObs(DictToVectorVecEnv):
@@ -95,6 +92,4 @@ class FrozenEncoderVecObs(DictToVectorVecEnv):
     def single_env(self, env: gym.Env) -> FrozenEncoderObs:
         """``env`` (one Gymnasium env with the same Dict observations) seen exactly as this wrapper sees its envs:
         the same encoder, scaling and extras (e.g. to run a policy trained here in another simulator)."""
-        if self.extras.scale:
-            raise ValueError("single_env supports raw extras only (scale_extras=False)")
-        return FrozenEncoderObs(env, self.encoder, self.extra_keys, self.shift, self.scale)
+        return FrozenEncoderObs(env, self.encoder, self.extra_keys, self.shift, self.scale, self.extras.scale)

@@ -99,3 +99,20 @@ def test_frozen_encoder_on_a_batched_env_matches_the_single_env_wrapper():
     assert model.num_timesteps == 80 and model._n_updates > 0
     scaled = FrozenEncoderVecObs(BatchedNavVecEnv(2, seed=0, **kw), enc, extra_keys=("target",), scale_extras=True)
     assert np.all(np.abs(scaled.reset()[:, 4:]) <= 1)
+
+
+def test_the_single_env_wrapper_scales_extras_as_the_batched_one_does():
+    from priorlib.envs.vec import BatchedNavVecEnv
+    from priorlib.srl import FrozenEncoderVecObs
+
+    kw = dict(map="ch4_env1", max_steps=15, obs_keys=("lidar", "target", "prev_action"))
+    venv = BatchedNavVecEnv(1, seed=0, **kw)
+    enc = make_encoder(venv.observation_space, ("lidar",), 4)
+    batched = FrozenEncoderVecObs(venv, enc, extra_keys=("target", "prev_action"), scale_extras=True,
+                                  shift=np.full(4, 0.1), scale=np.full(4, 2.0))
+    single = batched.single_env(nav_env())
+    assert single.observation_space == batched.observation_space
+    raw = {k: v[0] for k, v in venv.task.observe(venv.rng).items()}
+    np.testing.assert_allclose(single.observation(raw), batched.convert({k: v[None] for k, v in raw.items()})[0],
+                               rtol=1e-5, atol=1e-6)
+    assert np.abs(single.observation(raw)[4:]).max() <= 1.0
