@@ -248,6 +248,52 @@ def eval_pairs(prof: Ch05Profile, map_name: str) -> list[dict[str, Any]]:
     return fixed_pairs("ch5_env1", prof.eval_pairs, seed=TEST_SEED, map=map_name)
 
 
+#: Fig. 5.7's labelled target sequences (ours; the thesis's are only in its figure): from the map's start, around
+#: Env-2's dividing wall and Env-3's central box; the robot is not reset between targets.
+SEQUENCES: dict[str, tuple[tuple[float, float, float], tuple[tuple[float, float], ...]]] = {
+    "ch4_env2": ((1.2, 1.0, np.pi / 2), ((1.2, 3.2), (3.7, 3.3), (4.0, 1.0), (1.5, 3.0), (1.2, 1.2))),
+    "ch4_env3": ((0.7, 2.0, 0.0), ((3.3, 3.3), (3.3, 0.7), (0.7, 0.7), (0.7, 3.3), (3.3, 2.0))),
+}
+SEQUENCE_ATTEMPTS = 5
+START_JITTER = (0.05, np.deg2rad(5.0))     # each attempt's start perturbed (m, rad), seeded
+
+
+def single_env(agent: str, map_name: str, encoder: Any = None, shift: Any = None, scale: Any = None, **kw: Any):
+    """One robot on the map seen exactly as ``agent``'s training robots see theirs (:func:`rl_env`)."""
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.envs.wrappers import FlattenObs
+    from priorlib.srl.wrapper import FrozenEncoderObs
+
+    if agent == "true_pose":
+        keys = ("pose",) + EXTRAS
+        env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": map_name, "camera": False, "obs_keys": keys,
+                                                       **kw})
+        return FlattenObs(env, keys=keys, scale=True)
+    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": map_name, "obs_keys": SENSORS + EXTRAS, **kw})
+    return FrozenEncoderObs(env, encoder, EXTRAS, shift, scale, scale_extras=True)
+
+
+def target_sequences(model: Any, map_name: str, seed: int, attempts: int, encoder: Any = None, shift: Any = None,
+                     scale: Any = None) -> list[dict[str, Any]]:
+    """Fig. 5.7: ``attempts`` runs of the policy through the map's target sequence, each from the start perturbed
+    by a seeded :data:`START_JITTER`."""
+    from priorlib.agents.training import follow_targets
+
+    start, targets = SEQUENCES[map_name]
+    rng = np.random.default_rng(seed)
+    env = single_env("ours", map_name, encoder, shift, scale)
+    runs = []
+    for _ in range(attempts):
+        d, a = rng.uniform(-1, 1, 2) * START_JITTER
+        ang = rng.uniform(0, 2 * np.pi)
+        s0 = (start[0] + d * np.cos(ang), start[1] + d * np.sin(ang), start[2] + a)
+        runs.append(follow_targets(model, env, s0, list(targets)))
+    env.close()
+    return runs
+
+
 @dataclass(frozen=True)
 class RLUnit(Unit):
     """One DDPG agent of Fig. 5.6 on one map and seed."""
@@ -289,6 +335,13 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                "test_timeout": test["timeout_ratio"]}
     curves = {"episode_outcome": outcomes, "episode_return": arr["returns"], "episode_length": arr["lengths"],
               "episode_end_step": arr["end_steps"]}
+    if spec.agent == "ours" and spec.map in SEQUENCES:         # Fig. 5.7: the trained policy through the sequence
+        runs = target_sequences(model, spec.map, spec.seed, SEQUENCE_ATTEMPTS, *enc)
+        metrics["sequence"] = {"reached": [r["reached"] for r in runs], "completed": [r["completed"] for r in runs],
+                               "outcomes": [r["outcomes"] for r in runs], "targets": len(SEQUENCES[spec.map][1])}
+        longest = max(len(r["path"]) for r in runs)
+        curves["sequence_paths"] = np.stack([np.vstack([r["path"], np.full((longest - len(r["path"]), 3), np.nan)])
+                                             for r in runs])
     return metrics, curves
 
 

@@ -205,3 +205,27 @@ def test_the_figures_draw_from_hand_made_records(tmp_path):
                                                  "crashed": (np.arange(30) % 7 == 0).astype(np.int8)})
     figs.fig5_5(tmp_path / "fig5.5.png", rec, replace(SMOKE, seeds=(0,)))
     assert (tmp_path / "fig5.6.png").stat().st_size > 10_000 and (tmp_path / "fig5.5.png").stat().st_size > 10_000
+
+
+def test_the_single_env_sees_what_the_training_robots_see():
+    pose = ch05.rl_env(SMOKE, "true_pose", "ch4_env1", 0, 1)
+    one = ch05.single_env("true_pose", "ch4_env1")
+    assert one.observation_space.shape == pose.observation_space.shape == (7,)
+    obs, _ = one.reset(options={"start": (1.0, 1.0, 0.0), "target": (3.0, 3.0)})
+    pose.set_options([{"start": (1.0, 1.0, 0.0), "target": (3.0, 3.0)}])
+    np.testing.assert_allclose(obs, pose.reset()[0], atol=1e-6)
+    pose.close()
+    one.close()
+
+
+def test_the_sequences_lie_in_free_space_and_a_smoke_unit_follows_them():
+    from priorlib.envs.maps import load_map
+
+    for m, (start, targets) in ch05.SEQUENCES.items():
+        points = np.array(targets + (start[:2],))
+        assert len(targets) >= 4 and (load_map(m).geometry.clearance(points) >= 0.4).all()   # robot + margin
+    prof = replace(SMOKE, rl_maps=("ch4_env2",))
+    met, curves = ch05.rl_run(ch05.RLUnit("ours", "ch4_env2", 0, prof))
+    seq = met["sequence"]
+    assert len(seq["reached"]) == ch05.SEQUENCE_ATTEMPTS and seq["targets"] == 5
+    assert curves["sequence_paths"].shape[0] == ch05.SEQUENCE_ATTEMPTS and curves["sequence_paths"].shape[2] == 3
