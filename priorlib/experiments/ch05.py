@@ -258,21 +258,57 @@ SEQUENCE_ATTEMPTS = 5
 START_JITTER = (0.05, np.deg2rad(5.0))     # each attempt's start perturbed (m, rad), seeded
 
 
-def single_env(agent: str, map_name: str, encoder: Any = None, shift: Any = None, scale: Any = None, **kw: Any):
-    """One robot on the map seen exactly as ``agent``'s training robots see theirs (:func:`rl_env`)."""
+def single_env(agent: str, map_name: str, encoder: Any = None, shift: Any = None, scale: Any = None,
+               backend: str = "2d", **kw: Any):
+    """One robot on the map (in the 2-D world or the pybullet twin) seen exactly as ``agent``'s training robots see
+    theirs (:func:`rl_env`); ``kw`` are further NavConfig knobs (a light schedule, a moving obstacle)."""
     import gymnasium as gym
 
     import priorlib.envs  # noqa: F401 - registers the ids
     from priorlib.envs.wrappers import FlattenObs
     from priorlib.srl.wrapper import FrozenEncoderObs
 
+    env_id = "priorlib/NavContinuousBullet-v0" if backend == "pybullet" else "priorlib/NavContinuous-v0"
     if agent == "true_pose":
         keys = ("pose",) + EXTRAS
-        env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": map_name, "camera": False, "obs_keys": keys,
-                                                       **kw})
+        env = gym.make(env_id, **{**TASK, "map": map_name, "camera": False, "obs_keys": keys, **kw})
         return FlattenObs(env, keys=keys, scale=True)
-    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": map_name, "obs_keys": SENSORS + EXTRAS, **kw})
+    env = gym.make(env_id, **{**TASK, "map": map_name, "obs_keys": SENSORS + EXTRAS, **kw})
     return FrozenEncoderObs(env, encoder, EXTRAS, shift, scale, scale_extras=True)
+
+
+#: Chapter 5's transfer: ours trained in Env-4 runs unchanged in the pybullet twin, nominal, with the lights dimmed
+#: to 0.3 from 3 s to 8 s into the episode, and with a box appearing across the path at 3 s (the 2-D world runs
+#: the first two as the control; it has no moving obstacles).
+TRANSFER_MAP = "ch4_env4"
+TRANSFER_MODES: dict[str, dict[str, Any]] = {
+    "nominal": {}, "lights": {"light_schedule": ((30, 80, 0.3),)},
+    "obstacle": {"moving_obstacle": True, "obstacle_on_path_at": 30}}
+
+
+def transfer_runs(model: Any, prof: Ch05Profile, encoder: Any, shift: Any, scale: Any) -> dict[str, Any]:
+    """Greedy runs of the Env-4 policy on ``prof.transfer_episodes`` fixed pairs per backend and mode: outcome,
+    steps and path of each."""
+    pairs = eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), TRANSFER_MAP)
+    out: dict[str, Any] = {}
+    for backend in ("2d", "pybullet"):
+        for mode, knobs in TRANSFER_MODES.items():
+            if backend == "2d" and knobs.get("moving_obstacle"):
+                continue
+            env = single_env("ours", TRANSFER_MAP, encoder, shift, scale, backend=backend, **knobs)
+            runs = []
+            for p in pairs:
+                obs, _ = env.reset(options=p)
+                path, done, info, n = [env.unwrapped.pose[:2].copy()], False, {}, 0
+                while not done:
+                    action, _ = model.predict(obs, deterministic=True)
+                    obs, _, term, trunc, info = env.step(action)
+                    path.append(env.unwrapped.pose[:2].copy())
+                    n, done = n + 1, term or trunc
+                runs.append({"outcome": info.get("outcome", "truncated"), "steps": n, "path": np.asarray(path)})
+            env.close()
+            out[f"{backend}/{mode}"] = runs
+    return out
 
 
 def target_sequences(model: Any, map_name: str, seed: int, attempts: int, encoder: Any = None, shift: Any = None,
@@ -335,6 +371,14 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                "test_timeout": test["timeout_ratio"]}
     curves = {"episode_outcome": outcomes, "episode_return": arr["returns"], "episode_length": arr["lengths"],
               "episode_end_step": arr["end_steps"]}
+    if spec.map == TRANSFER_MAP:                               # the transfer policy: 2-D world and twin
+        runs = transfer_runs(model, prof, *enc)
+        metrics["transfer"] = {k: {o: sum(r["outcome"] == o for r in rs) for o in ("reached", "crashed", "timeout")}
+                               | {"runs": len(rs)} for k, rs in runs.items()}
+        for k, rs in runs.items():
+            longest = max(len(r["path"]) for r in rs)
+            curves[f"path_{k.replace('/', '_')}"] = np.stack([np.vstack([r["path"], np.full((longest - len(r["path"]),
+                                                                                             2), np.nan)]) for r in rs])
     if spec.agent == "ours" and spec.map in SEQUENCES:         # Fig. 5.7: the trained policy through the sequence
         runs = target_sequences(model, spec.map, spec.seed, SEQUENCE_ATTEMPTS, *enc)
         metrics["sequence"] = {"reached": [r["reached"] for r in runs], "completed": [r["completed"] for r in runs],
@@ -349,13 +393,19 @@ def _rl_params(prof: Ch05Profile) -> dict[str, Any]:
     return {"task": {k: (list(v) if isinstance(v, tuple) else v) for k, v in TASK.items()},
             "ddpg": ddpg_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.rl_steps,
             "srl": {"steps": prof.rl_srl_steps, "epochs": prof.srl_epochs, "ae_epochs": prof.ae_epochs,
-                    "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}}, "eval_pairs": prof.eval_pairs}
+                    "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}}, "eval_pairs": prof.eval_pairs,
+            "transfer": {"map": TRANSFER_MAP, "episodes": prof.transfer_episodes,
+                         "modes": {k: {kk: (list(map(list, vv)) if kk == "light_schedule" else vv)
+                                       for kk, vv in v.items()} for k, v in TRANSFER_MODES.items()}}
+            if prof.transfer else None}
 
 
 def rl_units(prof: Ch05Profile) -> list[RLUnit]:
     """Every (agent, map, seed) DDPG run, the costliest first (the AE's 200 epochs, then the camera agents)."""
     cost = {"ae": 3.0, "true_pose": 0.5}
     units = [RLUnit(a, m, s, prof) for a in prof.rl_agents for m in prof.rl_maps for s in prof.rl_seeds]
+    if prof.transfer:
+        units.append(RLUnit("ours", TRANSFER_MAP, prof.rl_seeds[0], prof))
     return sorted(units, key=lambda u: -cost.get(u.agent, 1.0))
 
 

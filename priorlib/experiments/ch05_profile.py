@@ -32,7 +32,9 @@ class Ch05Profile:
     Fig. 5.6's DDPG runs: rl_agents on rl_maps for rl_seeds; rl_steps env steps each (over all robots), n_envs robots
     stepped together, replay_ratio gradient steps per env step, net_arch the actor's and the critic's hidden
     layers (the thesis: 3 × 512); rl_srl_steps: the random trajectories each map's representations are trained on;
-    eval_pairs: fixed (start, target) pairs of the final greedy test.
+    eval_pairs: fixed (start, target) pairs of the final greedy test. transfer: also train ours in Env-4 (first RL
+    seed) and run it unchanged in the 2-D world and the pybullet twin, nominal, with the lights dimmed mid-episode and
+    with a box appearing across its path, transfer_episodes fixed pairs each.
     """
 
     name: str
@@ -53,6 +55,8 @@ class Ch05Profile:
     net_arch: tuple[int, ...] = (256, 256)
     rl_srl_steps: int = 10_000
     eval_pairs: int = 50
+    transfer: bool = True
+    transfer_episodes: int = 20
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
@@ -63,7 +67,7 @@ class Ch05Profile:
         if "ours" not in self.methods:
             raise ValueError("methods must include ours (every comparison is against it)")
         check_seeds(self.rl_seeds)
-        check_counts(self, ("rl_steps", "n_envs", "rl_srl_steps", "eval_pairs"))
+        check_counts(self, ("rl_steps", "n_envs", "rl_srl_steps", "eval_pairs", "transfer_episodes"))
         bad = [a for a in self.rl_agents if a not in RL_AGENTS] + [m for m in self.rl_maps if m not in RL_MAPS]
         if bad or not self.rl_agents or not self.rl_maps:
             raise ValueError(f"unknown chapter-5 agent(s) or map(s) {bad}; agents: {', '.join(RL_AGENTS)}; "
@@ -81,7 +85,7 @@ class Ch05Profile:
 PROFILES = {
     "smoke": Ch05Profile("smoke", seeds=(0,), srl_steps=400, srl_epochs=1, ae_epochs=2, srl_batch=64, knn_k=5,
                          rl_seeds=(0,), rl_steps=600, n_envs=2, replay_ratio=0.5, net_arch=(16, 16), rl_srl_steps=400,
-                         eval_pairs=4),
+                         eval_pairs=4, transfer_episodes=2),
     "default": Ch05Profile("default", seeds=(0, 1, 2)),
     "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000, rl_maps=RL_MAPS, rl_seeds=(0, 1, 2),
                         rl_steps=300_000, n_envs=1, replay_ratio=1.0, net_arch=(512, 512, 512), rl_srl_steps=30_000,

@@ -229,3 +229,12 @@ def test_the_sequences_lie_in_free_space_and_a_smoke_unit_follows_them():
     seq = met["sequence"]
     assert len(seq["reached"]) == ch05.SEQUENCE_ATTEMPTS and seq["targets"] == 5
     assert curves["sequence_paths"].shape[0] == ch05.SEQUENCE_ATTEMPTS and curves["sequence_paths"].shape[2] == 3
+
+
+def test_a_smoke_transfer_unit_runs_in_both_worlds_and_every_mode():
+    met, curves = ch05.rl_run(ch05.RLUnit("ours", ch05.TRANSFER_MAP, 0, SMOKE))
+    tr = met["transfer"]
+    assert set(tr) == {"2d/nominal", "2d/lights", "pybullet/nominal", "pybullet/lights", "pybullet/obstacle"}
+    assert all(v["runs"] == SMOKE.transfer_episodes == v["reached"] + v["crashed"] + v["timeout"] for v in tr.values())
+    assert curves["path_pybullet_obstacle"].shape[0] == SMOKE.transfer_episodes
+    assert [u.map for u in ch05.rl_units(SMOKE)].count(ch05.TRANSFER_MAP) == 1
