@@ -466,6 +466,12 @@ LEARN_MARGIN = 0.2      # an agent "learned" when its greedy test success beats 
 CLOSE_TO_POSE = 0.1     # "close to the true pose": final success within this of the true-pose agent's
 
 CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("5.setup", "setup", "camera 32x24x3, LiDAR 40 points / 360°; reward 5.6; priors 5.1–5.4 with weights 1, "
+              "1, 1, 2 and L2 1; state dimension 5; SRL 20 epochs on random trajectories (AE: 20-D, 200 epochs); RL "
+              "state [learned state, target (x, y), previous action]; actor / critic 3 × 512", "setup",
+              "every prior loss equals its hand-computed value; the weights, reward, sensors, state sizes, epochs and "
+              "RL state are the thesis's; the networks are 3 × 512 in full (a smaller default is a stated deviation: "
+              "partial)"),
     ClaimRule("5.table5.1", "result", "Env-1: ours has the highest mean GTC and the lowest mean LRE, and the third "
               "best KNN (Table 5.1)", {m: dict(zip(("GTC", "KNN", "LRE"), v)) for m, v in THESIS_TABLE_5_1.items()},
               "on the held-out states against the true (x, y), mean over seeds: (a) ours' mean GTC above every "
@@ -573,3 +579,98 @@ def claim_fig5_6(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
         [f"{a}: not run at this profile" for a in RL_AGENTS if a not in prof.rl_agents] + \
         ["[83]: its priors are not in the thesis"]
     return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions=pre, untested=untested)
+
+
+def claim_fig5_7(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["5.fig5.7"]
+    seed = prof.rl_seeds[0]
+    maps = [m for m in SEQUENCES if m in prof.rl_maps and "ours" in prof.rl_agents]
+    pre, checks, ours = {}, {}, {}
+    need = int(np.ceil(0.8 * SEQUENCE_ATTEMPTS))
+    for m in maps:
+        ok, why = learned_on(rl, rnd, "ours", m, prof.rl_seeds)
+        pre[why] = ok
+        seq = rl.metrics(UnitKey(condition("ours", m), seed))["sequence"]
+        whole = sum(seq["completed"])
+        checks[f"{m}: {whole} of {SEQUENCE_ATTEMPTS} attempts reach all {seq['targets']} targets (>= {need})"] = \
+            whole >= need
+        ours[m] = seq
+    if not maps:
+        pre["Env-2 / Env-3 ran (ours)"] = False
+    untested = [f"{m}: not run at this profile" for m in SEQUENCES if m not in maps]
+    return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre, untested=untested)
+
+
+def claim_transfer(rl: Any, prof: Ch05Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["5.transfer"]
+    seed = prof.rl_seeds[0]
+    if not prof.transfer:
+        return rule.judge("not run", {}, evidence, prof.name, [], preconditions={"the transfer unit ran": False})
+    tr = rl.metrics(UnitKey(condition("ours", TRANSFER_MAP), seed))["transfer"]
+    share = {k: v["reached"] / v["runs"] for k, v in tr.items()}
+    nominal = share["pybullet/nominal"]
+    pre = {f"twin nominal success {nominal:.2f} >= 0.5": nominal >= 0.5}
+    checks = {f"twin, {mode}: success {share[f'pybullet/{mode}']:.2f} >= 0.7 × nominal ({0.7 * nominal:.2f})":
+              share[f"pybullet/{mode}"] >= 0.7 * nominal for mode in ("lights", "obstacle")}
+    return rule.judge({"success share": share, "counts": tr, "seed": seed}, checks, evidence, prof.name, [seed],
+                      preconditions=pre)
+
+
+def setup_checks(prof: Ch05Profile) -> dict[str, bool]:
+    """The 5.setup row: Eqs 5.1–5.4 on a hand-computed batch, the weights, the RL state, the sensors, the networks."""
+    from priorlib.envs.task import NavConfig
+    from priorlib.rewards.navigation import RewardInputs, make_reward
+    from priorlib.srl import losses as L
+
+    s = th.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0]])
+    s2 = th.tensor([[0.0, 1.0], [1.0, 2.0], [0.0, 2.0]])
+    a = th.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 0.5]])
+    pairs = th.tensor([[0, 1], [1, 2]])
+    k = np.exp(-np.array([1.0, 1.25]))                     # β = 1
+    cfg = NavConfig.from_kwargs(**TASK)
+    f = np.array([False])
+    inp = RewardInputs(d=np.array([2.0]), d_prev=np.array([2.1]), heading=np.array([0.5]),
+                       min_range=np.array([np.inf]), reached=f, crashed=f, timeout=f)
+    ours = srl_config("ours", prof, 0)
+    ddpg = ddpg_config(prof)
+    full = ddpg_config(PROFILES["full"])
+    return {
+        "temporal coherence (5.1) = (1 + 4 e^-4) / 3 at α = 2": bool(np.isclose(
+            float(L.kernel_temporal_coherence(s, s2, a, 2.0)), (1 + 4 * np.exp(-4)) / 3)),
+        "proportionality (5.2) = (e^-1 + 4 e^-1.25) / 2 at β = 1": bool(np.isclose(
+            float(L.kernel_proportionality(s, s2, a, pairs, 1.0)), (k[0] + 4 * k[1]) / 2)),
+        "repeatability (5.3) = (e^-1 e^-1 + 4 e^-5 e^-1.25) / 2": bool(np.isclose(
+            float(L.kernel_repeatability(s, s2, a, pairs, 1.0)), (np.exp(-1) * k[0] + 4 * np.exp(-5) * k[1]) / 2)),
+        "causality (5.4) = (e^-1 e^-1 + e^-5 e^-1.25) / 2": bool(np.isclose(
+            float(L.kernel_causality(s, a, pairs, 1.0)), (np.exp(-1) * k[0] + np.exp(-5) * k[1]) / 2)),
+        "weights 1, 1, 1, 2 and L2 1 (x 1e-3)": ours.loss_weights == {"temporal": 1.0, "proportionality": 1.0,
+                                                                   "repeatability": 1.0, "causality": 2.0}
+        and ours.l2 == 1e-3,
+        "reward 5.6 = −ζ (d_t − d_t−1), ζ = 10": bool(np.isclose(make_reward(REWARD).shaping(inp)[0], 1.0)),
+        "camera 32 × 24 × 3, LiDAR 40 beams over 360°": (cfg.camera_width, cfg.camera_height, cfg.lidar_beams,
+                                                         cfg.lidar_fov_deg) == (32, 24, 40, 360.0),
+        "state dimension 5 (AE 20); SRL 20 epochs (AE 200) in full": ours.state_dim == 5 and (
+            PROFILES["full"].srl_epochs, PROFILES["full"].ae_dim, PROFILES["full"].ae_epochs) == (20, 20, 200),
+        "RL state = [learned state, target (x, y), previous action] (9-D)": STATE_DIM + 2 + 2 == 9
+        and EXTRAS == ("target", "prev_action"),
+        "actor / critic 3 × 512 in full, the action at the critic's second layer": full.net_arch == (512, 512, 512)
+        and full.critic_action_layer == ddpg.critic_action_layer == 1,
+    }
+
+
+def claim_setup(prof: Ch05Profile) -> Any:
+    checks = setup_checks(prof)
+    deviation = [] if tuple(prof.net_arch) == (512, 512, 512) else \
+        [f"actor / critic {'-'.join(map(str, prof.net_arch))} at this profile instead of 3 × 512"]
+    return CLAIM_RULES["5.setup"].judge({"checks": checks, "networks": list(prof.net_arch)}, checks,
+                                        "priorlib/experiments/ch05.py (setup_checks)", prof.name, prof.seeds,
+                                        untested=deviation)
+
+
+def evaluate_claims(store: Any, prof: Ch05Profile, table: Any, rl: Any, rnd: Any, evidence: dict[str, str]) -> list:
+    """The chapter's five claims, into ``claims.json``."""
+    claims = [claim_setup(prof), claim_table5_1(table, prof, evidence["table5.1"]),
+              claim_fig5_6(rl, rnd, prof, evidence["fig5.6"]), claim_fig5_7(rl, rnd, prof, evidence["fig5.7"]),
+              claim_transfer(rl, prof, evidence["transfer"])]
+    store.write_claims(claims)
+    return claims

@@ -238,3 +238,58 @@ def test_a_smoke_transfer_unit_runs_in_both_worlds_and_every_mode():
     assert all(v["runs"] == SMOKE.transfer_episodes == v["reached"] + v["crashed"] + v["timeout"] for v in tr.values())
     assert curves["path_pybullet_obstacle"].shape[0] == SMOKE.transfer_episodes
     assert [u.map for u in ch05.rl_units(SMOKE)].count(ch05.TRANSFER_MAP) == 1
+
+
+def test_setup_checks_hold_and_a_smaller_network_is_a_stated_deviation():
+    checks = ch05.setup_checks(ch05.PROFILES["default"])
+    assert all(checks.values()), [k for k, v in checks.items() if not v]
+    assert ch05.claim_setup(ch05.PROFILES["full"]).verdict == "reproduced"
+    c = ch05.claim_setup(ch05.PROFILES["default"])
+    assert c.verdict == "partial" and "256-256" in c.reason
+
+
+def _seq_records(tmp_path, completed: dict[str, int], test_success: float = 0.7):
+    from priorlib.report.store import condition
+
+    store = ResultStore("ch05", "smoke", root=tmp_path)
+    rl = store.experiment("rl", {}, seeds=[0, 1])
+    rnd = store.experiment("random_policy", {}, seeds=[0, 1])
+    for m in ("ch4_env2", "ch4_env3"):
+        for s in (0, 1):
+            rnd.add(UnitKey(m, s), {"test_success": 0.0})
+            met = {"test_success": test_success}
+            if s == 0:
+                met["sequence"] = {"completed": [True] * completed[m] + [False] * (5 - completed[m]), "targets": 5,
+                                   "reached": [5] * completed[m] + [1] * (5 - completed[m]), "outcomes": []}
+            rl.add(UnitKey(condition("ours", m), s), met)
+    return rl, rnd
+
+
+def test_fig_5_7_rule_on_hand_made_records(tmp_path):
+    prof = replace(RL_PROF, rl_maps=("ch4_env1", "ch4_env2", "ch4_env3"))
+    assert ch05.claim_fig5_7(*_seq_records(tmp_path / "a", {"ch4_env2": 5, "ch4_env3": 4}), prof, "f").verdict \
+        == "reproduced"
+    assert ch05.claim_fig5_7(*_seq_records(tmp_path / "b", {"ch4_env2": 5, "ch4_env3": 3}), prof, "f").verdict \
+        == "partial"
+    assert ch05.claim_fig5_7(*_seq_records(tmp_path / "c", {"ch4_env2": 5, "ch4_env3": 5}, 0.1), prof,
+                             "f").verdict == "inconclusive"
+    only1 = ch05.claim_fig5_7(*_seq_records(tmp_path / "d", {"ch4_env2": 5, "ch4_env3": 5}), RL_PROF, "f")
+    assert only1.verdict == "inconclusive" and "ran" in only1.reason
+
+
+def test_transfer_rule_on_hand_made_records(tmp_path):
+    from priorlib.report.store import condition
+
+    def rec(name, nominal, lights, obstacle):
+        store = ResultStore("ch05", "smoke", root=tmp_path / name)
+        rl = store.experiment("rl", {}, seeds=[0])
+        tr = {k: {"runs": 20, "reached": v, "crashed": 20 - v, "timeout": 0}
+              for k, v in (("2d/nominal", 20), ("2d/lights", 20), ("pybullet/nominal", nominal),
+                           ("pybullet/lights", lights), ("pybullet/obstacle", obstacle))}
+        rl.add(UnitKey(condition("ours", ch05.TRANSFER_MAP), 0), {"transfer": tr})
+        return rl
+
+    assert ch05.claim_transfer(rec("a", 16, 12, 12), RL_PROF, "t").verdict == "reproduced"    # 12 >= 0.7 × 16
+    assert ch05.claim_transfer(rec("b", 16, 12, 11), RL_PROF, "t").verdict == "partial"
+    assert ch05.claim_transfer(rec("c", 8, 8, 8), RL_PROF, "t").verdict == "inconclusive"      # 0.4 < 0.5
+    assert ch05.claim_transfer(rec("d", 16, 1, 1), replace(RL_PROF, transfer=False), "t").verdict == "inconclusive"
