@@ -674,3 +674,8 @@ def evaluate_claims(store: Any, prof: Ch05Profile, table: Any, rl: Any, rnd: Any
               claim_transfer(rl, prof, evidence["transfer"])]
     store.write_claims(claims)
     return claims
+
+
+FIGURE_NAMES = {"fig5.5": "fig5.5_learned_states_pca.png", "fig5.6": "fig5.6_success_over_training.png",
+                "fig5.7": "fig5.7_target_sequences.png", "transfer": "fig5.transfer_twin.png"}
+FIGURE_SOURCES = {"fig5.5": ("table5.1",), "fig5.6": ("rl",), "fig5.7": ("rl",), "transfer": ("rl",)}

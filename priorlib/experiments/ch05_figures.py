@@ -83,3 +83,79 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     fig.legend(handles, labels, loc="outside lower center", ncol=min(5, len(labels)), fontsize=8, frameon=False)
     savefig(fig, path)
     return fig
+
+
+def fig5_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """Fig. 5.7: ours' trajectories through the labelled target sequence of Env-2 and Env-3 (every attempt; the
+    targets numbered in order)."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.render import draw_map
+
+    use_house_style()
+    maps = [m for m in ch05.SEQUENCES if m in prof.rl_maps]
+    fig, axes = plt.subplots(1, max(1, len(maps)), figsize=(5.2 * max(1, len(maps)), 4.6), layout="constrained",
+                             squeeze=False)
+    seed = prof.rl_seeds[0]
+    for ax, m in zip(axes[0], maps):
+        key = UnitKey(condition("ours", m), seed)
+        draw_map(ax, load_map(m), starts=False, targets=False)
+        start, targets = ch05.SEQUENCES[m]
+        seq = rl.metrics(key)["sequence"]
+        for i, p in enumerate(rl.curve(key, "sequence_paths")):
+            p = p[~np.isnan(p[:, 0])]
+            ax.plot(p[:, 0], p[:, 1], color=PALETTE[i % len(PALETTE)], lw=1,
+                    label=f"attempt {i + 1}: {seq['reached'][i]}/{seq['targets']} reached")
+        for j, t in enumerate(targets):
+            ax.plot(*t, "o", color="red", ms=9, mfc="none")
+            ax.annotate(str(j + 1), t, xytext=(6, 6), textcoords="offset points", color="red", fontsize=9)
+        ax.plot(*start[:2], "s", color="black", ms=6, label="start")
+        ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
+               title=f"Fig. 5.7, {m.replace('ch4_env', 'Env-')}: targets in order 1–{len(targets)}, seed {seed}")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    savefig(fig, path)
+    return fig
+
+
+MODE_LABELS = {"nominal": "nominal", "lights": "lights dimmed to 0.3 (3–8 s)",
+               "obstacle": "box across the path at 3 s (twin only)"}
+
+
+def fig_transfer(path: Path, rl: Any, prof: Any) -> plt.Figure:
+    """The transfer: the Env-4 policy's runs in the 2-D world (dashed) and the pybullet twin (solid) per mode."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.render import draw_map
+
+    use_house_style()
+    key = UnitKey(condition("ours", ch05.TRANSFER_MAP), prof.rl_seeds[0])
+    spec = load_map(ch05.TRANSFER_MAP)
+    counts = rl.metrics(key)["transfer"]
+    modes = list(ch05.TRANSFER_MODES)
+    from dataclasses import replace
+
+    pairs = ch05.eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), ch05.TRANSFER_MAP)
+    fig, axes = plt.subplots(1, len(modes), figsize=(5.0 * len(modes), 4.4), layout="constrained")
+    for ax, mode in zip(axes, modes):
+        draw_map(ax, spec, starts=False, targets=False)
+        for i, p in enumerate(pairs):
+            ax.plot(*p["start"][:2], "s", color="black", ms=4, label="starts" if i == 0 else None)
+            ax.plot(*p["target"], "x", color="red", ms=6, label="targets" if i == 0 else None)
+        for backend, colour, ls in (("2d", "grey", "--"), ("pybullet", PALETTE[0], "-")):
+            name = f"path_{backend}_{mode}"
+            if f"{backend}/{mode}" not in counts:
+                continue
+            for i, p in enumerate(rl.curve(key, name)):
+                p = p[~np.isnan(p[:, 0])]
+                ax.plot(p[:, 0], p[:, 1], ls, color=colour, lw=0.8, alpha=0.7,
+                        label=("2-D world" if backend == "2d" else "pybullet twin") if i == 0 else None)
+        c = counts[f"pybullet/{mode}"]
+        ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
+               title=f"{MODE_LABELS[mode]}\ntwin reached {c['reached']}/{c['runs']}, crashed {c['crashed']}")
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle("Transfer: ours trained in Env-4 of the 2-D world, run unchanged (fixed start–target pairs)",
+                 fontsize=10)
+    savefig(fig, path)
+    return fig
+
+
+#: The drawing function of each figure (file names: ``ch05.FIGURE_NAMES``).
+FIGURES = {"fig5.5": fig5_5, "fig5.6": fig5_6, "fig5.7": fig5_7, "transfer": fig_transfer}

@@ -293,3 +293,18 @@ def test_transfer_rule_on_hand_made_records(tmp_path):
     assert ch05.claim_transfer(rec("b", 16, 12, 11), RL_PROF, "t").verdict == "partial"
     assert ch05.claim_transfer(rec("c", 8, 8, 8), RL_PROF, "t").verdict == "inconclusive"      # 0.4 < 0.5
     assert ch05.claim_transfer(rec("d", 16, 1, 1), replace(RL_PROF, transfer=False), "t").verdict == "inconclusive"
+
+
+def test_the_sequence_and_transfer_figures_draw_from_smoke_units(tmp_path):
+    from priorlib.experiments import ch05_figures as figs
+
+    prof = replace(SMOKE, rl_maps=("ch4_env2",))
+    store = ResultStore("ch05", "smoke", root=tmp_path)
+    rl = store.experiment("rl", {}, seeds=[0])
+    for unit in (ch05.RLUnit("ours", "ch4_env2", 0, prof), ch05.RLUnit("ours", ch05.TRANSFER_MAP, 0, prof)):
+        met, curves = ch05.rl_run(unit)
+        rl.add(unit.key, met, curves)
+    figs.fig5_7(tmp_path / "f7.png", rl, prof)
+    figs.fig_transfer(tmp_path / "ft.png", rl, prof)
+    assert (tmp_path / "f7.png").stat().st_size > 10_000 and (tmp_path / "ft.png").stat().st_size > 10_000
+    assert set(figs.FIGURES) == set(ch05.FIGURE_NAMES) == set(ch05.FIGURE_SOURCES)
