@@ -152,13 +152,22 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                "uncorrelated_components": pca["uncorrelated_components"],
                "total_variance": float(s.var(axis=0).sum()),
                "final_losses": {k: float(v[-1]) for k, v in history.items()}}
-    crashed = test.dones & (test.rewards <= REWARD["r_crashed"])
+    crashed = crash_transitions(test)
     curves = {"pc": principal_components(s, 2), "true_states": test.states, "crashed": crashed.astype(np.int8),
               "loss_total": np.asarray(history["total"])}
     return metrics, curves
 
 
 TABLE_METRICS = ("gtc_xy", "knn_mse_xy", "lre_xy", "gtc_pose")
+
+
+def crash_transitions(data: Any) -> np.ndarray:
+    """Transitions that ended their episode in a collision: terminal, paid r_crashed, and the next LiDAR scan within
+    5 cm of the footprint (Eq. 5.6 pays a timeout the same, so the reward alone cannot tell them apart)."""
+    from priorlib.envs.robots import robot_profile
+
+    near = np.asarray(data.next_obs["lidar"]).min(axis=1) < robot_profile(TASK["robot"]).radius + 0.05
+    return np.asarray(data.dones, bool) & (np.asarray(data.rewards) <= REWARD["r_crashed"]) & near
 
 
 def _table_params(prof: Ch05Profile) -> dict[str, Any]:
@@ -484,8 +493,8 @@ CLAIM_RULES = {r.id: r for r in (
               "learned-state baseline's ([63] adapted, [12], AE); reproduced if it holds on every map run, partial on "
               "some (and when Env-2 / Env-3 were not run); 'close to the true pose' (within 0.1) is reported, not "
               "judged",
-              precondition=f"on each map, ours or the true-pose agent learned: greedy test success beats the random "
-                           f"policy's by {LEARN_MARGIN}"),
+              precondition=f"on each map, at least one learned-state agent learned (greedy test success beats the "
+                           f"random policy's by {LEARN_MARGIN}): with none, there is no order to judge"),
     ClaimRule("5.fig5.7", "result", "the trained agent reaches a labelled sequence of targets in Env-2 and Env-3 "
               "without collisions (Fig. 5.7)", "every target of the sequence reached, no collision",
               "ours' policy trained in each map follows that map's fixed sequence of targets from 5 seeded starts "
@@ -564,7 +573,7 @@ def claim_fig5_6(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
                  for m in prof.rl_maps} for a in prof.rl_agents}
     pre, checks = {}, {}
     for m in prof.rl_maps:
-        ok = [learned_on(rl, rnd, a, m, seeds) for a in ("ours", "true_pose") if a in prof.rl_agents]
+        ok = [learned_on(rl, rnd, a, m, seeds) for a in prof.rl_agents if a != "true_pose"]
         pre[" or ".join(w for _, w in ok)] = any(o for o, _ in ok)
         base = [a for a in prof.rl_agents if a not in ("ours", "true_pose")]
         for a in base:
@@ -679,3 +688,21 @@ def evaluate_claims(store: Any, prof: Ch05Profile, table: Any, rl: Any, rnd: Any
 FIGURE_NAMES = {"fig5.5": "fig5.5_learned_states_pca.png", "fig5.6": "fig5.6_success_over_training.png",
                 "fig5.7": "fig5.7_target_sequences.png", "transfer": "fig5.transfer_twin.png"}
 FIGURE_SOURCES = {"fig5.5": ("table5.1",), "fig5.6": ("rl",), "fig5.7": ("rl",), "transfer": ("rl",)}
+
+
+def rl_text(rl: Any, rnd: Any, prof: Ch05Profile) -> str:
+    """Per agent and map: seeds, episodes, final training success, crash ratio over training, greedy test success
+    (mean over seeds), and the random policy's test success on the same pairs."""
+    from priorlib.report.text import text_table
+
+    rows = []
+    for m in prof.rl_maps:
+        bar = float(np.mean([rnd.metrics(UnitKey(m, s))["test_success"] for s in prof.rl_seeds]))
+        for a in prof.rl_agents:
+            ms = [rl.metrics(UnitKey(condition(a, m), s)) for s in prof.rl_seeds]
+            rows.append((m, a, len(ms), int(np.mean([x["episodes"] for x in ms])),
+                         float(np.mean([x["final_success_ratio"] for x in ms])),
+                         float(np.mean([x["crash_ratio"] for x in ms])), float(np.mean([x["test_success"] for x in ms])),
+                         bar))
+    return text_table(("map", "agent", "seeds", "episodes", "success, last 20 %", "crash ratio", "test success",
+                       "random policy"), rows, ("", "", "d", "d", ".3f", ".3f", ".3f", ".3f"))

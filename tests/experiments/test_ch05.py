@@ -189,6 +189,10 @@ def test_fig_5_6_rule_on_hand_made_records(tmp_path):
     assert c.verdict == "partial" and "priors12" in c.reason
     c = ch05.claim_fig5_6(*_rl_records(tmp_path / "c", final, {a: 0.1 for a in test}), RL_PROF, "fig")
     assert c.verdict == "inconclusive" and "random" in c.reason
+    # only the true pose learned: every learned state at 0 gives no order to judge (0 >= 0 is no reproduction)
+    pose_only = {a: (0.9 if a == "true_pose" else 0.1) for a in test}
+    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "d", {a: 0.0 for a in final}, pose_only), RL_PROF, "fig")
+    assert c.verdict == "inconclusive"
 
 
 def test_the_figures_draw_from_hand_made_records(tmp_path):
