@@ -17,6 +17,11 @@ DQN figure is reported beside it, not judged).
 ``priorlib.experiments.ch04``): DQN on the State-Net's state (env + encoder forward inside the timed VecEnv,
 1 robot and 4 robots stepped together) and end-to-end DQN (the State-Net trained by the TD loss). Goal: the
 env + encoder share of a learned-state DQN step ≤ 25 %.
+
+``--part ch05`` (or ``all``) measures chapter 5's DDPG (``priorlib.experiments.ch05``, Table 8.1, the action at the
+critic's second layer) on its task (Env-1, continuous commands): on a frozen State-Net's state (camera + LiDAR
+encoded inside the timed VecEnv) at 64-64, 256-256 and the thesis's 3 × 512, 1 robot at replay ratio 1 and 4 robots
+at 0.25; and on the true pose. It is what chapter 5's default networks and budgets are sized from.
 """
 
 from __future__ import annotations
@@ -79,13 +84,50 @@ def ch04_part() -> dict:
     return out
 
 
+def measure_ch05(agent: str, net_arch: tuple[int, ...], n_envs: int, replay_ratio: float, steps: int = 3000) -> dict:
+    """Chapter 5's DDPG on its task: env (and encoder) share and training steps/s (an untrained State-Net: its
+    forward costs the same)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from priorlib.envs.vec import BatchedNavVecEnv
+    from priorlib.experiments import ch05
+    from priorlib.srl.encoders import make_encoder
+
+    prof = replace(ch05.PROFILES["default"], net_arch=net_arch, n_envs=n_envs, replay_ratio=replay_ratio)
+    enc = (None, None, None)
+    if agent != "true_pose":
+        space = BatchedNavVecEnv(1, seed=0, **{**ch05.TASK, "obs_keys": ch05.SENSORS + ch05.EXTRAS}).observation_space
+        enc = (make_encoder(space, ch05.SENSORS, ch05.STATE_DIM), np.zeros(ch05.STATE_DIM), np.ones(ch05.STATE_DIM))
+    env = ch05.rl_env(prof, agent, "ch4_env1", 0, n_envs, *enc)
+    model = make_agent(ch05.ddpg_config(prof), env, seed=0)
+    model.learn(1500)
+    split = time_split(model, steps)
+    env.close()
+    return {"steps_per_s": round(split["env_steps_per_s"], 1), "env_share": round(split["env_share"], 4),
+            "update_share": round(split["update_share"], 4), "net_arch": list(net_arch), "n_envs": n_envs,
+            "replay_ratio": replay_ratio}
+
+
+def ch05_part() -> dict:
+    th.set_num_threads(1)
+    out = {}
+    for arch in ((64, 64), (256, 256), (512, 512, 512)):
+        name = "x".join(map(str, arch))
+        out[f"learned_state_{name}_1env"] = measure_ch05("ours", arch, 1, 1.0, steps=600 if len(arch) > 2 else 2000)
+        out[f"learned_state_{name}_4env"] = measure_ch05("ours", arch, 4, 0.25)
+    out["true_pose_256x256_4env"] = measure_ch05("true_pose", (256, 256), 4, 0.25)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", choices=("all", "nav", "ch04"), default="all")
+    ap.add_argument("--part", choices=("all", "nav", "ch04", "ch05"), default="all")
     part = ap.parse_args().part
-    if part == "ch04":
+    if part in ("ch04", "ch05"):
         print(json.dumps({"benchmark": "agents", "baseline": "the same model's training loop (model.learn wall time)",
-                          "ch04": ch04_part()}))
+                          part: ch04_part() if part == "ch04" else ch05_part()}))
         return
     th.set_num_threads(1)
     dqn = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000, train_freq=1))
@@ -100,6 +142,7 @@ def main() -> None:
            "goals_met": {k: v["env_share"] <= GOAL_ENV_SHARE for k, v in (("dqn", dqn), ("ddpg", ddpg))}}
     if part == "all":
         out["ch04"] = ch04_part()
+        out["ch05"] = ch05_part()
     print(json.dumps(out))
 
 
