@@ -95,10 +95,10 @@ PROFILES = {
     "default": Ch04Profile("default", seeds=(0, 1, 2),
                            conditions=("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "srl_dim2",
                                        "srl_dim3", "srl_dim100", "true_pose", "end_to_end", "transfer_env4"),
-                           episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=500, srl_memory=20_000,
+                           episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=600,
                            short_conditions=("srl_camera", "srl_lidar", "srl_original", "srl_dim2", "srl_dim3",
                                              "srl_dim100", "transfer_env4"),
-                           two_seeds=("srl_dim2", "srl_dim3", "srl_dim100"), analysis_steps=6000, analysis_epochs=10),
+                           two_seeds=("srl_dim2", "srl_dim3", "srl_dim100"), analysis_steps=8000, analysis_epochs=15),
     "full": Ch04Profile("full", seeds=(0, 1, 2, 3, 4), conditions=CONDITIONS, episodes=1200, n_envs=1,
                         replay_ratio=1.0, single_seed=(), analysis_steps=30_000, tsne_points=4000),
 }

@@ -23,10 +23,10 @@ def test_profiles_refuse_unknown_conditions_and_need_the_main_run():
     with pytest.raises(ValueError, match="episodes must be >= 1"):
         ch04.make_profile("smoke", episodes=0)
     d = ch04.PROFILES["default"]
-    assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 500
+    assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 600
     assert d.seeds_of("end_to_end") == (0,) and d.seeds_of("srl_fusion") == (0, 1, 2)
     assert d.seeds_of("srl_dim100") == (0, 1) and ch04.dim_seeds(d) == (0, 1)
-    assert ch04.make_profile("default", episodes=400).episodes_of("srl_camera") == 400   # never above the main
+    assert ch04.make_profile("default", episodes=500).episodes_of("srl_camera") == 500   # never above the main
 
 
 def test_windowed_ratios_and_episodes_to_a_threshold():
