@@ -29,6 +29,8 @@ TABLE_8_1 = dict(learning_rate=1e-3, critic_learning_rate=1e-4, critic_l2=1e-2, 
 _LEARNER = dict(net_arch=(256, 256), learning_rate=1e-3, batch_size=256, tau=5e-3, replay_ratio=0.25,
                 learning_starts=2000, optimizer_foreach=True)
 _CONTINUOUS = dict(_LEARNER, action_noise="normal", noise_sigma=0.2)
+#: The continuous learning presets' settings, for chapters that build their own DDPG on them (chapter 5).
+CONTINUOUS_LEARNER = dict(_CONTINUOUS)
 _DISCRETE = dict(_LEARNER, target_update_interval=8, exploration_fraction=0.2, exploration_final_eps=0.05)
 
 #: The deviations of the learning presets, each stated once (the thesis: one robot, one update of 64 per env step).

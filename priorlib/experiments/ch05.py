@@ -197,9 +197,10 @@ def ddpg_config(prof: Ch05Profile):
     """Table 8.1's DDPG with the action entering the critic's second layer (Fig. 5.3), OU noise with dt = 1, learning
     after 20 batches of 64 (the public code), at the profile's networks and replay ratio."""
     from priorlib.agents.config import AgentConfig
-    from priorlib.agents.nav_presets import TABLE_8_1
+    from priorlib.agents.nav_presets import CONTINUOUS_LEARNER, TABLE_8_1
 
-    return AgentConfig("ddpg", **{**TABLE_8_1, "net_arch": tuple(prof.net_arch), "critic_action_layer": 1,
+    base = TABLE_8_1 if prof.ddpg == "table8.1" else CONTINUOUS_LEARNER
+    return AgentConfig("ddpg", **{**base, "net_arch": tuple(prof.net_arch), "critic_action_layer": 1,
                                   "replay_ratio": prof.replay_ratio, "learning_starts": 20 * 64})
 
 

@@ -53,6 +53,8 @@ class Ch05Profile:
     n_envs: int = 4
     replay_ratio: float = 0.25
     net_arch: tuple[int, ...] = (256, 256)
+    ddpg: str = "table8.1"        # "table8.1": the thesis's DDPG; "learner": nav_presets' learning settings (τ 0.005,
+    #                               batch 256, Gaussian noise σ 0.2, one learning rate 1e-3, no critic L2)
     rl_srl_steps: int = 10_000
     eval_pairs: int = 50
     transfer: bool = True
@@ -72,6 +74,8 @@ class Ch05Profile:
         if bad or not self.rl_agents or not self.rl_maps:
             raise ValueError(f"unknown chapter-5 agent(s) or map(s) {bad}; agents: {', '.join(RL_AGENTS)}; "
                              f"maps: {', '.join(RL_MAPS)}")
+        if self.ddpg not in ("table8.1", "learner"):
+            raise ValueError(f"unknown ddpg settings {self.ddpg!r}; available: table8.1, learner")
         if not self.replay_ratio > 0:
             raise ValueError(f"replay_ratio must be > 0, got {self.replay_ratio}")
         if len(self.net_arch) < 2 or min(self.net_arch) < 1:
@@ -86,7 +90,10 @@ PROFILES = {
     "smoke": Ch05Profile("smoke", seeds=(0,), srl_steps=400, srl_epochs=1, ae_epochs=2, srl_batch=64, knn_k=5,
                          rl_seeds=(0,), rl_steps=600, n_envs=2, replay_ratio=0.5, net_arch=(16, 16), rl_srl_steps=400,
                          eval_pairs=4, transfer_episodes=2),
-    "default": Ch05Profile("default", seeds=(0, 1, 2)),
+    # default's DDPG: Table 8.1's did not learn the task in 60k env steps even on the true pose (success 0.09, 0, 0.14,
+    # 0, 0, 0 per 10k steps; greedy test 0 of 50), the learning presets' settings did (true pose: 0.96 in the last
+    # 10k, test 0.76; ours: 0.83, test 0.78) — benchmarks/ch05_learning.py, seed 0, 256-256, 4 robots, ratio 0.25
+    "default": Ch05Profile("default", seeds=(0, 1, 2), rl_steps=60_000, ddpg="learner"),
     "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000, rl_maps=RL_MAPS, rl_seeds=(0, 1, 2),
                         rl_steps=300_000, n_envs=1, replay_ratio=1.0, net_arch=(512, 512, 512), rl_srl_steps=30_000,
                         eval_pairs=100),

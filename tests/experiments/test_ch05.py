@@ -312,3 +312,12 @@ def test_the_sequence_and_transfer_figures_draw_from_smoke_units(tmp_path):
     figs.fig_transfer(tmp_path / "ft.png", rl, prof)
     assert (tmp_path / "f7.png").stat().st_size > 10_000 and (tmp_path / "ft.png").stat().st_size > 10_000
     assert set(figs.FIGURES) == set(ch05.FIGURE_NAMES) == set(ch05.FIGURE_SOURCES)
+
+
+def test_the_learner_ddpg_swaps_table_8_1_for_the_learning_presets_settings():
+    cfg = ch05.ddpg_config(replace(ch05.PROFILES["default"], ddpg="learner"))
+    assert (cfg.tau, cfg.batch_size, cfg.action_noise, cfg.critic_l2, cfg.critic_action_layer) == (5e-3, 256, "normal",
+                                                                                                  0.0, 1)
+    assert cfg.net_arch == ch05.PROFILES["default"].net_arch and cfg.learning_starts == 1280
+    with pytest.raises(ValueError, match="unknown ddpg settings"):
+        replace(SMOKE, ddpg="td3")
