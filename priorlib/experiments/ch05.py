@@ -480,8 +480,8 @@ CLAIM_RULES = {r.id: r for r in (
               "1, 1, 2 and L2 1; state dimension 5; SRL 20 epochs on random trajectories (AE: 20-D, 200 epochs); RL "
               "state [learned state, target (x, y), previous action]; actor / critic 3 × 512", "setup",
               "every prior loss equals its hand-computed value; the weights, reward, sensors, state sizes, epochs and "
-              "RL state are the thesis's; the networks are 3 × 512 in full (a smaller default is a stated deviation: "
-              "partial)"),
+              "RL state are the thesis's; the networks are 3 × 512 and the DDPG Table 8.1's in full (a smaller network or "
+              "other DDPG settings at default are stated deviations: partial)"),
     ClaimRule("5.table5.1", "result", "Env-1: ours has the highest mean GTC and the lowest mean LRE, and the third "
               "best KNN (Table 5.1)", {m: dict(zip(("GTC", "KNN", "LRE"), v)) for m, v in THESIS_TABLE_5_1.items()},
               "on the held-out states against the true (x, y), mean over seeds: (a) ours' mean GTC above every "
@@ -672,6 +672,9 @@ def claim_setup(prof: Ch05Profile) -> Any:
     checks = setup_checks(prof)
     deviation = [] if tuple(prof.net_arch) == (512, 512, 512) else \
         [f"actor / critic {'-'.join(map(str, prof.net_arch))} at this profile instead of 3 × 512"]
+    if prof.ddpg != "table8.1":
+        deviation.append("DDPG with the learning presets' settings (τ 0.005, batch 256, Gaussian noise, one learning "
+                         "rate, no critic L2) instead of Table 8.1's, which did not learn the task in 60k steps")
     return CLAIM_RULES["5.setup"].judge({"checks": checks, "networks": list(prof.net_arch)}, checks,
                                         "priorlib/experiments/ch05.py (setup_checks)", prof.name, prof.seeds,
                                         untested=deviation)

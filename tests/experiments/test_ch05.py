@@ -249,7 +249,7 @@ def test_setup_checks_hold_and_a_smaller_network_is_a_stated_deviation():
     assert all(checks.values()), [k for k, v in checks.items() if not v]
     assert ch05.claim_setup(ch05.PROFILES["full"]).verdict == "reproduced"
     c = ch05.claim_setup(ch05.PROFILES["default"])
-    assert c.verdict == "partial" and "256-256" in c.reason
+    assert c.verdict == "partial" and "256-256" in c.reason and "Table 8.1" in c.reason
 
 
 def _seq_records(tmp_path, completed: dict[str, int], test_success: float = 0.7):
