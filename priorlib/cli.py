@@ -98,6 +98,20 @@ def resolve_chapters(names: list[str]) -> list[ChapterSpec]:
         raise UsageError(str(e)) from None
 
 
+def published_chapters(specs: list[ChapterSpec]) -> list[ChapterSpec]:
+    """The chapters among ``specs`` that have published results to reproduce; the others are named and skipped (a
+    chapter registered before its first default run has nothing to compare). UsageError when none is left."""
+    from priorlib.paths import results_dir
+
+    keep = [s for s in specs if any(results_dir(s.key, PUBLISHED_PROFILE).glob("*.json"))]
+    skipped = [s.key for s in specs if s not in keep]
+    if skipped:
+        print(f"reproduce: skipping {', '.join(skipped)}: no published {PUBLISHED_PROFILE} results yet")
+    if not keep:
+        raise UsageError(f"no published {PUBLISHED_PROFILE} results for {', '.join(skipped)}: nothing to reproduce")
+    return keep
+
+
 @dataclass(frozen=True)
 class PlannedRun:
     """One chapter run, checked before it starts: its profile, where it writes, the papermill parameters."""
@@ -355,7 +369,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from priorlib.report.verify import VERIFY_DIR, verify_run_dir, write_verification
 
     run_dir = Path(args.into).resolve() if args.into else VERIFY_DIR / _commit_label()
-    plans = plan_runs(resolve_chapters(args.chapters or ["all"]), PUBLISHED_PROFILE, [], run_dir=run_dir)
+    specs = published_chapters(resolve_chapters(args.chapters or ["all"]))
+    plans = plan_runs(specs, PUBLISHED_PROFILE, [], run_dir=run_dir)
     t0 = time.perf_counter()
     times, failures = execute(plans, argparse.Namespace(**{**vars(args), "profile": PUBLISHED_PROFILE}),
                               run_dir=run_dir)

@@ -128,3 +128,13 @@ def test_floats_reach_the_notebook_as_numbers_and_relative_folders_are_resolved(
     with pytest.raises(SystemExit) as e:        # a reproduce folder inside the published ones is refused
         main(["reproduce", "ch02", "--into", "."])
     assert e.value.code == 2
+
+
+def test_reproduce_skips_chapters_without_published_results(capsys):
+    from priorlib.cli import UsageError, published_chapters, resolve_chapters
+
+    specs = resolve_chapters(["ch02", "ch05"])
+    assert [s.key for s in published_chapters(specs)] == ["ch02"]       # ch05 has no default run published yet
+    assert "skipping ch05" in capsys.readouterr().out
+    with pytest.raises(UsageError, match="nothing to reproduce"):
+        published_chapters(resolve_chapters(["ch05"]))

@@ -68,7 +68,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
     "ch05": ChapterSpec("ch05", "Robotics priors for continuous actions: DDPG on a learned camera + LiDAR state",
                         "notebooks/ch05_continuous_priors.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(51 / 60, 0.5), "default": Cost(85, 3, measured=False),
-                         "full": Cost(2880, 15, measured=False)}),
+                         "full": Cost(8040, 15, measured=False)}),
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
                         "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(46 / 60, 0.3), "default": Cost(38, 0.5), "full": Cost(1350, 2, measured=False)}),

@@ -94,6 +94,8 @@ PROFILES = {
     # 0, 0, 0 per 10k steps; greedy test 0 of 50), the learning presets' settings did (true pose: 0.96 in the last
     # 10k, test 0.76; ours: 0.83, test 0.78) — benchmarks/ch05_learning.py, seed 0, 256-256, 4 robots, ratio 0.25
     "default": Ch05Profile("default", seeds=(0, 1, 2), rl_steps=60_000, ddpg="learner"),
+    # full: the thesis's networks and DDPG; 3 × 512 trains at 14.3 env steps/s on one AMD EPYC core
+    # (benchmarks/agents.py --part ch05), so its 46 runs of 300k steps are ~268 core-hours
     "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000, rl_maps=RL_MAPS, rl_seeds=(0, 1, 2),
                         rl_steps=300_000, n_envs=1, replay_ratio=1.0, net_arch=(512, 512, 512), rl_srl_steps=30_000,
                         eval_pairs=100),
