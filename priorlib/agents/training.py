@@ -151,14 +151,17 @@ def window_curves(log: dict[str, np.ndarray], window: int) -> dict[str, np.ndarr
 
 
 class RandomPolicy:
-    """The uniform random policy with SB3's ``predict`` signature (a baseline that learns nothing)."""
+    """The uniform random policy with SB3's ``predict`` signature (a baseline that learns nothing); with ``n``, one
+    action per robot of an ``n``-robot VecEnv."""
 
-    def __init__(self, space: Any, seed: int):
-        self.space = space
+    def __init__(self, space: Any, seed: int, n: int | None = None):
+        self.space, self.n = space, n
         self.space.seed(seed)
 
     def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[Any, None]:
-        return self.space.sample(), None
+        if self.n is None:
+            return self.space.sample(), None
+        return np.stack([self.space.sample() for _ in range(self.n)]), None
 
 
 class NoopPolicy:
@@ -242,3 +245,12 @@ def follow_targets(model: Any, env: Any, start: Any, targets: list[Any], determi
     return {"targets": [list(map(float, t)) for t in targets], "outcomes": outcomes, "steps": steps,
             "reached": n_reached, "completed": n_reached == len(targets), "path": np.asarray(path),
             "reached_at": reached_at}
+
+
+def padded_paths(runs: list[dict[str, Any]]) -> np.ndarray:
+    """(runs, longest, width) stack of the runs' ``path`` arrays, NaN after each run's end."""
+    first = np.asarray(runs[0]["path"])
+    out = np.full((len(runs), max(len(r["path"]) for r in runs), first.shape[1]), np.nan)
+    for i, r in enumerate(runs):
+        out[i, :len(r["path"])] = r["path"]
+    return out

@@ -47,7 +47,7 @@ TASK = dict(map="ch4_env1", robot="turtlebot3_waffle_pi", actions="discrete3", c
 
 #: Eq. 4.5's weights (ω1..ω4; ω5 is the weight decay) and [63]'s, as the trainer names the terms.
 NEW_PRIORS = dict(SRL_PRESETS["reward_priors"])
-ORIGINAL_PRIORS = {"temporal": 1.0, "causality": 1.0, "proportionality": 5.0, "repeatability": 5.0}
+ORIGINAL_PRIORS = dict(SRL_PRESETS["jonschkowski"])
 L2 = 3e-3
 STATE_DIM = 10
 DQN_GAMMA = 0.99
@@ -149,7 +149,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one condition for ``spec.episodes`` episodes; per-episode returns, lengths and outcomes (and, for the
     Env-4 policy, its transfer runs)."""
     prof = spec.prof
-    from priorlib.agents.training import EpisodeLogger, StopAfterEpisodes
+    from priorlib.agents.training import EpisodeLogger, StopAfterEpisodes, padded_paths
 
     th.set_num_threads(1)
     cond = CONDITION_SPECS[spec.condition]
@@ -327,15 +327,6 @@ def transfer_summary(runs: dict[str, Any]) -> dict[str, Any]:
                    "crashed_in_dark": sum(r["crashed_in_dark"] for r in rs),
                    "timeout": sum(r["outcome"] == "timeout" for r in rs),
                    "steps": [r["steps"] for r in rs]} for mode, rs in runs.items()}
-
-
-def padded_paths(runs: list[dict[str, Any]]) -> np.ndarray:
-    """(runs, longest, 2) trajectories, NaN after each run's end."""
-    n = max(len(r["path"]) for r in runs)
-    out = np.full((len(runs), n, 2), np.nan)
-    for i, r in enumerate(runs):
-        out[i, :len(r["path"])] = r["path"]
-    return out
 
 
 # ---- the random policy every learning precondition compares with ------------------------------------------

@@ -38,6 +38,7 @@ import torch as th
 from priorlib.experiments.ch05_profile import METHODS, RL_AGENTS, RL_MAPS, Ch05Profile, PROFILES, make_profile  # noqa: F401
 from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
+from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
 CHAPTER = "ch05"
 
@@ -59,9 +60,8 @@ ALPHA, BETA = 2.0, 10.0
 SRL_LR, SRL_L2 = 5e-4, 1e-3
 METHOD_SPECS: dict[str, dict[str, Any]] = {
     "ours": dict(method="action_priors", alpha=ALPHA, beta=BETA, l2=SRL_L2),
-    "priors63": dict(method="priors", weights={"temporal": 1.0, "causality": 1.0, "proportionality": 5.0,
-                                               "repeatability": 5.0},
-                     pairing="action_distance", action_similarity=0.05, reward_difference=0.5, l2=SRL_L2),
+    "priors63": dict(method="priors", weights=dict(SRL_PRESETS["jonschkowski"]), pairing="action_distance",
+                     action_similarity=0.05, reward_difference=0.5, l2=SRL_L2),
     "priors12": dict(method="reward_priors", reward_change_tolerance=0.05, reward_difference=0.5, l2=3e-3),
     "ae": dict(method="ae", l2=SRL_L2),
 }
@@ -94,21 +94,27 @@ def table_map():
     return replace(spec, name=f"{spec.name}_bottom_left", targets=(BOTTOM_LEFT,))
 
 
-def table_data(prof: Ch05Profile, seed: int):
-    """Table 5.1's data set: ``prof.srl_steps`` transitions of OU-drifting random actions in Env-1, random starts,
-    the bottom-left target; and the env's spaces."""
+def random_trajectories(steps: int, seed: int, **task: Any):
+    """``steps`` transitions of OU-drifting random actions (:data:`OU_THETA`, :data:`OU_SIGMA`) on the chapter's task
+    with ``task`` overrides; and the env's spaces."""
     import gymnasium as gym
 
     import priorlib.envs  # noqa: F401 - registers the ids
     from priorlib.srl import collect_random
     from priorlib.srl.data import OUActions
 
-    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": table_map(), "map_targets": True})
+    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, **task})
     policy = OUActions(env.action_space, theta=OU_THETA, sigma=OU_SIGMA, seed=seed)
-    data = collect_random(env, prof.srl_steps, seed=seed, policy=policy)
+    data = collect_random(env, steps, seed=seed, policy=policy)
     spaces = env.observation_space, env.action_space
     env.close()
     return data, spaces
+
+
+def table_data(prof: Ch05Profile, seed: int):
+    """Table 5.1's data set: ``prof.srl_steps`` random-trajectory transitions in Env-1, random starts, the bottom-left
+    target."""
+    return random_trajectories(prof.srl_steps, seed, map=table_map(), map_targets=True)
 
 
 @dataclass(frozen=True)
@@ -171,11 +177,10 @@ def crash_transitions(data: Any) -> np.ndarray:
 
 
 def _table_params(prof: Ch05Profile) -> dict[str, Any]:
-    return {"task": {k: (list(v) if isinstance(v, tuple) else v) for k, v in TASK.items()},
-            "target": list(BOTTOM_LEFT), "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}, "steps": prof.srl_steps,
+    return {"task": TASK, "target": BOTTOM_LEFT, "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}, "steps": prof.srl_steps,
             "epochs": prof.srl_epochs, "ae": {"epochs": prof.ae_epochs, "dim": prof.ae_dim}, "batch": prof.srl_batch,
             "state_dim": STATE_DIM, "lr": SRL_LR, "knn_k": prof.knn_k,
-            "methods": {m: {k: v for k, v in METHOD_SPECS[m].items()} for m in prof.methods}}
+            "methods": {m: METHOD_SPECS[m] for m in prof.methods}}
 
 
 def run_table(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
@@ -205,19 +210,8 @@ def ddpg_config(prof: Ch05Profile):
 
 
 def rl_data(prof: Ch05Profile, map_name: str, seed: int):
-    """A map's random trajectories for Fig. 5.6's representations: OU-drifting actions, random starts and targets."""
-    import gymnasium as gym
-
-    import priorlib.envs  # noqa: F401 - registers the ids
-    from priorlib.srl import collect_random
-    from priorlib.srl.data import OUActions
-
-    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, "map": map_name})
-    data = collect_random(env, prof.rl_srl_steps, seed=seed,
-                          policy=OUActions(env.action_space, theta=OU_THETA, sigma=OU_SIGMA, seed=seed))
-    spaces = env.observation_space, env.action_space
-    env.close()
-    return data, spaces
+    """A map's random trajectories for Fig. 5.6's representations: random starts and targets."""
+    return random_trajectories(prof.rl_srl_steps, seed, map=map_name)
 
 
 def learned_state(prof: Ch05Profile, method: str, map_name: str, seed: int):
@@ -225,12 +219,12 @@ def learned_state(prof: Ch05Profile, method: str, map_name: str, seed: int):
     mean and standard deviation of its states on those data (the DDPG sees the state standardised, as chapter 4's
     DQN does)."""
     from priorlib.srl import encode, train_srl
+    from priorlib.srl.wrapper import standardisation
 
     data, (obs_space, act_space) = rl_data(prof, map_name, seed)
     cfg = srl_config(method, prof, seed, batch=min(prof.srl_batch, len(data)))
     model, _ = train_srl(data, obs_space, act_space, cfg)
-    s = encode(model, data.obs)
-    return model.encoder, s.mean(axis=0), np.maximum(s.std(axis=0), 1e-6)
+    return (model.encoder, *standardisation(encode(model, data.obs)))
 
 
 def rl_env(prof: Ch05Profile, agent: str, map_name: str, seed: int, n_envs: int, encoder: Any = None,
@@ -356,7 +350,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     greedily on the map's fixed pairs; per-episode outcomes over training."""
     from priorlib.agents.deep import make_agent
     from priorlib.agents.nav_tasks import greedy_on_pairs
-    from priorlib.agents.training import EpisodeLogger
+    from priorlib.agents.training import EpisodeLogger, padded_paths
 
     prof = spec.prof
     th.set_num_threads(1)
@@ -386,27 +380,20 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         metrics["transfer"] = {k: {o: sum(r["outcome"] == o for r in rs) for o in ("reached", "crashed", "timeout")}
                                | {"runs": len(rs)} for k, rs in runs.items()}
         for k, rs in runs.items():
-            longest = max(len(r["path"]) for r in rs)
-            curves[f"path_{k.replace('/', '_')}"] = np.stack([np.vstack([r["path"], np.full((longest - len(r["path"]),
-                                                                                             2), np.nan)]) for r in rs])
+            curves[f"path_{k.replace('/', '_')}"] = padded_paths(rs)
     if spec.agent == "ours" and spec.map in SEQUENCES:         # Fig. 5.7: the trained policy through the sequence
         runs = target_sequences(model, spec.map, spec.seed, SEQUENCE_ATTEMPTS, *enc)
         metrics["sequence"] = {"reached": [r["reached"] for r in runs], "completed": [r["completed"] for r in runs],
                                "outcomes": [r["outcomes"] for r in runs], "targets": len(SEQUENCES[spec.map][1])}
-        longest = max(len(r["path"]) for r in runs)
-        curves["sequence_paths"] = np.stack([np.vstack([r["path"], np.full((longest - len(r["path"]), 3), np.nan)])
-                                             for r in runs])
+        curves["sequence_paths"] = padded_paths(runs)
     return metrics, curves
 
 
 def _rl_params(prof: Ch05Profile) -> dict[str, Any]:
-    return {"task": {k: (list(v) if isinstance(v, tuple) else v) for k, v in TASK.items()},
-            "ddpg": ddpg_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.rl_steps,
+    return {"task": TASK, "ddpg": ddpg_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.rl_steps,
             "srl": {"steps": prof.rl_srl_steps, "epochs": prof.srl_epochs, "ae_epochs": prof.ae_epochs,
                     "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}}, "eval_pairs": prof.eval_pairs,
-            "transfer": {"map": TRANSFER_MAP, "episodes": prof.transfer_episodes,
-                         "modes": {k: {kk: (list(map(list, vv)) if kk == "light_schedule" else vv)
-                                       for kk, vv in v.items()} for k, v in TRANSFER_MODES.items()}}
+            "transfer": {"map": TRANSFER_MAP, "episodes": prof.transfer_episodes, "modes": TRANSFER_MODES}
             if prof.transfer else None}
 
 
@@ -429,18 +416,6 @@ def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     return rec
 
 
-class RandomActions:
-    """Uniform random commands for every robot of a VecEnv, with SB3's ``predict`` signature (the baseline every
-    learning precondition compares with)."""
-
-    def __init__(self, space: Any, n: int, seed: int):
-        self.space, self.n = space, n
-        self.space.seed(seed)
-
-    def predict(self, obs: Any, deterministic: bool = True, **_: Any) -> tuple[np.ndarray, None]:
-        return np.stack([self.space.sample() for _ in range(self.n)]), None
-
-
 @dataclass(frozen=True)
 class RandomUnit(Unit):
     """The random policy on one map's fixed test pairs."""
@@ -453,17 +428,18 @@ class RandomUnit(Unit):
 
 def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.agents.nav_tasks import greedy_on_pairs
+    from priorlib.agents.training import RandomPolicy
 
     pairs = eval_pairs(spec.prof, spec.map)
     env = rl_env(spec.prof, "true_pose", spec.map, spec.seed, len(pairs))
-    res = greedy_on_pairs(RandomActions(env.action_space, len(pairs), spec.seed), env, pairs)
+    res = greedy_on_pairs(RandomPolicy(env.action_space, spec.seed, n=len(pairs)), env, pairs)
     env.close()
     return {"map": spec.map, "seed": spec.seed, "test_success": res["success"],
             "test_crashed": res["crashed_ratio"]}, {}
 
 
 def run_random(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
-    rec = store.experiment("random_policy", {"task": _rl_params(prof)["task"], "eval_pairs": prof.eval_pairs},
+    rec = store.experiment("random_policy", {"task": TASK, "eval_pairs": prof.eval_pairs},
                            seeds=list(prof.rl_seeds))
     store.run_units(rec, [RandomUnit(m, s, prof) for m in prof.rl_maps for s in prof.rl_seeds], random_run)
     rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in prof.rl_maps})

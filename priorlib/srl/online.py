@@ -21,7 +21,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from priorlib.srl.data import Transitions
 from priorlib.srl.encoders import FusionEncoder
 from priorlib.srl.trainer import SRLConfig, encode, train_srl
-from priorlib.srl.wrapper import FrozenEncoderVecObs, frozen, state_scaling
+from priorlib.srl.wrapper import FrozenEncoderVecObs, frozen, standardisation, state_scaling
 
 
 def _copy(obs: dict[str, np.ndarray], keys: Sequence[str]) -> dict[str, np.ndarray]:
@@ -168,8 +168,7 @@ class OnlineStateNet(BaseCallback):
         model, history = train_srl(data, w.venv.observation_space, self.model.action_space, cfg, init=w.encoder)
         shift = scale = None
         if self.standardize:                                # the agent sees the new state standardised over its data
-            states = encode(model.encoder, data.obs)
-            shift, scale = states.mean(axis=0), np.maximum(states.std(axis=0), 1e-6)
+            shift, scale = standardisation(encode(model.encoder, data.obs))
         w.set_encoder(model.encoder, shift, scale)
         self.reencode()
         self.updates.append({"episode": int(episode), "transitions": len(data), "skipped": False,

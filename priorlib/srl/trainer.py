@@ -4,7 +4,8 @@
 presets are ``ae`` (reconstruction), ``mdp`` (forward + inverse + reward models), ``priors``
 (temporal coherence + causality + proportionality + repeatability, Jonschkowski & Brock's pairs by
 action) and ``reward_priors`` (chapter 4, Eq. 4.5: the same four terms weighted 3, 15, 15, 15, with
-pairs by reward, see :mod:`priorlib.srl.losses`) and ``action_priors`` (chapter 5, Eq. 5.5: the four terms weighted
+pairs by reward, see :mod:`priorlib.srl.losses`), ``jonschkowski`` (the four priors with their code's weights 1, 1, 5,
+5) and ``action_priors`` (chapter 5, Eq. 5.5: the four terms weighted
 1, 1, 1, 2 with random pairs weighted by action kernels, Eqs 5.1–5.4). ``SRLConfig.pairing`` says how prior pairs are
 drawn ("action": equal actions, continuous ones binned by ``action_tolerance``; "action_distance": continuous
 actions closer than ``action_similarity``, chapter 5's adaptation of [63]; "reward"; "kernel": random pairs, each
@@ -33,6 +34,8 @@ PRESETS: dict[str, dict[str, float]] = {
     "mdp": {"forward": 1.0, "inverse": 1.0, "reward": 1.0},
     "priors": {"temporal": 1.0, "causality": 1.0, "proportionality": 1.0, "repeatability": 1.0},
     "reward_priors": {"temporal": 3.0, "proportionality": 15.0, "causality": 15.0, "repeatability": 15.0},
+    # Jonschkowski & Brock's own weights (their code), the "original priors [63]" of chapters 4 and 5
+    "jonschkowski": {"temporal": 1.0, "causality": 1.0, "proportionality": 5.0, "repeatability": 5.0},
     "action_priors": {"temporal": 1.0, "proportionality": 1.0, "repeatability": 1.0, "causality": 2.0},
 }
 PAIRINGS = ("action", "action_distance", "reward", "kernel")

@@ -27,6 +27,12 @@ def state_scaling(state_dim: int, shift: np.ndarray | None, scale: np.ndarray | 
     return sh, sc
 
 
+def standardisation(states: np.ndarray, floor: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """(shift, scale) that standardise ``states`` (N, d): their mean and standard deviation (at least ``floor``)."""
+    s = np.asarray(states, dtype=np.float64)
+    return s.mean(axis=0), np.maximum(s.std(axis=0), floor)
+
+
 def frozen(encoder: FusionEncoder, space: spaces.Space, extra_keys: Sequence[str], wrapper: str) -> FusionEncoder:
     """``encoder`` in eval mode with its parameters frozen, after checking that ``space`` is a Dict holding its
     keys and ``extra_keys`` (ValueError names what is missing)."""
