@@ -25,7 +25,7 @@ def main() -> None:
     ap.add_argument("agent", choices=ch05.RL_AGENTS)
     ap.add_argument("steps", type=int)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--map", default="ch4_env1", choices=ch05.RL_MAPS)
+    ap.add_argument("--map", default="ch4_env1", choices=ch05.RL_MAPS + (ch05.TRANSFER_MAP,))
     ap.add_argument("--set", default="{}", help="profile fields to override, as JSON")
     args = ap.parse_args()
     overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.set).items()}
@@ -42,7 +42,8 @@ def main() -> None:
                       "episodes": metrics["episodes"],
                       "success_per_10k": [round(float(np.mean(b == 0)), 2) if len(b) else None for b in bins],
                       "crash_per_10k": [round(float(np.mean(b == 1)), 2) if len(b) else None for b in bins],
-                      "test": {k: metrics[k] for k in ("test_success", "test_crashed", "test_timeout")}}))
+                      "test": {k: metrics[k] for k in ("test_success", "test_crashed", "test_timeout")},
+                      **{k: metrics[k] for k in ("transfer", "sequence") if k in metrics}}))
 
 
 if __name__ == "__main__":

@@ -35,7 +35,8 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch05_profile import METHODS, RL_AGENTS, RL_MAPS, Ch05Profile, PROFILES, make_profile  # noqa: F401
+from priorlib.experiments.ch05_profile import (METHODS, PROFILES, RL_AGENTS, RL_MAPS, SEQUENCE_MAPS,  # noqa: F401
+                                               Ch05Profile, make_profile)
 from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
@@ -259,6 +260,7 @@ SEQUENCES: dict[str, tuple[tuple[float, float, float], tuple[tuple[float, float]
     "ch4_env3": ((0.7, 2.0, 0.0), ((3.3, 3.3), (3.3, 0.7), (0.7, 0.7), (0.7, 3.3), (3.3, 2.0))),
 }
 SEQUENCE_ATTEMPTS = 5
+assert tuple(SEQUENCES) == SEQUENCE_MAPS
 START_JITTER = (0.05, np.deg2rad(5.0))     # each attempt's start perturbed (m, rad), seeded
 
 
@@ -281,9 +283,9 @@ def single_env(agent: str, map_name: str, encoder: Any = None, shift: Any = None
     return FrozenEncoderObs(env, encoder, EXTRAS, shift, scale, scale_extras=True)
 
 
-#: Chapter 5's transfer: ours trained in Env-4 runs unchanged in the pybullet twin, nominal, with the lights dimmed
-#: to 0.3 from 3 s to 8 s into the episode, and with a box appearing across the path at 3 s (the 2-D world runs
-#: the first two as the control; it has no moving obstacles).
+#: Chapter 5's transfer: ours trained in the profile's transfer map (the thesis's Env-4 in full) runs unchanged in
+#: the pybullet twin, nominal, with the lights dimmed to 0.3 from 3 s to 8 s into the episode, and with a box
+#: appearing across the path at 3 s (the 2-D world runs the first two as the control; it has no moving obstacles).
 TRANSFER_MAP = "ch4_env4"
 TRANSFER_MODES: dict[str, dict[str, Any]] = {
     "nominal": {}, "lights": {"light_schedule": ((30, 80, 0.3),)},
@@ -291,15 +293,16 @@ TRANSFER_MODES: dict[str, dict[str, Any]] = {
 
 
 def transfer_runs(model: Any, prof: Ch05Profile, encoder: Any, shift: Any, scale: Any) -> dict[str, Any]:
-    """Greedy runs of the Env-4 policy on ``prof.transfer_episodes`` fixed pairs per backend and mode: outcome,
+    """Greedy runs of the transfer policy on ``prof.transfer_episodes`` fixed pairs of ``prof.transfer_map`` per
+    backend and mode: outcome,
     steps and path of each."""
-    pairs = eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), TRANSFER_MAP)
+    pairs = eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), prof.transfer_map)
     out: dict[str, Any] = {}
     for backend in ("2d", "pybullet"):
         for mode, knobs in TRANSFER_MODES.items():
             if backend == "2d" and knobs.get("moving_obstacle"):
                 continue
-            env = single_env("ours", TRANSFER_MAP, encoder, shift, scale, backend=backend, **knobs)
+            env = single_env("ours", prof.transfer_map, encoder, shift, scale, backend=backend, **knobs)
             runs = []
             for p in pairs:
                 obs, _ = env.reset(options=p)
@@ -345,6 +348,12 @@ class RLUnit(Unit):
     condition_fields = ("agent", "map")
 
 
+def is_transfer_unit(spec: RLUnit) -> bool:
+    """Whether this unit's policy is the one the profile transfers (ours, the transfer map, the first RL seed)."""
+    p = spec.prof
+    return p.transfer and (spec.agent, spec.map, spec.seed) == ("ours", p.transfer_map, p.rl_seeds[0])
+
+
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Pre-train the representation (frozen afterwards), train DDPG for ``rl_steps`` env steps, then test it
     greedily on the map's fixed pairs; per-episode outcomes over training."""
@@ -375,7 +384,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                "test_timeout": test["timeout_ratio"]}
     curves = {"episode_outcome": outcomes, "episode_return": arr["returns"], "episode_length": arr["lengths"],
               "episode_end_step": arr["end_steps"]}
-    if spec.map == TRANSFER_MAP:                               # the transfer policy: 2-D world and twin
+    if is_transfer_unit(spec):                                 # the transfer policy: 2-D world and twin
         runs = transfer_runs(model, prof, *enc)
         metrics["transfer"] = {k: {o: sum(r["outcome"] == o for r in rs) for o in ("reached", "crashed", "timeout")}
                                | {"runs": len(rs)} for k, rs in runs.items()}
@@ -393,16 +402,30 @@ def _rl_params(prof: Ch05Profile) -> dict[str, Any]:
     return {"task": TASK, "ddpg": ddpg_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.rl_steps,
             "srl": {"steps": prof.rl_srl_steps, "epochs": prof.srl_epochs, "ae_epochs": prof.ae_epochs,
                     "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}}, "eval_pairs": prof.eval_pairs,
-            "transfer": {"map": TRANSFER_MAP, "episodes": prof.transfer_episodes, "modes": TRANSFER_MODES}
+            "sequences": {m: SEQUENCES[m] for m in sequence_maps(prof)},
+            "transfer": {"map": prof.transfer_map, "episodes": prof.transfer_episodes, "modes": TRANSFER_MODES}
             if prof.transfer else None}
+
+
+def sequence_maps(prof: Ch05Profile) -> list[str]:
+    """The maps where ours' policy follows Fig. 5.7's sequence: those of rl_maps (when ours is one of its agents) and
+    the profile's sequence_maps."""
+    return [m for m in SEQUENCES if (m in prof.rl_maps and "ours" in prof.rl_agents) or m in prof.sequence_maps]
+
+
+def seeds_on(prof: Ch05Profile, map_name: str) -> tuple[int, ...]:
+    """The RL seeds an agent runs on ``map_name``: every RL seed on rl_maps, the first elsewhere (Fig. 5.7's
+    ours-only maps, the transfer map)."""
+    return tuple(prof.rl_seeds) if map_name in prof.rl_maps else (prof.rl_seeds[0],)
 
 
 def rl_units(prof: Ch05Profile) -> list[RLUnit]:
     """Every (agent, map, seed) DDPG run, the costliest first (the AE's 200 epochs, then the camera agents)."""
     cost = {"ae": 3.0, "true_pose": 0.5}
     units = [RLUnit(a, m, s, prof) for a in prof.rl_agents for m in prof.rl_maps for s in prof.rl_seeds]
-    if prof.transfer:
-        units.append(RLUnit("ours", TRANSFER_MAP, prof.rl_seeds[0], prof))
+    units += [RLUnit("ours", m, prof.rl_seeds[0], prof) for m in sequence_maps(prof) if m not in prof.rl_maps]
+    if prof.transfer and prof.transfer_map not in prof.rl_maps:
+        units.append(RLUnit("ours", prof.transfer_map, prof.rl_seeds[0], prof))
     return sorted(units, key=lambda u: -cost.get(u.agent, 1.0))
 
 
@@ -410,9 +433,10 @@ def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     """Fig. 5.6: every agent on every map and seed."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.rl_seeds))
     store.run_units_parallel(rec, rl_units(prof), rl_run)
+    runs = [(a, m) for a in prof.rl_agents for m in prof.rl_maps] + \
+        [("ours", m) for m in sequence_maps(prof) if m not in prof.rl_maps]
     rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
-                                  for k in ("final_success_ratio", "test_success", "crash_ratio")}
-                for a in prof.rl_agents for m in prof.rl_maps})
+                                  for k in ("final_success_ratio", "test_success", "crash_ratio")} for a, m in runs})
     return rec
 
 
@@ -441,8 +465,9 @@ def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]
 def run_random(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     rec = store.experiment("random_policy", {"task": TASK, "eval_pairs": prof.eval_pairs},
                            seeds=list(prof.rl_seeds))
-    store.run_units(rec, [RandomUnit(m, s, prof) for m in prof.rl_maps for s in prof.rl_seeds], random_run)
-    rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in prof.rl_maps})
+    maps = list(prof.rl_maps) + [m for m in sequence_maps(prof) if m not in prof.rl_maps]
+    store.run_units(rec, [RandomUnit(m, s, prof) for m in maps for s in seeds_on(prof, m)], random_run)
+    rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in maps})
     return rec
 
 
@@ -482,7 +507,8 @@ CLAIM_RULES = {r.id: r for r in (
               "appearing moving obstacle", "robust transfer (video only)",
               "ours' Env-4 policy in the pybullet twin, 20 seeded episodes each: nominal, lights dimmed to 0.3 mid-"
               "episode and back, and a box appearing across the path (obstacle_on_path_at); reproduced if the success "
-              "under each disturbance is >= 70 % of the nominal success, partial if under one",
+              "under each disturbance is >= 70 % of the nominal success, partial if under one (and at best partial "
+              "when the profile's policy trains in another map than Env-4)",
               precondition="the nominal twin success is >= 0.5 (a policy that does not transfer has nothing to "
                            "disturb)"),
 )}
@@ -570,11 +596,11 @@ def claim_fig5_6(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
 def claim_fig5_7(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["5.fig5.7"]
     seed = prof.rl_seeds[0]
-    maps = [m for m in SEQUENCES if m in prof.rl_maps and "ours" in prof.rl_agents]
+    maps = sequence_maps(prof)
     pre, checks, ours = {}, {}, {}
     need = int(np.ceil(0.8 * SEQUENCE_ATTEMPTS))
     for m in maps:
-        ok, why = learned_on(rl, rnd, "ours", m, prof.rl_seeds)
+        ok, why = learned_on(rl, rnd, "ours", m, seeds_on(prof, m))
         pre[why] = ok
         seq = rl.metrics(UnitKey(condition("ours", m), seed))["sequence"]
         whole = sum(seq["completed"])
@@ -592,14 +618,16 @@ def claim_transfer(rl: Any, prof: Ch05Profile, evidence: str) -> Any:
     seed = prof.rl_seeds[0]
     if not prof.transfer:
         return rule.judge("not run", {}, evidence, prof.name, [], preconditions={"the transfer unit ran": False})
-    tr = rl.metrics(UnitKey(condition("ours", TRANSFER_MAP), seed))["transfer"]
+    tr = rl.metrics(UnitKey(condition("ours", prof.transfer_map), seed))["transfer"]
     share = {k: v["reached"] / v["runs"] for k, v in tr.items()}
     nominal = share["pybullet/nominal"]
     pre = {f"twin nominal success {nominal:.2f} >= 0.5": nominal >= 0.5}
     checks = {f"twin, {mode}: success {share[f'pybullet/{mode}']:.2f} >= 0.7 × nominal ({0.7 * nominal:.2f})":
               share[f"pybullet/{mode}"] >= 0.7 * nominal for mode in ("lights", "obstacle")}
-    return rule.judge({"success share": share, "counts": tr, "seed": seed}, checks, evidence, prof.name, [seed],
-                      preconditions=pre)
+    untested = [] if prof.transfer_map == TRANSFER_MAP else \
+        [f"the thesis's Env-4 policy: this profile's is trained in {prof.transfer_map} and run in its twin"]
+    return rule.judge({"success share": share, "counts": tr, "seed": seed, "map": prof.transfer_map}, checks,
+                      evidence, prof.name, [seed], preconditions=pre, untested=untested)
 
 
 def setup_checks(prof: Ch05Profile) -> dict[str, bool]:
@@ -648,6 +676,8 @@ def claim_setup(prof: Ch05Profile) -> Any:
     checks = setup_checks(prof)
     deviation = [] if tuple(prof.net_arch) == (512, 512, 512) else \
         [f"actor / critic {'-'.join(map(str, prof.net_arch))} at this profile instead of 3 × 512"]
+    if (prof.srl_epochs, prof.ae_epochs) != (20, 200):
+        deviation.append(f"SRL {prof.srl_epochs} epochs, the AE {prof.ae_epochs}, instead of 20 and 200")
     if prof.ddpg != "table8.1":
         deviation.append("DDPG with the learning presets' settings (τ 0.005, batch 256, Gaussian noise, one learning "
                          "rate, no critic L2) instead of Table 8.1's, which did not learn the task in 60k steps")
@@ -676,13 +706,15 @@ def rl_text(rl: Any, rnd: Any, prof: Ch05Profile) -> str:
     from priorlib.report.text import text_table
 
     rows = []
-    for m in prof.rl_maps:
-        bar = float(np.mean([rnd.metrics(UnitKey(m, s))["test_success"] for s in prof.rl_seeds]))
-        for a in prof.rl_agents:
-            ms = [rl.metrics(UnitKey(condition(a, m), s)) for s in prof.rl_seeds]
-            rows.append((m, a, len(ms), int(np.mean([x["episodes"] for x in ms])),
-                         float(np.mean([x["final_success_ratio"] for x in ms])),
-                         float(np.mean([x["crash_ratio"] for x in ms])), float(np.mean([x["test_success"] for x in ms])),
-                         bar))
+    runs = [(m, a) for m in prof.rl_maps for a in prof.rl_agents] + \
+        [(m, "ours") for m in sequence_maps(prof) if m not in prof.rl_maps]
+    for m, a in runs:
+        seeds = seeds_on(prof, m)
+        bar = float(np.mean([rnd.metrics(UnitKey(m, s))["test_success"] for s in seeds]))
+        ms = [rl.metrics(UnitKey(condition(a, m), s)) for s in seeds]
+        rows.append((m, a, len(ms), int(np.mean([x["episodes"] for x in ms])),
+                     float(np.mean([x["final_success_ratio"] for x in ms])),
+                     float(np.mean([x["crash_ratio"] for x in ms])), float(np.mean([x["test_success"] for x in ms])),
+                     bar))
     return text_table(("map", "agent", "seeds", "episodes", "success, last 20 %", "crash ratio", "test success",
                        "random policy"), rows, ("", "", "d", "d", ".3f", ".3f", ".3f", ".3f"))

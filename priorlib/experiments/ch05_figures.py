@@ -1,4 +1,4 @@
-"""Figures of chapter 5: the true pose and the first two principal components of each learned state (Fig. 5.5) and
+"""Figures of chapter 5: the true pose and the first two principal components of each learned state (Fig. 5.5),
 the success ratio over DDPG training on each state and on the true pose (Fig. 5.6)."""
 
 from __future__ import annotations
@@ -92,10 +92,14 @@ def fig5_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
     from priorlib.envs.render import draw_map
 
     use_house_style()
-    maps = [m for m in ch05.SEQUENCES if m in prof.rl_maps]
+    maps = ch05.sequence_maps(prof)
     fig, axes = plt.subplots(1, max(1, len(maps)), figsize=(5.2 * max(1, len(maps)), 4.6), layout="constrained",
                              squeeze=False)
     seed = prof.rl_seeds[0]
+    if not maps:
+        axes[0, 0].text(0.5, 0.5, f"Fig. 5.7 is not run at the {prof.name} profile:\nno target-sequence map "
+                        "(Env-2, Env-3) is trained", ha="center", va="center", fontsize=11)
+        axes[0, 0].set_axis_off()
     for ax, m in zip(axes[0], maps):
         key = UnitKey(condition("ours", m), seed)
         draw_map(ax, load_map(m), starts=False, targets=False)
@@ -121,18 +125,18 @@ MODE_LABELS = {"nominal": "nominal", "lights": "lights dimmed to 0.3 (3–8 s)",
 
 
 def fig_transfer(path: Path, rl: Any, prof: Any) -> plt.Figure:
-    """The transfer: the Env-4 policy's runs in the 2-D world (dashed) and the pybullet twin (solid) per mode."""
+    """The transfer: the transfer policy's runs in the 2-D world (dashed) and the pybullet twin (solid) per mode."""
     from priorlib.envs.maps import load_map
     from priorlib.envs.render import draw_map
 
     use_house_style()
-    key = UnitKey(condition("ours", ch05.TRANSFER_MAP), prof.rl_seeds[0])
-    spec = load_map(ch05.TRANSFER_MAP)
+    key = UnitKey(condition("ours", prof.transfer_map), prof.rl_seeds[0])
+    spec = load_map(prof.transfer_map)
     counts = rl.metrics(key)["transfer"]
     modes = list(ch05.TRANSFER_MODES)
     from dataclasses import replace
 
-    pairs = ch05.eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), ch05.TRANSFER_MAP)
+    pairs = ch05.eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), prof.transfer_map)
     fig, axes = plt.subplots(1, len(modes), figsize=(5.0 * len(modes), 4.4), layout="constrained")
     for ax, mode in zip(axes, modes):
         draw_map(ax, spec, starts=False, targets=False)
@@ -151,8 +155,8 @@ def fig_transfer(path: Path, rl: Any, prof: Any) -> plt.Figure:
         ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
                title=f"{MODE_LABELS[mode]}\ntwin reached {c['reached']}/{c['runs']}, crashed {c['crashed']}")
         ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle("Transfer: ours trained in Env-4 of the 2-D world, run unchanged (fixed start–target pairs)",
-                 fontsize=10)
+    fig.suptitle(f"Transfer: ours trained in {prof.transfer_map.replace('ch4_env', 'Env-')} of the 2-D world "
+                 f"(seed {prof.rl_seeds[0]}), run unchanged in the same room (fixed start–target pairs)", fontsize=10)
     savefig(fig, path)
     return fig
 

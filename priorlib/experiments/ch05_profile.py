@@ -17,6 +17,10 @@ METHODS = ("ours", "priors63", "priors12", "ae")
 #: The DDPG agents of Fig. 5.6: one on each learned state, and one on the true pose.
 RL_AGENTS = METHODS + ("true_pose",)
 RL_MAPS = ("ch4_env1", "ch4_env2", "ch4_env3")
+#: The maps of Fig. 5.7's target sequences.
+SEQUENCE_MAPS = ("ch4_env2", "ch4_env3")
+#: The maps a transfer policy may train in: the thesis's Env-4 (the lab-like room), or one of Fig. 5.6's.
+TRANSFER_MAPS = ("ch4_env4",) + RL_MAPS
 
 
 @dataclass(frozen=True)
@@ -32,9 +36,11 @@ class Ch05Profile:
     Fig. 5.6's DDPG runs: rl_agents on rl_maps for rl_seeds; rl_steps env steps each (over all robots), n_envs robots
     stepped together, replay_ratio gradient steps per env step, net_arch the actor's and the critic's hidden
     layers (the thesis: 3 × 512); rl_srl_steps: the random trajectories each map's representations are trained on;
-    eval_pairs: fixed (start, target) pairs of the final greedy test. transfer: also train ours in Env-4 (first RL
-    seed) and run it unchanged in the 2-D world and the pybullet twin, nominal, with the lights dimmed mid-episode and
-    with a box appearing across its path, transfer_episodes fixed pairs each.
+    eval_pairs: fixed (start, target) pairs of the final greedy test. sequence_maps: Fig. 5.7's maps (of
+    :data:`SEQUENCE_MAPS`) where ours alone trains on the first RL seed when rl_maps does not run them. transfer: also run ours' policy trained in
+    transfer_map (first RL seed; the Fig. 5.6 unit itself when transfer_map is one of rl_maps) unchanged in the 2-D
+    world and the pybullet twin, nominal, with the lights dimmed mid-episode and with a box appearing across its
+    path, transfer_episodes fixed pairs each.
     """
 
     name: str
@@ -57,7 +63,9 @@ class Ch05Profile:
     #                               batch 256, Gaussian noise σ 0.2, one learning rate 1e-3, no critic L2)
     rl_srl_steps: int = 10_000
     eval_pairs: int = 50
+    sequence_maps: tuple[str, ...] = SEQUENCE_MAPS
     transfer: bool = True
+    transfer_map: str = "ch4_env4"
     transfer_episodes: int = 20
 
     def __post_init__(self) -> None:
@@ -74,6 +82,12 @@ class Ch05Profile:
         if bad or not self.rl_agents or not self.rl_maps:
             raise ValueError(f"unknown chapter-5 agent(s) or map(s) {bad}; agents: {', '.join(RL_AGENTS)}; "
                              f"maps: {', '.join(RL_MAPS)}")
+        bad = [m for m in self.sequence_maps if m not in SEQUENCE_MAPS]
+        if bad:
+            raise ValueError(f"unknown chapter-5 sequence map(s) {bad}; available: {', '.join(SEQUENCE_MAPS)}")
+        if self.transfer_map not in TRANSFER_MAPS:
+            raise ValueError(f"unknown chapter-5 transfer map {self.transfer_map!r}; available: "
+                             f"{', '.join(TRANSFER_MAPS)}")
         if self.ddpg not in ("table8.1", "learner"):
             raise ValueError(f"unknown ddpg settings {self.ddpg!r}; available: table8.1, learner")
         if not self.replay_ratio > 0:
@@ -93,7 +107,16 @@ PROFILES = {
     # default's DDPG: Table 8.1's did not learn the task in 60k env steps even on the true pose (success 0.09, 0, 0.14,
     # 0, 0, 0 per 10k steps; greedy test 0 of 50), the learning presets' settings did (true pose: 0.96 in the last
     # 10k, test 0.76; ours: 0.83, test 0.78) — benchmarks/ch05_learning.py, seed 0, 256-256, 4 robots, ratio 0.25
-    "default": Ch05Profile("default", seeds=(0, 1, 2), rl_steps=60_000, ddpg="learner"),
+    # Sized on an AMD EPYC (2 cores) from benchmarks/ch05_learning.py, seed 0 unless said, both cores busy:
+    # * ours, Env-1, 40k steps at 128-128: test 0.74 (seed 1: 0.64), success per 10k 0.32 / 0.66 / 0.73 / 0.93, 237
+    #   steps/s; at 256-256 and 60k: test 0.78 (seed 1: 0.66) at 165-200 steps/s: 128-128 learns as well, 1.45x faster;
+    # * Fig. 5.7's maps: ours at 40k (256-256) did not learn Env-2 (test 0.04) and barely Env-3 (0.26): not run here
+    #   (the sequence claim is inconclusive at default; full trains every agent there);
+    # * the transfer: ours at 40k did not learn Env-4 (6 x 5 m, tables and columns; test 0.06, twin nominal 1/20):
+    #   default transfers ours' Env-1 policy (seed 0, the Fig. 5.6 unit) to the Env-1 twin, a stated deviation;
+    # * the AE's 200 epochs cost ~340 s a unit; default trains it 100 (Table 5.1 and Fig. 5.6 alike).
+    "default": Ch05Profile("default", seeds=(0, 1, 2), ae_epochs=100, rl_seeds=(0, 1), rl_steps=40_000,
+                           net_arch=(128, 128), ddpg="learner", sequence_maps=(), transfer_map="ch4_env1"),
     # full: the thesis's networks and DDPG; 3 × 512 trains at 14.3 env steps/s on one AMD EPYC core
     # (benchmarks/agents.py --part ch05), so its 46 runs of 300k steps are ~268 core-hours
     "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000, rl_maps=RL_MAPS, rl_seeds=(0, 1, 2),

@@ -22,8 +22,9 @@ def test_profiles_refuse_unknown_methods_and_need_ours():
         replace(SMOKE, srl_steps=60)
     with pytest.raises(ValueError, match="knn_k must be >= 1"):
         replace(SMOKE, knn_k=0)
-    d = ch05.PROFILES["default"]
-    assert (d.srl_epochs, d.ae_epochs, d.ae_dim, d.knn_k) == (20, 200, 20, 20)      # the thesis's
+    f, d = ch05.PROFILES["full"], ch05.PROFILES["default"]
+    assert (f.srl_epochs, f.ae_epochs, f.ae_dim, f.knn_k) == (20, 200, 20, 20)      # the thesis's
+    assert (d.srl_epochs, d.ae_dim, d.knn_k) == (20, 20, 20) and len(d.seeds) >= 3
     assert ch05.make_profile("default", seeds=[4]).seeds == (4,)
 
 
@@ -40,7 +41,7 @@ def test_each_method_is_the_trainer_config_the_chapter_fixes():
     assert r.pairs_by == "reward" and r.l2 == 3e-3
     assert r.loss_weights == {"temporal": 3.0, "proportionality": 15.0, "causality": 15.0, "repeatability": 15.0}
     ae = ch05.srl_config("ae", d, 0)
-    assert (ae.state_dim, ae.epochs, list(ae.loss_weights)) == (20, 200, ["reconstruction"])
+    assert (ae.state_dim, ae.epochs, list(ae.loss_weights)) == (20, d.ae_epochs, ["reconstruction"])
     assert {c.obs_keys for c in (ours, j, r, ae)} == {("camera", "lidar")}
     with pytest.raises(ValueError, match="unknown chapter-5 method"):
         ch05.srl_config("priors83", d, 0)
@@ -249,10 +250,10 @@ def test_setup_checks_hold_and_a_smaller_network_is_a_stated_deviation():
     assert all(checks.values()), [k for k, v in checks.items() if not v]
     assert ch05.claim_setup(ch05.PROFILES["full"]).verdict == "reproduced"
     c = ch05.claim_setup(ch05.PROFILES["default"])
-    assert c.verdict == "partial" and "256-256" in c.reason and "Table 8.1" in c.reason
+    assert c.verdict == "partial" and "128-128" in c.reason and "Table 8.1" in c.reason and "AE 100" in c.reason
 
 
-def _seq_records(tmp_path, completed: dict[str, int], test_success: float = 0.7):
+def _seq_records(tmp_path, completed: dict[str, int], test_success: float = 0.7, seed1_test: float | None = None):
     from priorlib.report.store import condition
 
     store = ResultStore("ch05", "smoke", root=tmp_path)
@@ -261,7 +262,7 @@ def _seq_records(tmp_path, completed: dict[str, int], test_success: float = 0.7)
     for m in ("ch4_env2", "ch4_env3"):
         for s in (0, 1):
             rnd.add(UnitKey(m, s), {"test_success": 0.0})
-            met = {"test_success": test_success}
+            met = {"test_success": test_success if s == 0 or seed1_test is None else seed1_test}
             if s == 0:
                 met["sequence"] = {"completed": [True] * completed[m] + [False] * (5 - completed[m]), "targets": 5,
                                    "reached": [5] * completed[m] + [1] * (5 - completed[m]), "outcomes": []}
@@ -277,38 +278,70 @@ def test_fig_5_7_rule_on_hand_made_records(tmp_path):
         == "partial"
     assert ch05.claim_fig5_7(*_seq_records(tmp_path / "c", {"ch4_env2": 5, "ch4_env3": 5}, 0.1), prof,
                              "f").verdict == "inconclusive"
-    only1 = ch05.claim_fig5_7(*_seq_records(tmp_path / "d", {"ch4_env2": 5, "ch4_env3": 5}), RL_PROF, "f")
+    env1 = replace(RL_PROF, sequence_maps=())                     # the default: Fig. 5.7 not run
+    only1 = ch05.claim_fig5_7(*_seq_records(tmp_path / "d", {"ch4_env2": 5, "ch4_env3": 5}), env1, "f")
     assert only1.verdict == "inconclusive" and "ran" in only1.reason
+    # default: Env-1 for Fig. 5.6, ours alone in Env-2 / Env-3 on the first seed; seed 1's failed test is not read
+    rl, rnd = _seq_records(tmp_path / "e", {"ch4_env2": 5, "ch4_env3": 4}, test_success=0.3, seed1_test=0.0)
+    seq_only = replace(RL_PROF, sequence_maps=ch05.SEQUENCE_MAPS)
+    assert ch05.claim_fig5_7(rl, rnd, seq_only, "f").verdict == "reproduced"   # seed 0's test 0.3 >= 0 + 0.2
+    assert ch05.claim_fig5_7(rl, rnd, prof, "f").verdict == "inconclusive"      # both seeds read: mean 0.15
+
+
+def test_ours_alone_runs_the_sequence_maps_on_the_first_seed():
+    prof = replace(ch05.PROFILES["default"], rl_seeds=(3, 4), sequence_maps=ch05.SEQUENCE_MAPS)
+    units = ch05.rl_units(prof)
+    seq = sorted((u.agent, u.map, u.seed) for u in units if u.map in ch05.SEQUENCE_MAPS)
+    assert seq == [("ours", "ch4_env2", 3), ("ours", "ch4_env3", 3)]
+    assert sum(u.map == "ch4_env1" for u in units) == len(prof.rl_agents) * 2
+    assert ch05.seeds_on(prof, "ch4_env1") == (3, 4) and ch05.seeds_on(prof, "ch4_env2") == (3,)
+    full = ch05.PROFILES["full"]                   # full runs every agent there: no extra ours-only unit
+    assert len(ch05.rl_units(full)) == len(full.rl_agents) * len(full.rl_maps) * len(full.rl_seeds) + 1
+    assert ch05.sequence_maps(replace(prof, sequence_maps=())) == []
+    # the default transfers its Fig. 5.6 policy (ours, Env-1, first seed): no extra unit, only that one transfers
+    d = ch05.PROFILES["default"]
+    assert d.transfer_map in d.rl_maps and len(ch05.rl_units(d)) == len(d.rl_agents) * len(d.rl_seeds)
+    assert [u.key for u in ch05.rl_units(d) if ch05.is_transfer_unit(u)] == [UnitKey("ours/ch4_env1", d.rl_seeds[0])]
+    with pytest.raises(ValueError, match="unknown chapter-5 transfer map"):
+        replace(prof, transfer_map="ch4_env5")
+    with pytest.raises(ValueError, match="unknown chapter-5 sequence map"):
+        replace(prof, sequence_maps=("ch4_env1",))
 
 
 def test_transfer_rule_on_hand_made_records(tmp_path):
     from priorlib.report.store import condition
 
-    def rec(name, nominal, lights, obstacle):
+    def rec(name, nominal, lights, obstacle, map_name=ch05.TRANSFER_MAP):
         store = ResultStore("ch05", "smoke", root=tmp_path / name)
         rl = store.experiment("rl", {}, seeds=[0])
         tr = {k: {"runs": 20, "reached": v, "crashed": 20 - v, "timeout": 0}
               for k, v in (("2d/nominal", 20), ("2d/lights", 20), ("pybullet/nominal", nominal),
                            ("pybullet/lights", lights), ("pybullet/obstacle", obstacle))}
-        rl.add(UnitKey(condition("ours", ch05.TRANSFER_MAP), 0), {"transfer": tr})
+        rl.add(UnitKey(condition("ours", map_name), 0), {"transfer": tr})
         return rl
 
-    assert ch05.claim_transfer(rec("a", 16, 12, 12), RL_PROF, "t").verdict == "reproduced"    # 12 >= 0.7 × 16
-    assert ch05.claim_transfer(rec("b", 16, 12, 11), RL_PROF, "t").verdict == "partial"
-    assert ch05.claim_transfer(rec("c", 8, 8, 8), RL_PROF, "t").verdict == "inconclusive"      # 0.4 < 0.5
-    assert ch05.claim_transfer(rec("d", 16, 1, 1), replace(RL_PROF, transfer=False), "t").verdict == "inconclusive"
+    env4 = replace(RL_PROF, transfer_map=ch05.TRANSFER_MAP)
+    assert ch05.claim_transfer(rec("a", 16, 12, 12), env4, "t").verdict == "reproduced"    # 12 >= 0.7 × 16
+    assert ch05.claim_transfer(rec("b", 16, 12, 11), env4, "t").verdict == "partial"
+    assert ch05.claim_transfer(rec("c", 8, 8, 8), env4, "t").verdict == "inconclusive"      # 0.4 < 0.5
+    assert ch05.claim_transfer(rec("d", 16, 1, 1), replace(env4, transfer=False), "t").verdict == "inconclusive"
+    # another room than the thesis's Env-4 (the default's Env-1): at best partial, the deviation named
+    c = ch05.claim_transfer(rec("e", 16, 12, 12, "ch4_env1"), RL_PROF, "t")
+    assert RL_PROF.transfer_map == "ch4_env1" and c.verdict == "partial" and "Env-4" in c.reason
 
 
 def test_the_sequence_and_transfer_figures_draw_from_smoke_units(tmp_path):
     from priorlib.experiments import ch05_figures as figs
 
-    prof = replace(SMOKE, rl_maps=("ch4_env2",))
+    prof = replace(SMOKE, rl_maps=("ch4_env2",), sequence_maps=())
     store = ResultStore("ch05", "smoke", root=tmp_path)
     rl = store.experiment("rl", {}, seeds=[0])
     for unit in (ch05.RLUnit("ours", "ch4_env2", 0, prof), ch05.RLUnit("ours", ch05.TRANSFER_MAP, 0, prof)):
         met, curves = ch05.rl_run(unit)
         rl.add(unit.key, met, curves)
     figs.fig5_7(tmp_path / "f7.png", rl, prof)
+    f = figs.fig5_7(tmp_path / "f7_none.png", rl, replace(prof, rl_maps=("ch4_env1",)))   # no sequence map ran
+    assert "not run" in f.axes[0].texts[0].get_text()
     figs.fig_transfer(tmp_path / "ft.png", rl, prof)
     assert (tmp_path / "f7.png").stat().st_size > 10_000 and (tmp_path / "ft.png").stat().st_size > 10_000
     assert set(figs.FIGURES) == set(ch05.FIGURE_NAMES) == set(ch05.FIGURE_SOURCES)
