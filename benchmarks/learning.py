@@ -17,6 +17,10 @@ the same for the TD3 learner on one env at replay ratio 1 (its update without ba
     python benchmarks/learning.py --presets ch8_env1/td3 --agent batch_size=256,replay_ratio=0.25 --no-throughput
 
 ``--jobs`` runs presets in that many processes at once (each single-threaded: one core per preset).
+
+The learned-state tasks of chapters 4 and 5 (a State-Net pre-trained on camera + LiDAR, then DQN / DDPG on its
+state) have their own probes, which run the chapters' units themselves: ``benchmarks/ch04_learning.py`` and
+``benchmarks/ch05_learning.py`` (steps / s, success per 10 000 env steps, the final greedy test).
 """
 
 from __future__ import annotations

@@ -579,8 +579,10 @@ def claim_fig5_6(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
         ok = [learned_on(rl, rnd, a, m, seeds) for a in prof.rl_agents if a != "true_pose"]
         pre[" or ".join(w for _, w in ok)] = any(o for o, _ in ok)
         base = [a for a in prof.rl_agents if a not in ("ours", "true_pose")]
-        for a in base:
-            checks[f"{m}: ours {final['ours'][m]:.2f} >= {a} {final[a][m]:.2f}"] = final["ours"][m] >= final[a][m]
+        if base:                # one check per map, as the rule reads: ours at or above every baseline there
+            others = ", ".join(f"{a} {final[a][m]:.2f}" for a in base)
+            checks[f"{m}: ours {final['ours'][m]:.2f} >= every baseline ({others})"] = \
+                all(final["ours"][m] >= final[a][m] for a in base)
     close = {m: abs(final["ours"][m] - final["true_pose"][m]) <= CLOSE_TO_POSE
              for m in prof.rl_maps} if "true_pose" in prof.rl_agents else {}
     ours = {"final success ratio (mean over seeds)": final, "within 0.1 of the true pose": close,

@@ -15,6 +15,7 @@ from priorlib.report.store import UnitKey, condition
 from priorlib.stats import band_label
 
 WINDOW = 50          # episodes per window of the success ratio
+MIN_BAND_SEEDS = 3   # below this a 95 % interval of the mean is wider than the axis: each seed is drawn instead
 
 
 def fig5_5(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figure:
@@ -58,7 +59,7 @@ def success_on_grid(outcomes: np.ndarray, end_steps: np.ndarray, grid: np.ndarra
 
 def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 5.6: success ratio over training (50-episode window) of DDPG on each learned state and on the true pose,
-    one panel per map; band over seeds."""
+    one panel per map; a 95 % band over seeds from :data:`MIN_BAND_SEEDS` seeds, else the mean and each seed thin."""
     use_house_style()
     maps = list(prof.rl_maps)
     fig, axes = plt.subplots(1, len(maps), figsize=(5.5 * len(maps), 3.8), layout="constrained", squeeze=False)
@@ -73,12 +74,20 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
             label = "true pose" if a == "true_pose" else ch05.LABELS[a]
             colour = "black" if a == "true_pose" else PALETTE[k]
             keep = ~np.isnan(arr).any(axis=0)
-            if len(arr) > 1:
+            if len(arr) >= MIN_BAND_SEEDS:
                 plot_band(ax, grid[keep] / 1000, arr[:, keep], f"{label} ({len(arr)} seeds)", colour)
             else:
-                ax.plot(grid[keep] / 1000, arr[0, keep], color=colour, label=f"{label} (1 seed, no band)")
+                ax.plot(grid[keep] / 1000, arr[:, keep].mean(axis=0), color=colour, lw=1.6,
+                        label=f"{label} ({len(arr)} seed{'s' if len(arr) > 1 else ''})")
+                if len(arr) > 1:
+                    for row in arr:
+                        ok = ~np.isnan(row)
+                        ax.plot(grid[ok] / 1000, row[ok], color=colour, lw=0.6, alpha=0.45)
+        n = len(prof.rl_seeds)
+        what = band_label(n) if n >= MIN_BAND_SEEDS else \
+            f"thick: mean of {n} seeds, thin: each seed" if n > 1 else "1 seed, no band"
         ax.set(xlabel="env steps (thousands)", ylabel=f"success ratio ({WINDOW}-episode window)", ylim=(-0.02, 1.02),
-               title=f"Fig. 5.6, {m.replace('ch4_env', 'Env-')}: bands {band_label(len(prof.rl_seeds))}")
+               title=f"Fig. 5.6, {m.replace('ch4_env', 'Env-')}: {what}")
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=min(5, len(labels)), fontsize=8, frameon=False)
     savefig(fig, path)
@@ -154,7 +163,9 @@ def fig_transfer(path: Path, rl: Any, prof: Any) -> plt.Figure:
         c = counts[f"pybullet/{mode}"]
         ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
                title=f"{MODE_LABELS[mode]}\ntwin reached {c['reached']}/{c['runs']}, crashed {c['crashed']}")
-        ax.legend(fontsize=7, loc="upper right")
+    handles = {h.get_label(): h for ax in axes for h in ax.get_legend_handles_labels()[0]}
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles), fontsize=8,
+               frameon=False)
     fig.suptitle(f"Transfer: ours trained in {prof.transfer_map.replace('ch4_env', 'Env-')} of the 2-D world "
                  f"(seed {prof.rl_seeds[0]}), run unchanged in the same room (fixed start–target pairs)", fontsize=10)
     savefig(fig, path)

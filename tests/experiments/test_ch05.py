@@ -185,9 +185,11 @@ def test_fig_5_6_rule_on_hand_made_records(tmp_path):
     c = ch05.claim_fig5_6(*_rl_records(tmp_path / "a", final, test), RL_PROF, "fig")
     assert c.verdict == "partial" and "ch4_env2: not run" in c.reason        # Env-1 only: at best partial
     assert c.ours["within 0.1 of the true pose"] == {"ch4_env1": True}
+    # one baseline above ours on the only map run: the map's check fails, so nothing is reproduced (the rule is per
+    # map, not per baseline: beating two of three baselines is no partial reproduction)
     worse = dict(final, priors12=0.9)
     c = ch05.claim_fig5_6(*_rl_records(tmp_path / "b", worse, test), RL_PROF, "fig")
-    assert c.verdict == "partial" and "priors12" in c.reason
+    assert c.verdict == "not_reproduced" and "priors12 0.90" in c.reason
     c = ch05.claim_fig5_6(*_rl_records(tmp_path / "c", final, {a: 0.1 for a in test}), RL_PROF, "fig")
     assert c.verdict == "inconclusive" and "random" in c.reason
     # only the true pose learned: every learned state at 0 gives no order to judge (0 >= 0 is no reproduction)
