@@ -67,7 +67,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                         {"smoke": Cost(21 / 60, 0.5), "default": Cost(35, 2.8), "full": Cost(480, 15, measured=False)}),
     "ch05": ChapterSpec("ch05", "Robotics priors for continuous actions: DDPG on a learned camera + LiDAR state",
                         "notebooks/ch05_continuous_priors.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(51 / 60, 0.5), "default": Cost(27, 3, measured=False),
+                        {"smoke": Cost(51 / 60, 0.5), "default": Cost(25, 2.3),
                          "full": Cost(8040, 15, measured=False)}),
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
                         "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 3600, "full": 172800},

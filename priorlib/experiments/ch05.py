@@ -610,7 +610,7 @@ def claim_fig5_7(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
             whole >= need
         ours[m] = seq
     if not maps:
-        pre["Env-2 / Env-3 ran (ours)"] = False
+        pre["ours trained in Env-2 / Env-3 at this profile (its sequence maps)"] = False
     untested = [f"{m}: not run at this profile" for m in SEQUENCES if m not in maps]
     return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre, untested=untested)
 

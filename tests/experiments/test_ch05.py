@@ -282,7 +282,7 @@ def test_fig_5_7_rule_on_hand_made_records(tmp_path):
                              "f").verdict == "inconclusive"
     env1 = replace(RL_PROF, sequence_maps=())                     # the default: Fig. 5.7 not run
     only1 = ch05.claim_fig5_7(*_seq_records(tmp_path / "d", {"ch4_env2": 5, "ch4_env3": 5}), env1, "f")
-    assert only1.verdict == "inconclusive" and "ran" in only1.reason
+    assert only1.verdict == "inconclusive" and "Env-2 / Env-3" in only1.reason
     # default: Env-1 for Fig. 5.6, ours alone in Env-2 / Env-3 on the first seed; seed 1's failed test is not read
     rl, rnd = _seq_records(tmp_path / "e", {"ch4_env2": 5, "ch4_env3": 4}, test_success=0.3, seed1_test=0.0)
     seq_only = replace(RL_PROF, sequence_maps=ch05.SEQUENCE_MAPS)
