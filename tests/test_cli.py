@@ -130,11 +130,15 @@ def test_floats_reach_the_notebook_as_numbers_and_relative_folders_are_resolved(
     assert e.value.code == 2
 
 
-def test_reproduce_skips_chapters_without_published_results(capsys):
+def test_reproduce_skips_chapters_without_published_results(capsys, monkeypatch, tmp_path):
+    import priorlib.paths
     from priorlib.cli import UsageError, published_chapters, resolve_chapters
 
+    real = priorlib.paths.results_dir          # ch05 as if registered before its first default run
+    monkeypatch.setattr(priorlib.paths, "results_dir",
+                        lambda key, profile: tmp_path / key if key == "ch05" else real(key, profile))
     specs = resolve_chapters(["ch02", "ch05"])
-    assert [s.key for s in published_chapters(specs)] == ["ch02"]       # ch05 has no default run published yet
+    assert [s.key for s in published_chapters(specs)] == ["ch02"]
     assert "skipping ch05" in capsys.readouterr().out
     with pytest.raises(UsageError, match="nothing to reproduce"):
         published_chapters(resolve_chapters(["ch05"]))
