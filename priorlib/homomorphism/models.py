@@ -15,19 +15,10 @@ from gymnasium import spaces
 from torch import nn
 from torch.nn import functional as F
 
+from priorlib.srl.encoders import mlp
+
 #: The methods that feed a learned latent action ā = ψe(s̄, a) to T̄ and R̄ (the others feed the one-hot action).
 LATENT_ACTION_METHODS = ("ours", "jsae", "jsae_c")
-
-
-def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (64, 32)) -> nn.Sequential:
-    """ReLU hidden layers and a linear output layer."""
-    layers: list[nn.Module] = []
-    last = in_dim
-    for h in hidden:
-        layers += [nn.Linear(last, h), nn.ReLU()]
-        last = h
-    layers.append(nn.Linear(last, out_dim))
-    return nn.Sequential(*layers)
 
 
 class StateEncoder(nn.Module):

@@ -45,18 +45,23 @@ class LidarConv1D(nn.Module):
         return self.head(self.conv(x.float()[:, None, :] * self.scale))
 
 
+def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (64,)) -> nn.Sequential:
+    """ReLU hidden layers and a linear output layer."""
+    layers: list[nn.Module] = []
+    last = in_dim
+    for h in hidden:
+        layers += [nn.Linear(last, h), nn.ReLU()]
+        last = h
+    layers.append(nn.Linear(last, out_dim))
+    return nn.Sequential(*layers)
+
+
 class VectorMLP(nn.Module):
     """(B, d) vectors -> (B, out_dim) through ReLU hidden layers."""
 
     def __init__(self, in_dim: int, out_dim: int, hidden: Sequence[int] = (64,)):
         super().__init__()
-        layers: list[nn.Module] = []
-        last = in_dim
-        for h in hidden:
-            layers += [nn.Linear(last, h), nn.ReLU()]
-            last = h
-        layers.append(nn.Linear(last, out_dim))
-        self.net = nn.Sequential(*layers)
+        self.net = mlp(in_dim, out_dim, hidden)
 
     def forward(self, x: th.Tensor) -> th.Tensor:
         return self.net(x.float().flatten(1))
