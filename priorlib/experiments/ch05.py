@@ -128,17 +128,11 @@ class SRLUnit(Unit):
     condition_fields = ("method",)
 
 
-def held_out_split(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(train, test) indices: a random fifth held out, both in time order."""
-    n_test = max(20, n // 5)
-    order = np.random.default_rng(seed).permutation(n)
-    return np.sort(order[n_test:]), np.sort(order[:n_test])
-
-
 def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one method on 80 % of the seed's data (a held-out step ends its episode there, so reward changes never
     skip it) and score the held-out states against the true pose."""
     from priorlib.srl import encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
+    from priorlib.srl.data import held_out_split
 
     prof = spec.prof
     th.set_num_threads(1)

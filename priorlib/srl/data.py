@@ -93,3 +93,12 @@ def collect_random(env: gym.Env, steps: int, seed: int = 0, policy: Callable[[An
     return Transitions({k: np.asarray(v) for k, v in o.items()}, {k: np.asarray(v) for k, v in o2.items()},
                        np.asarray(acts), np.asarray(rews, dtype=np.float64), np.asarray(dones), np.asarray(st),
                        np.asarray(st2))
+
+
+def held_out_split(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(train, test) indices of ``n`` transitions: a random fifth (at least 20) held out, both in time order."""
+    n_test = max(20, n // 5)
+    if n_test >= n:
+        raise ValueError(f"{n} transitions leave nothing to train on after holding out {n_test}")
+    order = np.random.default_rng(seed).permutation(n)
+    return np.sort(order[n_test:]), np.sort(order[:n_test])

@@ -57,8 +57,12 @@ def test_the_table_data_drift_with_ou_actions_towards_the_bottom_left_target():
     assert step < 0.2                                       # OU drift: i.i.d. uniform actions jump ~0.33 / ~0.67
     again, _ = ch05.table_data(replace(SMOKE, srl_steps=300), seed=0)
     np.testing.assert_array_equal(again.actions, a)
-    train, test = ch05.held_out_split(300, 0)
+    from priorlib.srl.data import held_out_split
+
+    train, test = held_out_split(300, 0)
     assert len(test) == 60 and not set(train) & set(test) and (np.diff(train) > 0).all()
+    with pytest.raises(ValueError, match="nothing to train on"):
+        held_out_split(20, 0)
 
 
 def _record(tmp_path, values: dict[str, tuple[float, float, float]], variance: float = 1.0):

@@ -16,6 +16,7 @@ from priorlib.srl.data import collect_random
 from priorlib.srl.wrapper import FrozenEncoderObs
 
 
+@pytest.mark.filterwarnings("ignore:.*(unwrapped|infinity).*:UserWarning")    # check_env on a wrapper, Box(±inf)
 def test_latent_action_env_decodes_by_argmax_and_passes_check_env():
     dec = ActionDecoder(5, 4)
     env = LatentActionEnv(PixelGridEnv(size=4, actions=4), dec)
@@ -30,6 +31,7 @@ def test_latent_action_env_decodes_by_argmax_and_passes_check_env():
         LatentActionEnv(PixelGridEnv(size=4, actions=4), ActionDecoder(5, 8))
 
 
+@pytest.mark.filterwarnings("ignore:.*(unwrapped|infinity).*:UserWarning")
 def test_cached_encoder_gives_the_frozen_encoders_states_once_per_image():
     space = PixelGridEnv(size=4).observation_space
     enc = make_model(HomConfig(channels=(4, 8)), space, 4).encoder

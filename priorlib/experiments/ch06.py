@@ -1,0 +1,249 @@
+"""Chapter 6 experiments, part E1: the five state / action representations of §6.5.3 on the pixel grids and the
+camera arena, scored against the true grid and the true moves (Figs 6.10, 6.11, 6.13, B.1, B.2).
+
+The chapter's choices the thesis leaves open, fixed here before any result was seen (reproduction spec ``ch06.md``
+§11, its recommended values):
+
+* the grids (D4–D8): open N × N grids with a fixed target in the top-right cell, uniform random starts, Eq. 6.13
+  with r_reached = +1 and η = 1 on the Manhattan distance over 2 (N − 1); 4 actions (6 × 6, 5 × 5) or 8 (14 × 14);
+  integer cells of 50 // N px; G5D's three distractors are absent from its representation data;
+* the arena (D4, D17): our 5 m × 5 m reconstruction ``ch6_arena`` with its purple target cylinder fixed, the Pioneer
+  P3-DX at a random start, a 48 × 48 camera (60°), 3 or 8 discrete actions, Eq. 6.14 with η = 0.05 / m,
+  r_reached = +1, r_crashed = −10, d_min 0.3 m, 200 steps (crashing at once pays less than driving to the target
+  from the farthest start: :func:`nav_incentives`);
+* the data (D9): random-policy transitions, episodes capped at 50 (grids) and 200 (arena) steps, a random fifth
+  held out for the metrics;
+* the representations (D1–D3, D10–D12): :mod:`priorlib.homomorphism`'s trainer, stride-2 "same" convolutions,
+  every ω = 1, hinge ε = 1 with batch-permutation negatives, no stopped gradients, the JSAE rows latent and
+  reward-free;
+* the metrics (spec §7): on the held-out observations, the grid structure (trustworthiness of the cell means
+  against the cells with 4 neighbours, Spearman ρ of pairwise distances, spread) and, for the latent-action methods,
+  the action structure over every cell × action (decoder accuracy, silhouettes of ψe and ΔT̄ by action, Procrustes
+  disparity of the per-action mean ΔT̄ against the true moves); in the arena the KNN-MSE of (x, y) (k = 20), GTC of
+  (x, y, θ), spread and the first three principal components' ranges (Fig. 6.13's axes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
+                                               Ch06Profile, make_profile)
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit
+
+CHAPTER = "ch06"
+
+#: Eq. 6.14's constants (spec D4): a crash costs more than the longest drive's accumulated −ηd.
+NAV_REWARD = dict(name="negative_distance", eta=0.05, r_reached=1.0, r_crashed=-10.0)
+#: The camera arena of §6.5.2 (the action set is the environment's: 3 or 8 commands).
+ARENA = dict(map="ch6_arena", robot="pioneer_p3dx", camera=True, camera_width=48, camera_height=48,
+             obs_keys=("camera",), map_targets=True, max_steps=200, d_min=0.3, reward=NAV_REWARD)
+NAV_ACTIONS = {"arena3": "discrete3", "arena8": "discrete8"}
+#: The discount every agent of the chapter uses (spec D14).
+GAMMA = 0.99
+KNN_K = 20
+
+
+def is_grid(env_name: str) -> bool:
+    """Whether ``env_name`` is one of the pixel grids."""
+    if env_name not in ENVS:
+        raise ValueError(f"unknown chapter-6 environment {env_name!r}; available: {', '.join(ENVS)}")
+    return env_name in GRID_ENVS
+
+
+def obs_key(env_name: str) -> str:
+    """The image entry of the environment's Dict observation."""
+    return "image" if is_grid(env_name) else "camera"
+
+
+def make_env(env_name: str, distractors: int | None = None, max_steps: int | None = None):
+    """One environment of the chapter; ``distractors`` / ``max_steps`` override the grid's or arena's."""
+    import gymnasium as gym
+
+    if is_grid(env_name):
+        from priorlib.mdp.pixel_grid import PixelGridEnv, grid_config
+
+        kw = {} if max_steps is None else {"max_steps": max_steps}
+        if distractors is not None:
+            kw["distractors"] = distractors
+        return PixelGridEnv(grid_config(env_name, **kw))
+    import priorlib.envs  # noqa: F401 - registers the navigation ids
+
+    kw = {**ARENA, "actions": NAV_ACTIONS[env_name]}
+    if max_steps is not None:
+        kw["max_steps"] = max_steps
+    return gym.make("priorlib/NavDiscrete-v0", **kw)
+
+
+def srl_data(prof: Ch06Profile, env_name: str, seed: int):
+    """The environment's random-policy transitions (G5D without its distractors), with true states."""
+    from priorlib.srl.data import TRUE_STATE_NAMES, collect_random, navigation_state
+
+    if is_grid(env_name):
+        from priorlib.mdp.pixel_grid import GRID_STATE_NAMES, grid_true_state
+
+        env = make_env(env_name, distractors=0, max_steps=prof.grid_episode_steps)
+        data = collect_random(env, prof.srl_steps, seed, true_state=grid_true_state)
+        data.state_names = GRID_STATE_NAMES
+    else:
+        env = make_env(env_name, max_steps=prof.nav_episode_steps)
+        data = collect_random(env, prof.srl_steps, seed, true_state=navigation_state)
+        data.state_names = TRUE_STATE_NAMES
+    env.close()
+    return data, env.observation_space, int(env.action_space.n)
+
+
+def srl_config(prof: Ch06Profile, method: str, env_name: str, seed: int, batch: int | None = None):
+    """Table 6.1's settings for ``method`` at the profile's budget."""
+    from priorlib.homomorphism import HomConfig
+
+    return HomConfig(method=method, obs_key=obs_key(env_name), channels=tuple(prof.channels),
+                     batch_size=batch or prof.srl_batch, epochs=prof.srl_epochs, seed=seed)
+
+
+@dataclass(frozen=True)
+class SRLUnit(Unit):
+    """One representation method trained on one environment's data for one seed."""
+
+    method: str
+    env: str
+    seed: int
+    prof: Ch06Profile
+    condition_fields = ("method", "env")
+
+
+def grid_moves(env) -> np.ndarray:
+    """The (dx, dy) of each of the grid's discrete actions."""
+    return np.asarray(env.moves, dtype=float)
+
+
+def encode_images(model, key: str, images: np.ndarray) -> np.ndarray:
+    """φe of a stack of images."""
+    from priorlib.srl import encode
+
+    return encode(model.encoder, {key: images})
+
+
+def grid_scores(model, data, test_idx: np.ndarray, env_name: str, prof: Ch06Profile) -> tuple[dict, dict]:
+    """The grid-structure and (latent-action methods) action-structure metrics and their arrays."""
+    from priorlib.homomorphism import action_structure, grid_structure, latent_actions, recovers_grid
+
+    key = obs_key(env_name)
+    test = data.subset(test_idx)
+    s = encode_images(model, key, test.obs[key])
+    cells = test.states[:, :2].astype(int)
+    g = grid_structure(s, cells)
+    metrics: dict[str, Any] = {"trustworthiness": g.trustworthiness, "rank_correlation": g.rank_correlation,
+                               "spread": g.spread, "cells_scored": g.n_cells, "recovers_grid": recovers_grid(g)}
+    env = make_env(env_name, distractors=0)
+    all_cells, images = env.cell_images()
+    s_cells = encode_images(model, key, images)
+    out = latent_actions(model, s_cells)
+    curves = {"cells": all_cells, "cell_states": s_cells, "delta": out["delta"], "pair_action": out["action"]}
+    if model.latent_actions:
+        a = action_structure(out["latent_action"], out["delta"], out["action"], grid_moves(env), out["decoded"])
+        metrics |= {"decoder_accuracy": a.decoder_accuracy, "silhouette_actions": a.silhouette_actions,
+                    "silhouette_transitions": a.silhouette_transitions,
+                    "procrustes_disparity": a.procrustes_disparity}
+        curves |= {"latent_action": out["latent_action"], "decoded": out["decoded"]}
+    return metrics, curves
+
+
+def nav_scores(model, data, test_idx: np.ndarray, env_name: str) -> tuple[dict, dict]:
+    """The arena's metrics: KNN-MSE of (x, y), GTC of (x, y, θ), spread, the first three PCs' ranges."""
+    from priorlib.homomorphism import pc_ranges
+    from priorlib.srl import gtc, knn_mse
+
+    key = obs_key(env_name)
+    test = data.subset(test_idx)
+    s = encode_images(model, key, test.obs[key])
+    metrics = {"knn_mse_xy": knn_mse(s, test.states[:, :2], k=min(KNN_K, len(s) - 1)),
+               "gtc_pose": gtc(s, test.states[:, :3]), "spread": float(s.std(axis=0).mean()),
+               "pc_ranges": pc_ranges(s, 3).tolist()}
+    return metrics, {"true_states": test.states}
+
+
+def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Train one method on 80 % of the environment's random transitions and score the held-out fifth; the curves
+    hold the held-out latents' first principal components, their rewards, the per-epoch losses and the model's
+    parameters (``param.<name>``: E2's policies reload the frozen encoder and decoder from them)."""
+    from priorlib.homomorphism import train_homomorphism
+    from priorlib.srl import principal_components
+    from priorlib.srl.data import held_out_split
+
+    prof = spec.prof
+    th.set_num_threads(1)
+    data, obs_space, n_actions = srl_data(prof, spec.env, spec.seed)
+    train_idx, test_idx = held_out_split(len(data), spec.seed)
+    cfg = srl_config(prof, spec.method, spec.env, spec.seed, batch=min(prof.srl_batch, len(train_idx)))
+    model, history = train_homomorphism(data.subset(train_idx), obs_space, n_actions, cfg)
+    scores = grid_scores(model, data, test_idx, spec.env, prof) if is_grid(spec.env) else \
+        nav_scores(model, data, test_idx, spec.env)
+    key = obs_key(spec.env)
+    s = encode_images(model, key, data.obs[key][test_idx])
+    metrics = {"method": spec.method, "env": spec.env, "seed": spec.seed, "transitions": len(data),
+               "epochs": cfg.epochs, "n_actions": n_actions, **scores[0],
+               "final_losses": {k: float(v[-1]) for k, v in history.items()}}
+    curves = {"pc": principal_components(s, 2 if is_grid(spec.env) else 3), "reward": data.rewards[test_idx],
+              **scores[1], **{f"loss_{k}": np.asarray(v) for k, v in history.items()},
+              **{f"param.{k}": v.numpy() for k, v in model.state_dict().items()}}
+    return metrics, curves
+
+
+def srl_units(prof: Ch06Profile) -> list[SRLUnit]:
+    """Every (method, environment, seed) of the profile, the costliest first (the arena's camera images)."""
+    units = [SRLUnit(m, e, s, prof) for e in prof.envs for m in ENV_METHODS[e] for s in prof.seeds]
+    return sorted(units, key=lambda u: 0 if is_grid(u.env) else -1)
+
+
+def run_srl(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
+    """E1: every representation of the profile."""
+    from priorlib.homomorphism import HomConfig
+
+    params = {"arena": ARENA, "nav_actions": NAV_ACTIONS, "srl_steps": prof.srl_steps,
+              "episode_steps": {"grid": prof.grid_episode_steps, "nav": prof.nav_episode_steps},
+              "config": HomConfig(channels=tuple(prof.channels), batch_size=prof.srl_batch,
+                                  epochs=prof.srl_epochs).record(),
+              "env_methods": {e: list(ENV_METHODS[e]) for e in prof.envs}}
+    rec = store.experiment("representations", params, seeds=list(prof.seeds))
+    store.run_units_parallel(rec, srl_units(prof), srl_run)
+    return rec
+
+
+def load_model(rec: ExperimentRecord, method: str, env_name: str, seed: int, prof: Ch06Profile):
+    """The trained (frozen) model of one E1 unit, rebuilt from its stored parameters."""
+    from priorlib.homomorphism import make_model
+    from priorlib.report.store import UnitKey, condition
+
+    env = make_env(env_name, distractors=0)
+    model = make_model(srl_config(prof, method, env_name, seed), env.observation_space, int(env.action_space.n))
+    key = UnitKey(condition(method, env_name), seed)
+    names = list(model.state_dict())
+    model.load_state_dict({k: th.as_tensor(rec.curve(key, f"param.{k}")) for k in names})
+    env.close()
+    return model.eval()
+
+
+def nav_incentives(gamma: float = GAMMA) -> dict[str, float]:
+    """Eq. 6.14's returns from the arena's farthest start: crashing at once against driving straight to the target at
+    full speed (obstacles ignored), discounted by ``gamma``."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.robots import CONTROL_DT, ROBOTS
+
+    spec = load_map(ARENA["map"])
+    target = np.asarray(spec.targets[0], float)
+    corners = np.array([[0, 0], [spec.size[0], 0], [0, spec.size[1]], spec.size], float)
+    far = corners[np.argmax(np.linalg.norm(corners - target, axis=1))]
+    robot = ROBOTS[ARENA["robot"]]
+    step = robot.v_max * CONTROL_DT
+    d0 = float(np.linalg.norm(far - target)) - robot.radius
+    n = int(np.ceil((d0 - ARENA["d_min"]) / step))
+    ds = d0 - step * np.arange(1, n)
+    drive = float(sum(-NAV_REWARD["eta"] * d * gamma ** t for t, d in enumerate(ds))
+                  + NAV_REWARD["r_reached"] * gamma ** (n - 1))
+    return {"start_distance_m": d0, "steps_to_reach": n, "drive_return": drive,
+            "crash_return": float(NAV_REWARD["r_crashed"])}

@@ -1,0 +1,74 @@
+"""Chapter 6, part E1: profiles, environments, smoke representation units and the stored models."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch as th
+
+from priorlib.experiments import ch06
+from priorlib.report import ResultStore
+
+SMOKE = ch06.PROFILES["smoke"]
+
+
+def test_profiles_check_their_fields():
+    with pytest.raises(ValueError, match="unknown chapter-6 environment"):
+        replace(SMOKE, envs=("g7",))
+    with pytest.raises(ValueError, match="channels"):
+        replace(SMOKE, channels=(8,))
+    with pytest.raises(ValueError, match="training split"):
+        replace(SMOKE, srl_steps=50)
+    full = ch06.PROFILES["full"]
+    assert (full.srl_epochs, full.srl_batch, full.channels, len(full.seeds)) == (100, 256, (32, 64), 3)  # Table 6.1
+    assert ch06.make_profile("default", seeds=[5]).seeds == (5,)
+
+
+def test_the_environments_are_the_chapters():
+    for name, shape, n in (("g6", (50, 50, 3), 4), ("g14", (50, 50, 3), 8), ("g5d", (50, 50, 3), 4),
+                           ("arena3", (48, 48, 3), 3), ("arena8", (48, 48, 3), 8)):
+        env = ch06.make_env(name)
+        assert env.observation_space[ch06.obs_key(name)].shape == shape and env.action_space.n == n, name
+        env.close()
+    assert ch06.make_env("g5d").unwrapped.cfg.distractors == 3 and ch06.make_env("g5d", 0).unwrapped.cfg.distractors == 0
+    with pytest.raises(ValueError, match="unknown chapter-6 environment 'g7'"):
+        ch06.obs_key("g7")
+
+
+def test_crashing_at_once_pays_less_than_driving_to_the_target():
+    inc = ch06.nav_incentives()
+    assert inc["steps_to_reach"] > 20 and inc["crash_return"] < inc["drive_return"] < 0
+
+
+@pytest.mark.parametrize("env_name", ["g6", "arena3"])
+def test_a_smoke_unit_scores_its_held_out_states_and_stores_its_model(env_name, tmp_path):
+    unit = ch06.SRLUnit("ours", env_name, 0, SMOKE)
+    met, curves = ch06.srl_run(unit)
+    assert met["transitions"] == SMOKE.srl_steps and met["epochs"] == 1
+    assert curves["pc"].shape == (60, 2 if env_name == "g6" else 3) and len(curves["reward"]) == 60
+    if env_name == "g6":
+        assert 0 <= met["trustworthiness"] <= 1 and -1 <= met["rank_correlation"] <= 1
+        assert 0 <= met["decoder_accuracy"] <= 1 and curves["cells"].shape == (36, 2)
+        assert curves["delta"].shape == (36 * 4, 10) and curves["latent_action"].shape == (36 * 4, 5)
+    else:
+        assert met["knn_mse_xy"] >= 0 and len(met["pc_ranges"]) == 3
+    store = ResultStore("ch06", "smoke", root=tmp_path)
+    rec = store.experiment("representations", {}, seeds=[0])
+    rec.add(unit.key, met, curves)
+    model = ch06.load_model(rec, "ours", env_name, 0, SMOKE)
+    for k, v in model.state_dict().items():
+        np.testing.assert_array_equal(v.numpy(), curves[f"param.{k}"])
+    env = ch06.make_env(env_name)
+    obs, _ = env.reset(seed=1)
+    with th.no_grad():
+        s = model.encoder({k: th.as_tensor(obs[k][None]) for k in model.encoder.keys})
+    assert s.shape == (1, 10)
+
+
+def test_units_cover_each_environments_methods():
+    units = ch06.srl_units(ch06.PROFILES["default"])
+    per_env = {e: sorted({u.method for u in units if u.env == e}) for e in ch06.ENVS}
+    assert per_env["g14"] == sorted(ch06.METHODS) and per_env["g5d"] == ["mdp_h", "ours"]
+    assert len(units) == 3 * (5 + 5 + 2 + 5 + 2) and not ch06.is_grid(units[0].env)   # the camera units first
