@@ -214,18 +214,23 @@ def run_srl(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
     return rec
 
 
-def load_model(rec: ExperimentRecord, method: str, env_name: str, seed: int, prof: Ch06Profile):
-    """The trained (frozen) model of one E1 unit, rebuilt from its stored parameters."""
+def model_from_curves(curves: Any, method: str, env_name: str, seed: int, prof: Ch06Profile):
+    """A trained (frozen) E1 model rebuilt from its ``param.<name>`` arrays (``curves`` maps a name to its array)."""
     from priorlib.homomorphism import make_model
-    from priorlib.report.store import UnitKey, condition
 
     env = make_env(env_name, distractors=0)
     model = make_model(srl_config(prof, method, env_name, seed), env.observation_space, int(env.action_space.n))
-    key = UnitKey(condition(method, env_name), seed)
-    names = list(model.state_dict())
-    model.load_state_dict({k: th.as_tensor(rec.curve(key, f"param.{k}")) for k in names})
     env.close()
+    model.load_state_dict({k: th.as_tensor(np.asarray(curves(f"param.{k}"))) for k in model.state_dict()})
     return model.eval()
+
+
+def load_model(rec: ExperimentRecord, method: str, env_name: str, seed: int, prof: Ch06Profile):
+    """The trained (frozen) model of one E1 unit of ``rec``, rebuilt from its stored parameters."""
+    from priorlib.report.store import UnitKey, condition
+
+    key = UnitKey(condition(method, env_name), seed)
+    return model_from_curves(lambda name: rec.curve(key, name), method, env_name, seed, prof)
 
 
 def nav_incentives(gamma: float = GAMMA) -> dict[str, float]:
@@ -247,3 +252,43 @@ def nav_incentives(gamma: float = GAMMA) -> dict[str, float]:
                   + NAV_REWARD["r_reached"] * gamma ** (n - 1))
     return {"start_distance_m": d0, "steps_to_reach": n, "drive_return": drive,
             "crash_return": float(NAV_REWARD["r_crashed"])}
+
+
+# ---- E2's agents (Table 6.2 and spec D14): latent TD3 on ours, DQN on MDP-H ------------------------------------
+RL_ALGOS = ("td3_latent", "dqn_mdph")
+#: The representation each agent's state comes from (§6.5.4: the DQN baseline runs on [87]'s latent state).
+RL_METHOD = {"td3_latent": "ours", "dqn_mdph": "mdp_h"}
+
+
+def agent_config(algo: str):
+    """Table 6.2's settings with spec D14's: 2 × 256 networks, Adam 5e-4, batch 64, γ 0.99, buffer 100k, learning
+    after 1000 steps, one gradient step per env step; TD3 with Gaussian σ 0.35 on ā, τ 0.005, policy delay 2; DQN
+    with a constant ε of 0.25 and its target updated every 500 steps."""
+    from priorlib.agents.config import AgentConfig
+
+    common = dict(net_arch=(256, 256), learning_rate=5e-4, batch_size=64, gamma=GAMMA, buffer_size=100_000,
+                  learning_starts=1000, train_freq=1, gradient_steps=1)
+    if algo == "td3_latent":
+        return AgentConfig("td3", critic_learning_rate=5e-4, tau=0.005, action_noise="normal", noise_sigma=0.35,
+                           **common)
+    if algo == "dqn_mdph":
+        return AgentConfig("dqn", target_update_interval=500, exploration_fraction=1e-6, exploration_final_eps=0.25,
+                           extra={"exploration_initial_eps": 0.25}, **common)
+    raise ValueError(f"unknown chapter-6 agent {algo!r}; available: {', '.join(RL_ALGOS)}")
+
+
+def rl_env(algo: str, env_name: str, model, distractors: int | None = None):
+    """The environment ``algo`` learns in: the frozen φe's state (each distinct grid image encoded once), and for
+    TD3 the 5-D latent actions decoded by δd."""
+    from priorlib.homomorphism import CachedEncoderObs, LatentActionEnv
+    from priorlib.srl.wrapper import FrozenEncoderObs
+
+    if algo not in RL_ALGOS:
+        raise ValueError(f"unknown chapter-6 agent {algo!r}; available: {', '.join(RL_ALGOS)}")
+    env = make_env(env_name, distractors=distractors)
+    env = (CachedEncoderObs if is_grid(env_name) else FrozenEncoderObs)(env, model.encoder)
+    if algo == "td3_latent":
+        if not model.latent_actions:
+            raise ValueError(f"latent TD3 needs a model with latent actions (ours), got {model.method!r}")
+        env = LatentActionEnv(env, model.action_decoder)
+    return env

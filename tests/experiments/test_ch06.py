@@ -72,3 +72,27 @@ def test_units_cover_each_environments_methods():
     per_env = {e: sorted({u.method for u in units if u.env == e}) for e in ch06.ENVS}
     assert per_env["g14"] == sorted(ch06.METHODS) and per_env["g5d"] == ["mdp_h", "ours"]
     assert len(units) == 3 * (5 + 5 + 2 + 5 + 2) and not ch06.is_grid(units[0].env)   # the camera units first
+
+
+def test_e2_agents_are_table_6_2s_and_act_in_the_right_spaces():
+    from priorlib.homomorphism import HomConfig, make_model
+
+    td3, dqn = ch06.agent_config("td3_latent"), ch06.agent_config("dqn_mdph")
+    assert (td3.algo, td3.net_arch, td3.learning_rate, td3.critic_learning_rate, td3.batch_size, td3.noise_sigma) == \
+        ("td3", (256, 256), 5e-4, 5e-4, 64, 0.35)
+    assert (dqn.algo, dqn.learning_rate, dqn.batch_size, dqn.exploration_final_eps,
+            dqn.extra["exploration_initial_eps"]) == ("dqn", 5e-4, 64, 0.25, 0.25)
+    space = ch06.make_env("g6").observation_space
+    ours = make_model(HomConfig(method="ours", channels=(4, 8)), space, 4)
+    mdph = make_model(HomConfig(method="mdp_h", channels=(4, 8)), space, 4)
+    env = ch06.rl_env("td3_latent", "g6", ours)
+    assert env.action_space.shape == (5,) and env.observation_space.shape == (10,)
+    obs, _ = env.reset(seed=0)
+    _, _, _, _, info = env.step(env.action_space.sample())
+    assert info["discrete_action"] in range(4) and obs.shape == (10,)
+    assert ch06.rl_env("dqn_mdph", "g6", mdph).action_space.n == 4
+    assert ch06.rl_env("dqn_mdph", "g5d", mdph).unwrapped.cfg.distractors == 3       # E2 sees the distractors
+    with pytest.raises(ValueError, match="latent actions"):
+        ch06.rl_env("td3_latent", "g6", mdph)
+    with pytest.raises(ValueError, match="unknown chapter-6 agent"):
+        ch06.agent_config("ppo")
