@@ -33,6 +33,7 @@ import torch as th
 
 from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
                                                Ch06Profile, make_profile)
+from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit
 
 CHAPTER = "ch06"
@@ -292,3 +293,77 @@ def rl_env(algo: str, env_name: str, model, distractors: int | None = None):
             raise ValueError(f"latent TD3 needs a model with latent actions (ours), got {model.method!r}")
         env = LatentActionEnv(env, model.action_decoder)
     return env
+
+
+# ---- claims of E1: rules written before any default run (spec §7) ---------------------------------------------
+
+T_MIN, RHO_MIN = 0.90, 0.80          # "recovers the grid": trustworthiness and rank correlation, mean over seeds
+COLLAPSE = 1e-6
+ACTION_BARS = {"decoder_accuracy": (">=", 0.99), "silhouette_actions": (">=", 0.5),
+               "silhouette_transitions": (">=", 0.5), "procrustes_disparity": ("<=", 0.10)}
+
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("6.fig6.10", "result", "PCA of latent states (14x14): ours and MDP-H recover the grid; DeepMDP "
+              "partially; JSAE fails, also with the contrastive loss (Fig. 6.10)",
+              "ours and MDP-H recover the grid; D-MDP partially; JSAE and JSAE-C do not",
+              f"G14, held-out observations, each method's trustworthiness T (cell means, 4 neighbours) and Spearman ρ "
+              f"of pairwise distances averaged over the seeds; 'recovers' = T >= {T_MIN} and ρ >= {RHO_MIN}: (1) ours "
+              f"recovers, (2) MDP-H recovers, (3) T(D-MDP) < min(T(ours), T(MDP-H)); negative, counted only when "
+              f"MDP-H or ours recovers (positive control): (4) JSAE does not, (5) JSAE-C does not; reproduced if all, "
+              f"partial if some",
+              precondition="all five methods ran on G14 and ours' and MDP-H's latents are not collapsed (spread > "
+                           f"{COLLAPSE:g})"),
+    ClaimRule("6.fig6.11", "result", "learned latent actions and latent transitions resemble the true grid moves "
+              "(Fig. 6.11)", "latent actions and transitions resemble the true moves",
+              "G14, ours, over every cell × action, mean over the seeds: (1) decoder accuracy >= 0.99, (2) silhouette "
+              "of ψe(s̄, a) by action >= 0.5, (3) silhouette of ΔT̄ by action >= 0.5, (4) Procrustes disparity of the "
+              "per-action mean ΔT̄ (own 2-PC projection) against the true (dx, dy) <= 0.10; reproduced if all, partial "
+              "if some",
+              precondition="ours ran on G14"),
+)}
+
+
+def _mean_over_seeds(rec: Any, method: str, env_name: str, key: str, seeds: Any) -> float:
+    from priorlib.report.store import UnitKey, condition
+
+    return float(np.mean([rec.metrics(UnitKey(condition(method, env_name), s))[key] for s in seeds]))
+
+
+def claim_fig6_10(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
+    """6.fig6.10 from the E1 record."""
+    rule = CLAIM_RULES["6.fig6.10"]
+    if "g14" not in prof.envs:
+        return rule.judge("not run", {}, evidence, prof.name, prof.seeds, preconditions={"G14 ran": False})
+    seeds = prof.seeds
+    score = {m: {k: _mean_over_seeds(rec, m, "g14", k, seeds) for k in ("trustworthiness", "rank_correlation",
+                                                                        "spread")} for m in METHODS}
+    rec_ok = {m: score[m]["trustworthiness"] >= T_MIN and score[m]["rank_correlation"] >= RHO_MIN for m in METHODS}
+    pre = {f"{m} not collapsed (spread {score[m]['spread']:.3g} > {COLLAPSE:g})": score[m]["spread"] > COLLAPSE
+           for m in ("ours", "mdp_h")}
+
+    def line(m: str) -> str:
+        return f"{m} (T {score[m]['trustworthiness']:.3f}, ρ {score[m]['rank_correlation']:.3f})"
+
+    checks = {f"ours recovers the grid: {line('ours')}": rec_ok["ours"],
+              f"MDP-H recovers the grid: {line('mdp_h')}": rec_ok["mdp_h"],
+              f"T(D-MDP) {score['d_mdp']['trustworthiness']:.3f} < min(ours, MDP-H) "
+              f"{min(score['ours']['trustworthiness'], score['mdp_h']['trustworthiness']):.3f}":
+              score["d_mdp"]["trustworthiness"] < min(score["ours"]["trustworthiness"],
+                                                      score["mdp_h"]["trustworthiness"])}
+    negative = {f"JSAE does not recover: {line('jsae')}": not rec_ok["jsae"],
+                f"JSAE-C does not recover: {line('jsae_c')}": not rec_ok["jsae_c"]}
+    controls = {"ours or MDP-H recovers the grid": rec_ok["ours"] or rec_ok["mdp_h"]}
+    return rule.judge({"mean over seeds": score, "recovers": rec_ok}, checks, evidence, prof.name, seeds,
+                      preconditions=pre, negative=negative, controls=controls)
+
+
+def claim_fig6_11(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
+    """6.fig6.11 from the E1 record (ours on G14)."""
+    rule = CLAIM_RULES["6.fig6.11"]
+    if "g14" not in prof.envs:
+        return rule.judge("not run", {}, evidence, prof.name, prof.seeds, preconditions={"ours ran on G14": False})
+    score = {k: _mean_over_seeds(rec, "ours", "g14", k, prof.seeds) for k in ACTION_BARS}
+    checks = {f"{k} {score[k]:.3f} {op} {bar}": (score[k] >= bar if op == ">=" else score[k] <= bar)
+              for k, (op, bar) in ACTION_BARS.items()}
+    return rule.judge({"mean over seeds": score}, checks, evidence, prof.name, prof.seeds,
+                      preconditions={"ours ran on G14": True})

@@ -96,3 +96,45 @@ def test_e2_agents_are_table_6_2s_and_act_in_the_right_spaces():
         ch06.rl_env("td3_latent", "g6", mdph)
     with pytest.raises(ValueError, match="unknown chapter-6 agent"):
         ch06.agent_config("ppo")
+
+
+def _e1_record(tmp_path, scores: dict[str, tuple[float, float]], action: dict[str, float] | None = None,
+               spread: float = 0.5):
+    from priorlib.report.store import UnitKey, condition
+
+    rec = ResultStore("ch06", "smoke", root=tmp_path).experiment("representations", {}, seeds=[0, 1])
+    for m, (t, rho) in scores.items():
+        for s in (0, 1):
+            met = {"trustworthiness": t, "rank_correlation": rho, "spread": spread}
+            if m == "ours":
+                met |= action or {"decoder_accuracy": 1.0, "silhouette_actions": 0.8, "silhouette_transitions": 0.6,
+                                  "procrustes_disparity": 0.05}
+            rec.add(UnitKey(condition(m, "g14"), s), met)
+    return rec
+
+
+THESIS_LIKE = {"ours": (0.97, 0.9), "mdp_h": (0.95, 0.85), "d_mdp": (0.9, 0.6), "jsae": (0.6, 0.2),
+               "jsae_c": (0.7, 0.4)}
+
+
+def test_fig_6_10_rule_on_synthetic_records(tmp_path):
+    prof = replace(ch06.PROFILES["default"], seeds=(0, 1))
+    assert ch06.claim_fig6_10(_e1_record(tmp_path / "a", THESIS_LIKE), prof, "f").verdict == "reproduced"
+    jsae_ok = dict(THESIS_LIKE, jsae=(0.95, 0.9))
+    c = ch06.claim_fig6_10(_e1_record(tmp_path / "b", jsae_ok), prof, "f")
+    assert c.verdict == "partial" and "JSAE does not recover" in c.reason
+    nobody = {m: (0.6, 0.3) for m in THESIS_LIKE}            # no positive control: the negative checks do not count
+    c = ch06.claim_fig6_10(_e1_record(tmp_path / "c", nobody), prof, "f")
+    assert c.verdict == "not_reproduced" and "negative checks not counted" in c.reason
+    c = ch06.claim_fig6_10(_e1_record(tmp_path / "d", THESIS_LIKE, spread=0.0), prof, "f")
+    assert c.verdict == "inconclusive" and "collapsed" in c.reason
+    assert ch06.claim_fig6_10(None, replace(prof, envs=("g6",)), "f").verdict == "inconclusive"
+
+
+def test_fig_6_11_rule_on_synthetic_records(tmp_path):
+    prof = replace(ch06.PROFILES["default"], seeds=(0, 1))
+    assert ch06.claim_fig6_11(_e1_record(tmp_path / "a", THESIS_LIKE), prof, "f").verdict == "reproduced"
+    weak = {"decoder_accuracy": 1.0, "silhouette_actions": 0.8, "silhouette_transitions": 0.3,
+            "procrustes_disparity": 0.4}
+    c = ch06.claim_fig6_11(_e1_record(tmp_path / "b", THESIS_LIKE, weak), prof, "f")
+    assert c.verdict == "partial" and "procrustes_disparity 0.400 <= 0.1" in c.reason
