@@ -25,7 +25,7 @@ The chapter's choices the thesis leaves open, fixed here before any result was s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -367,3 +367,262 @@ def claim_fig6_11(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
               for k, (op, bar) in ACTION_BARS.items()}
     return rule.judge({"mean over seeds": score}, checks, evidence, prof.name, prof.seeds,
                       preconditions={"ours ran on G14": True})
+
+
+# ---- E2: latent TD3 against DQN (Figs 6.12, 6.14) -------------------------------------------------------------
+CURVE_BINS = 50          # env-step bins of the training curves (spec §7)
+EVAL_SEED = 10_000       # the final greedy tests' starts: reset(seed=EVAL_SEED + i)
+LEARN_MARGIN = 0.2       # a learner "learned" when its greedy success beats the random policy's by this
+
+
+def representation_seed(prof: Ch06Profile, rl_seed: int) -> int:
+    """The E1 seed whose representation an RL seed uses (spec D13: RL seed s takes SRL seed s mod their count)."""
+    return prof.seeds[rl_seed % len(prof.seeds)]
+
+
+@dataclass(frozen=True)
+class RLUnit(Unit):
+    """One agent (latent TD3 or DQN) in one environment for one seed, on the frozen E1 model whose parameters it
+    carries (``params``: name → array, not part of its identity)."""
+
+    algo: str
+    env: str
+    seed: int
+    prof: Ch06Profile
+    params: dict = field(default_factory=dict, compare=False, repr=False)
+    condition_fields = ("algo", "env")
+
+
+def greedy_test(policy: Any, env: Any, starts: int) -> dict[str, float]:
+    """``policy`` (anything with SB3's ``predict``) from ``starts`` seeded random starts: the share reaching the
+    target and the mean episode length."""
+    reached, steps = 0, []
+    for i in range(starts):
+        obs, _ = env.reset(seed=EVAL_SEED + i)
+        done, k, info = False, 0, {}
+        while not done:
+            a, _ = policy.predict(obs, deterministic=True)
+            obs, _, term, trunc, info = env.step(a)
+            k, done = k + 1, term or trunc
+        reached += info.get("outcome") == "reached"
+        steps.append(k)
+    return {"success": reached / starts, "mean_steps": float(np.mean(steps))}
+
+
+def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Train the agent on the frozen representation for the environment's budget; per-episode lengths and outcomes
+    over training, then the greedy test (G5D with its three distractors, as in training)."""
+    from priorlib.agents.deep import make_agent
+    from priorlib.agents.training import EpisodeLogger
+
+    prof = spec.prof
+    th.set_num_threads(1)
+    model = model_from_curves(spec.params.__getitem__, RL_METHOD[spec.algo], spec.env,
+                              representation_seed(prof, spec.seed), prof)
+    env = rl_env(spec.algo, spec.env, model)
+    agent = make_agent(agent_config(spec.algo), env, seed=spec.seed)
+    log = EpisodeLogger()
+    agent.learn(prof.steps_for(spec.env), callback=log)
+    arr = log.arrays()
+    test = greedy_test(agent, rl_env(spec.algo, spec.env, model), prof.eval_starts)
+    metrics = {"algo": spec.algo, "env": spec.env, "seed": spec.seed,
+               "representation_seed": representation_seed(prof, spec.seed), "env_steps": int(agent.num_timesteps),
+               "episodes": int(len(arr["lengths"])), "test_success": test["success"],
+               "test_mean_steps": test["mean_steps"]}
+    curves = {"episode_length": arr["lengths"], "episode_outcome": arr["outcomes"],
+              "episode_end_step": arr["end_steps"]}
+    return metrics, curves
+
+
+@dataclass(frozen=True)
+class RandomUnit(Unit):
+    """The uniform random policy's greedy-test score in one environment (the learners' bar)."""
+
+    env: str
+    seed: int
+    prof: Ch06Profile
+    condition_fields = ("env",)
+
+
+class _RandomPolicy:
+    def __init__(self, space: Any, seed: int):
+        self.space = space
+        self.space.seed(seed)
+
+    def predict(self, obs: Any, deterministic: bool = True) -> tuple[Any, None]:
+        return self.space.sample(), None
+
+
+def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    env = make_env(spec.env)
+    test = greedy_test(_RandomPolicy(env.action_space, spec.seed), env, spec.prof.eval_starts)
+    env.close()
+    return {"env": spec.env, "seed": spec.seed, "test_success": test["success"],
+            "test_mean_steps": test["mean_steps"]}, {}
+
+
+def rl_units(prof: Ch06Profile, srl: ExperimentRecord) -> list[RLUnit]:
+    """Every (agent, environment, RL seed), each carrying its E1 model's parameters, the camera arena first."""
+    from priorlib.report.store import UnitKey, condition
+
+    units = []
+    for e in prof.envs:
+        for algo in RL_ALGOS:
+            for s in prof.rl_seeds:
+                key = UnitKey(condition(RL_METHOD[algo], e), representation_seed(prof, s))
+                names = [n for n in srl.curve_names(key) if n.startswith("param.")]
+                units.append(RLUnit(algo, e, s, prof, {n: srl.curve(key, n) for n in names}))
+    return sorted(units, key=lambda u: (0 if is_grid(u.env) else -1, u.algo != "td3_latent"))
+
+
+def run_random(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
+    rec = store.experiment("random_policy", {"eval_starts": prof.eval_starts, "eval_seed": EVAL_SEED},
+                           seeds=[0])
+    store.run_units(rec, [RandomUnit(e, 0, prof) for e in prof.envs], random_run)
+    return rec
+
+
+def run_rl(store: ResultStore, prof: Ch06Profile, srl: ExperimentRecord) -> ExperimentRecord:
+    """E2: every agent in every environment on every RL seed."""
+    params = {"agents": {a: agent_config(a).record() for a in RL_ALGOS}, "representation": RL_METHOD,
+              "steps": dict(prof.rl_steps), "eval_starts": prof.eval_starts, "eval_seed": EVAL_SEED,
+              "representation_seeds": {s: representation_seed(prof, s) for s in prof.rl_seeds}}
+    rec = store.experiment("policies", params, seeds=list(prof.rl_seeds))
+    store.run_units_parallel(rec, rl_units(prof, srl), rl_run)
+    return rec
+
+
+def binned_curve(values: np.ndarray, end_steps: np.ndarray, total: int, bins: int = CURVE_BINS) -> np.ndarray:
+    """The mean of ``values`` (one per training episode) in ``bins`` equal env-step bins by each episode's end step
+    (NaN where no episode ended)."""
+    values, end_steps = np.asarray(values, float), np.asarray(end_steps, float)
+    if len(values) != len(end_steps):
+        raise ValueError(f"values ({len(values)}) and end_steps ({len(end_steps)}) differ in length")
+    idx = np.clip(((end_steps - 1) * bins // total).astype(int), 0, bins - 1)
+    out = np.full(bins, np.nan)
+    for b in range(bins):
+        if (idx == b).any():
+            out[b] = values[idx == b].mean()
+    return out
+
+
+def seed_curves(rec: Any, algo: str, env_name: str, prof: Ch06Profile) -> np.ndarray:
+    """(seeds, bins): mean episode length per bin on the grids, the share of episodes reaching the target in the
+    arena."""
+    from priorlib.report.store import UnitKey, condition
+
+    rows = []
+    for s in prof.rl_seeds:
+        key = UnitKey(condition(algo, env_name), s)
+        v = rec.curve(key, "episode_length") if is_grid(env_name) else \
+            (np.asarray(rec.curve(key, "episode_outcome")) == 0).astype(float)
+        rows.append(binned_curve(v, rec.curve(key, "episode_end_step"), prof.steps_for(env_name)))
+    return np.array(rows)
+
+
+def auc(curves: np.ndarray) -> np.ndarray:
+    """Each seed's area under its curve: the mean over the bins that saw an episode end."""
+    return np.nanmean(curves, axis=1)
+
+
+def best_k(scores: np.ndarray, k: int, lower_is_better: bool) -> np.ndarray:
+    """Indices of the ``k`` best seeds by ``scores`` (the thesis's best-3 protocol, spec D15)."""
+    order = np.argsort(scores if lower_is_better else -scores, kind="stable")
+    return order[:k]
+
+
+# ---- claims of E2: rules written before any default run (spec §7) ---------------------------------------------
+G5_OPTIMAL_STEPS = 4.17      # mean shortest path from a uniform start in the 5 × 5 grid (4 moves)
+ROBUST_SUCCESS, ROBUST_STEPS = 0.95, 1.25
+
+CLAIM_RULES |= {r.id: r for r in (
+    ClaimRule("6.fig6.12", "result", "steps to goal over training: latent TD3 policy converges faster than DQN once "
+              "the maze and action set grow (14x14, 8 actions); robust to distractors (Fig. 6.12)",
+              "TD3 faster than DQN on 14 × 14; robust to distractors",
+              "training-episode length in 50 env-step bins, each seed scored by its mean (AUC, lower is better): "
+              "(1) G14: TD3's best-3 mean AUC < DQN's, (2) G14: TD3's median AUC over all seeds < DQN's, (3) G5D: at "
+              f"least 2 of TD3's best 3 seeds reach the target greedily from >= {ROBUST_SUCCESS:.0%} of 50 random "
+              f"starts with the three distractors, in <= {ROBUST_STEPS} × the optimal mean {G5_OPTIMAL_STEPS} steps; "
+              "reproduced if all, partial if some; G6 is reported, not judged (the thesis claims nothing there)",
+              precondition=f"on G14 and G5D at least one agent learned (greedy success, mean over seeds, beats the "
+                           f"random policy's by {LEARN_MARGIN})"),
+    ClaimRule("6.fig6.14", "result", "robot navigation (3 and 8 actions): latent policy above DQN in success ratio "
+              "(Fig. 6.14)", "latent TD3 above DQN with 3 and 8 actions",
+              "share of training episodes reaching the target in 50 env-step bins, each seed scored by its mean (AUC, "
+              "higher is better): with 3 and with 8 actions, (1) TD3's best-3 mean AUC > DQN's, (2) TD3's median AUC "
+              "over all seeds > DQN's; reproduced if all four hold, partial if some",
+              precondition=f"in each arena at least one agent learned (greedy success, mean over seeds, beats the "
+                           f"random policy's by {LEARN_MARGIN})"),
+)}
+
+
+def auc_summary(rl: Any, env_name: str, prof: Ch06Profile) -> dict[str, Any]:
+    """Per agent: every seed's AUC, the best-k seeds and their mean, the median over all seeds, the rliable mean
+    with its 95 % interval."""
+    from priorlib.stats import aggregate
+
+    lower = is_grid(env_name)
+    out = {}
+    for algo in RL_ALGOS:
+        a = auc(seed_curves(rl, algo, env_name, prof))
+        best = best_k(a, prof.best_k, lower)
+        out[algo] = {"auc": a.tolist(), "best_seeds": [prof.rl_seeds[i] for i in best],
+                     "best_mean": float(a[best].mean()), "median": float(np.median(a)),
+                     "mean_ci": str(aggregate(a, "mean"))}
+    return out
+
+
+def learned_in(rl: Any, rnd: Any, env_name: str, prof: Ch06Profile) -> tuple[bool, str]:
+    """Whether at least one agent learned ``env_name``: its mean greedy success beats the random policy's."""
+    from priorlib.report.store import UnitKey, condition
+
+    bar = rnd.metrics(UnitKey(env_name, 0))["test_success"]
+    got = {a: float(np.mean([rl.metrics(UnitKey(condition(a, env_name), s))["test_success"] for s in prof.rl_seeds]))
+           for a in RL_ALGOS}
+    text = f"{env_name}: greedy success " + ", ".join(f"{a} {v:.2f}" for a, v in got.items()) + \
+        f" vs random {bar:.2f} + {LEARN_MARGIN}"
+    return max(got.values()) >= bar + LEARN_MARGIN, text
+
+
+def claim_fig6_12(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
+    from priorlib.report.store import UnitKey, condition
+
+    rule = CLAIM_RULES["6.fig6.12"]
+    need = [e for e in ("g14", "g5d") if e not in prof.envs]
+    if need:
+        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds,
+                          preconditions={f"{', '.join(need)} ran": False})
+    pre = dict(learned_in(rl, rnd, e, prof)[::-1] for e in ("g14", "g5d"))
+    s = {e: auc_summary(rl, e, prof) for e in prof.envs if is_grid(e)}
+    g14 = s["g14"]
+    checks = {f"G14 best-{prof.best_k} AUC: TD3 {g14['td3_latent']['best_mean']:.2f} < DQN "
+              f"{g14['dqn_mdph']['best_mean']:.2f} steps": g14["td3_latent"]["best_mean"] < g14["dqn_mdph"]["best_mean"],
+              f"G14 median AUC: TD3 {g14['td3_latent']['median']:.2f} < DQN {g14['dqn_mdph']['median']:.2f} steps":
+              g14["td3_latent"]["median"] < g14["dqn_mdph"]["median"]}
+    robust = []
+    for seed in s["g5d"]["td3_latent"]["best_seeds"]:
+        m = rl.metrics(UnitKey(condition("td3_latent", "g5d"), seed))
+        robust.append(m["test_success"] >= ROBUST_SUCCESS and
+                      m["test_mean_steps"] <= ROBUST_STEPS * G5_OPTIMAL_STEPS)
+    need_k = min(2, prof.best_k)
+    checks[f"G5D with distractors: {sum(robust)} of TD3's best {prof.best_k} seeds robust (>= {need_k})"] = \
+        sum(robust) >= need_k
+    return rule.judge({"auc": s, "g5d_robust_seeds": robust}, checks, evidence, prof.name, prof.rl_seeds,
+                      preconditions=pre)
+
+
+def claim_fig6_14(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["6.fig6.14"]
+    need = [e for e in ("arena3", "arena8") if e not in prof.envs]
+    if need:
+        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds,
+                          preconditions={f"{', '.join(need)} ran": False})
+    pre = dict(learned_in(rl, rnd, e, prof)[::-1] for e in ("arena3", "arena8"))
+    s = {e: auc_summary(rl, e, prof) for e in ("arena3", "arena8")}
+    checks = {}
+    for e, v in s.items():
+        td3, dqn = v["td3_latent"], v["dqn_mdph"]
+        checks[f"{e} best-{prof.best_k} AUC: TD3 {td3['best_mean']:.2f} > DQN {dqn['best_mean']:.2f}"] = \
+            td3["best_mean"] > dqn["best_mean"]
+        checks[f"{e} median AUC: TD3 {td3['median']:.2f} > DQN {dqn['median']:.2f}"] = td3["median"] > dqn["median"]
+    return rule.judge({"auc": s}, checks, evidence, prof.name, prof.rl_seeds, preconditions=pre)

@@ -34,6 +34,10 @@ class Ch06Profile:
     epochs of every method (Table 6.1: 100); srl_batch: batch size (Table 6.1: 256); channels: φe's two convolutions
     (the thesis: 32 and 64); grid_episode_steps / nav_episode_steps: the random policy's episode cap while collecting
     (spec D9: 50 and 200).
+
+    E2 (§6.5.4): rl_seeds: the seeds of every agent (the thesis: 10, its figures the best 3); rl_steps: env steps of
+    each environment's runs, as (env, steps) pairs; best_k: how many of the best seeds the thesis view keeps;
+    eval_starts: random starts of each final greedy test (G5D with its three distractors).
     """
 
     name: str
@@ -45,6 +49,15 @@ class Ch06Profile:
     channels: tuple[int, int] = (32, 64)
     grid_episode_steps: int = 50
     nav_episode_steps: int = 200
+    rl_seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    rl_steps: tuple[tuple[str, int], ...] = (("g6", 6000), ("g14", 15_000), ("g5d", 6000), ("arena3", 12_000),
+                                             ("arena8", 12_000))
+    best_k: int = 3
+    eval_starts: int = 50
+
+    def steps_for(self, env: str) -> int:
+        """The env steps of each run in ``env``."""
+        return dict(self.rl_steps)[env]
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
@@ -52,6 +65,15 @@ class Ch06Profile:
         bad = [e for e in self.envs if e not in ENVS]
         if bad or not self.envs:
             raise ValueError(f"unknown chapter-6 environment(s) {bad}; available: {', '.join(ENVS)}")
+        check_seeds(self.rl_seeds)
+        check_counts(self, ("best_k", "eval_starts"))
+        steps = dict(self.rl_steps)
+        missing = [e for e in self.envs if e not in steps]
+        if missing or any(v < 1 for v in steps.values()):
+            raise ValueError(f"rl_steps needs a positive budget for every environment run; missing or bad: "
+                             f"{missing or {k: v for k, v in steps.items() if v < 1}}")
+        if self.best_k > len(self.rl_seeds):
+            raise ValueError(f"best_k ({self.best_k}) cannot exceed the {len(self.rl_seeds)} RL seeds")
         if len(self.channels) != 2 or min(self.channels) < 1:
             raise ValueError(f"channels needs two positive widths (φe's two convolutions), got {self.channels}")
         if self.srl_steps < 5 * self.srl_batch // 4:
@@ -60,9 +82,12 @@ class Ch06Profile:
 
 
 PROFILES = {
-    "smoke": Ch06Profile("smoke", seeds=(0,), srl_steps=300, srl_epochs=1, srl_batch=64, channels=(8, 16)),
+    "smoke": Ch06Profile("smoke", seeds=(0,), srl_steps=300, srl_epochs=1, srl_batch=64, channels=(8, 16),
+                         rl_seeds=(0, 1), rl_steps=tuple((e, 300) for e in ENVS), best_k=1, eval_starts=3),
     "default": Ch06Profile("default"),
-    "full": Ch06Profile("full", srl_steps=10_000, srl_epochs=100),
+    "full": Ch06Profile("full", srl_steps=10_000, srl_epochs=100, rl_seeds=tuple(range(10)),
+                        rl_steps=(("g6", 30_000), ("g14", 100_000), ("g5d", 30_000), ("arena3", 100_000),
+                                  ("arena8", 100_000))),
 }
 
 

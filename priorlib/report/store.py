@@ -269,6 +269,13 @@ class ExperimentRecord:
             raise KeyError(f"no curve {name!r} for unit {_key(key)!r} in {self.npz_path}")
         return self._curves[full]
 
+    def curve_names(self, key: UnitKey | str) -> list[str]:
+        """The names of a unit's stored curves (KeyError names a missing unit)."""
+        k = _key(key)
+        if k not in self.units:
+            raise KeyError(f"unit {k!r} has not run in {self.path}")
+        return [full.split("::", 1)[1] for full in self._curves if full.split("::", 1)[0] == k]
+
     def per_seed(self, condition: str, metric: str, seeds: Iterable[int] | None = None) -> list[Any]:
         """``metric`` of ``condition``'s unit for each seed (the record's seeds unless given), in seed order."""
         return [self.metrics(UnitKey(condition, s))[metric] for s in (self.seeds if seeds is None else seeds)]

@@ -138,3 +138,92 @@ def test_fig_6_11_rule_on_synthetic_records(tmp_path):
             "procrustes_disparity": 0.4}
     c = ch06.claim_fig6_11(_e1_record(tmp_path / "b", THESIS_LIKE, weak), prof, "f")
     assert c.verdict == "partial" and "procrustes_disparity 0.400 <= 0.1" in c.reason
+
+
+def test_binned_curves_auc_and_best_k():
+    lengths = np.array([100.0, 80.0, 10.0, 5.0])
+    end = np.array([100, 180, 190, 400])
+    got = ch06.binned_curve(lengths, end, 400, bins=4)
+    np.testing.assert_allclose(got[[0, 1, 3]], [100.0, 45.0, 5.0])
+    assert np.isnan(got[2])                                       # no episode ended in steps 201-300
+    np.testing.assert_allclose(ch06.auc(got[None]), [50.0])
+    assert list(ch06.best_k(np.array([3.0, 1.0, 2.0, 5.0]), 2, lower_is_better=True)) == [1, 2]
+    assert list(ch06.best_k(np.array([3.0, 1.0, 2.0, 5.0]), 2, lower_is_better=False)) == [3, 0]
+    with pytest.raises(ValueError, match="differ in length"):
+        ch06.binned_curve(lengths, end[:3], 400)
+
+
+def test_smoke_policies_train_on_the_stored_representations(tmp_path):
+    prof = replace(SMOKE, envs=("g6",), rl_seeds=(0, 1))
+    store = ResultStore("ch06", "smoke", root=tmp_path)
+    srl = store.experiment("representations", {}, seeds=[0])
+    for m in ("ours", "mdp_h"):
+        u = ch06.SRLUnit(m, "g6", 0, prof)
+        srl.add(u.key, *ch06.srl_run(u))
+    units = ch06.rl_units(prof, srl)
+    assert sorted((u.algo, u.seed) for u in units) == [("dqn_mdph", 0), ("dqn_mdph", 1), ("td3_latent", 0),
+                                                       ("td3_latent", 1)]
+    assert all(u.params and all(k.startswith("param.") for k in u.params) for u in units)
+    met, curves = ch06.rl_run(units[0])
+    assert met["env_steps"] == prof.steps_for("g6") and 0 <= met["test_success"] <= 1
+    assert len(curves["episode_length"]) == met["episodes"] == len(curves["episode_end_step"])
+    assert met["representation_seed"] == 0 and ch06.representation_seed(SMOKE, 1) == 0
+    rmet, _ = ch06.random_run(ch06.RandomUnit("g6", 0, prof))
+    assert 0 <= rmet["test_success"] <= 1 and rmet["test_mean_steps"] <= 100
+
+
+def _rl_records(tmp_path, auc_by: dict[str, dict[str, float]], success: float = 1.0, robust: bool = True):
+    """Synthetic E2 records: every seed's training episodes all of length (grids) / reach share (arena) = its AUC."""
+    from priorlib.report.store import UnitKey, condition
+
+    store = ResultStore("ch06", "smoke", root=tmp_path)
+    rl = store.experiment("policies", {}, seeds=[0, 1, 2, 3])
+    rnd = store.experiment("random_policy", {}, seeds=[0])
+    for env_name, per_algo in auc_by.items():
+        rnd.add(UnitKey(env_name, 0), {"test_success": 0.1})
+        for algo, value in per_algo.items():
+            for s in range(4):
+                v = value + s                                          # seed s is s worse / better
+                end = np.arange(1, 51) * 200
+                if ch06.is_grid(env_name):
+                    curves = {"episode_length": np.full(50, v), "episode_outcome": np.zeros(50, int),
+                              "episode_end_step": end}
+                else:
+                    share = min(1.0, v / 10)
+                    outcome = (np.arange(50) >= share * 50).astype(int)   # the first share * 50 episodes reach
+                    curves = {"episode_length": np.full(50, 20.0), "episode_outcome": outcome, "episode_end_step": end}
+                met = {"test_success": success, "test_mean_steps": 4.5 if robust else 9.0}
+                rl.add(UnitKey(condition(algo, env_name), s), met, curves)
+    return rl, rnd
+
+
+E2_PROF = replace(ch06.PROFILES["default"], rl_seeds=(0, 1, 2, 3), rl_steps=tuple((e, 10_000) for e in ch06.ENVS))
+
+
+def test_fig_6_12_rule_on_synthetic_records(tmp_path):
+    grids = {"g6": {"td3_latent": 10, "dqn_mdph": 8}, "g14": {"td3_latent": 12, "dqn_mdph": 20},
+             "g5d": {"td3_latent": 6, "dqn_mdph": 7}}
+    rl, rnd = _rl_records(tmp_path / "a", grids)
+    c = ch06.claim_fig6_12(rl, rnd, E2_PROF, "f")
+    assert c.verdict == "reproduced", c.reason
+    assert c.ours["auc"]["g14"]["td3_latent"]["best_seeds"] == [0, 1, 2]   # the lowest AUCs (shortest episodes)
+    slower = dict(grids, g14={"td3_latent": 25, "dqn_mdph": 20})
+    c = ch06.claim_fig6_12(*_rl_records(tmp_path / "b", slower), E2_PROF, "f")
+    assert c.verdict == "partial" and "G14 best-3 AUC" in c.reason
+    c = ch06.claim_fig6_12(*_rl_records(tmp_path / "c", grids, robust=False), E2_PROF, "f")
+    assert c.verdict == "partial" and "0 of TD3's best 3 seeds robust" in c.reason
+    c = ch06.claim_fig6_12(*_rl_records(tmp_path / "d", grids, success=0.2), E2_PROF, "f")
+    assert c.verdict == "inconclusive" and "random" in c.reason
+
+
+def test_fig_6_14_rule_on_synthetic_records(tmp_path):
+    arenas = {"arena3": {"td3_latent": 6, "dqn_mdph": 3}, "arena8": {"td3_latent": 5, "dqn_mdph": 2}}
+    rl, rnd = _rl_records(tmp_path / "a", arenas)
+    c = ch06.claim_fig6_14(rl, rnd, E2_PROF, "f")
+    assert c.verdict == "reproduced", c.reason
+    assert c.ours["auc"]["arena3"]["td3_latent"]["best_seeds"] == [3, 2, 1]   # the highest reach shares
+    worse = dict(arenas, arena8={"td3_latent": 2, "dqn_mdph": 5})
+    c = ch06.claim_fig6_14(*_rl_records(tmp_path / "b", worse), E2_PROF, "f")
+    assert c.verdict == "partial" and "arena8" in c.reason
+    c = ch06.claim_fig6_14(None, None, replace(E2_PROF, envs=("g6",)), "f")
+    assert c.verdict == "inconclusive"

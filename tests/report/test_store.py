@@ -185,3 +185,12 @@ def test_untested_parts_cap_a_verdict_at_partial_and_are_named():
     assert judge({"a": False}, untested=["b"])[0] == "not_reproduced"          # a failed check stays a failure
     assert judge({}, untested=["b"]) == ("inconclusive", "not tested at this profile: b")
     assert judge({"a": True}, {"learned": False}, untested=["b"])[0] == "inconclusive"
+
+
+def test_curve_names_lists_one_units_curves(tmp_path):
+    rec = ResultStore("ch02", "smoke", root=tmp_path).experiment("exp", {}, seeds=[0, 1])
+    rec.add("a/seed0", {"m": 1}, {"x": np.zeros(3), "param.w": np.ones(2)})
+    rec.add("a/seed1", {"m": 2}, {"y": np.zeros(1)})
+    assert sorted(rec.curve_names("a/seed0")) == ["param.w", "x"] and rec.curve_names("a/seed1") == ["y"]
+    with pytest.raises(KeyError, match="has not run"):
+        rec.curve_names("b/seed0")
