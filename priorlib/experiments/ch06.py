@@ -80,6 +80,14 @@ def make_env(env_name: str, distractors: int | None = None, max_steps: int | Non
     return gym.make("priorlib/NavDiscrete-v0", **kw)
 
 
+def data_env(prof: Ch06Profile, env_name: str):
+    """The environment the random transitions come from: the episode cap of D9, and no distractors (G5D's are
+    unseen by the representations)."""
+    if is_grid(env_name):
+        return make_env(env_name, distractors=0, max_steps=prof.grid_episode_steps)
+    return make_env(env_name, max_steps=prof.nav_episode_steps)
+
+
 def srl_data(prof: Ch06Profile, env_name: str, seed: int):
     """The environment's random-policy transitions (G5D without its distractors), with true states."""
     from priorlib.srl.data import TRUE_STATE_NAMES, collect_random, navigation_state
@@ -87,11 +95,11 @@ def srl_data(prof: Ch06Profile, env_name: str, seed: int):
     if is_grid(env_name):
         from priorlib.mdp.pixel_grid import GRID_STATE_NAMES, grid_true_state
 
-        env = make_env(env_name, distractors=0, max_steps=prof.grid_episode_steps)
+        env = data_env(prof, env_name)
         data = collect_random(env, prof.srl_steps, seed, true_state=grid_true_state)
         data.state_names = GRID_STATE_NAMES
     else:
-        env = make_env(env_name, max_steps=prof.nav_episode_steps)
+        env = data_env(prof, env_name)
         data = collect_random(env, prof.srl_steps, seed, true_state=navigation_state)
         data.state_names = TRUE_STATE_NAMES
     env.close()
@@ -626,3 +634,67 @@ def claim_fig6_14(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
             td3["best_mean"] > dqn["best_mean"]
         checks[f"{e} median AUC: TD3 {td3['median']:.2f} > DQN {dqn['median']:.2f}"] = td3["median"] > dqn["median"]
     return rule.judge({"auc": s}, checks, evidence, prof.name, prof.rl_seeds, preconditions=pre)
+
+
+# ---- 6.setup ---------------------------------------------------------------------------------------------------
+CLAIM_RULES["6.setup"] = ClaimRule(
+    "6.setup", "setup", "RGB 50x50 observations; mazes 6x6/4 actions, 14x14/8 actions, 5x5/4 actions with up to 3 "
+    "moving distractors; reward 6.13 (bonus at goal, -eta * normalised Manhattan distance); latent state 10, latent "
+    "action 5; lr 5e-4, batch 256, 100 epochs, Adam; robot nav: camera 48x48, 3 and 8 discrete actions, reward 6.14",
+    "setup", "every construction check holds; 100 epochs (and the rest of Table 6.1) in full; fewer epochs at another "
+    "profile are a stated deviation (partial)")
+
+
+def setup_checks(prof: Ch06Profile) -> dict[str, bool]:
+    """The 6.setup row: the grids, Eq. 6.13 at hand-picked cells, the arena, Eq. 6.14 on hand-made cases, Tables 6.1
+    and 6.2."""
+    from priorlib.rewards.navigation import RewardInputs, make_reward
+
+    grids = {e: make_env(e) for e in GRID_ENVS}
+    shapes = all(g.observation_space["image"].shape == (50, 50, 3) and g.observation_space["image"].dtype == np.uint8
+                 for g in grids.values())
+    g6 = grids["g6"]
+    g6.reset(options={"cell": (0, 5)})
+    _, r_move, *_ = g6.step(3)                                         # right to (1, 5): −(4 + 5) / 10
+    g6.reset(options={"cell": (4, 0)})
+    _, r_goal, term, _, info = g6.step(3)                              # right onto the target (5, 0)
+    arenas = {e: make_env(e) for e in ("arena3", "arena8")}
+    f, t = np.array([False]), np.array([True])
+    rew = make_reward(NAV_REWARD)
+
+    def r(**kw: Any) -> float:
+        base = dict(d=np.array([2.0]), d_prev=np.array([2.1]), heading=np.zeros(1), min_range=np.array([np.inf]),
+                    reached=f, crashed=f, timeout=f)
+        return float(rew(RewardInputs(**{**base, **kw}))[0])
+
+    cfg = srl_config(PROFILES["full"], "ours", "g14", 0)
+    td3, dqn = agent_config("td3_latent"), agent_config("dqn_mdph")
+    return {
+        "grids: 50 × 50 × 3 uint8 images": shapes,
+        "actions: 4 (6 × 6), 8 (14 × 14), 4 (5 × 5)": [grids[e].action_space.n for e in GRID_ENVS] == [4, 8, 4],
+        "5 × 5: 3 moving distractors in RL, none in the representation data":
+            grids["g5d"].cfg.distractors == 3 and data_env(prof, "g5d").cfg.distractors == 0,
+        "Eq. 6.13: −0.9 for (0, 5) → (1, 5) in 6 × 6; +1 and the end on the target":
+            bool(np.isclose(r_move, -0.9)) and r_goal == 1.0 and term and info.get("outcome") == "reached",
+        "arena: 48 × 48 × 3 camera, 3 and 8 actions": all(a.observation_space["camera"].shape == (48, 48, 3)
+                                                          for a in arenas.values())
+        and [arenas[e].action_space.n for e in ("arena3", "arena8")] == [3, 8],
+        "Eq. 6.14: +1 reached, −10 crashed, −0.05 · d otherwise": (r(reached=t), r(crashed=t), r()) == (1.0, -10.0,
+                                                                                                   -0.1),
+        "latent state 10, latent action 5; Adam 5e-4, batch 256, 100 epochs in full":
+            (cfg.state_dim, cfg.action_dim, cfg.learning_rate, cfg.batch_size, cfg.epochs) == (10, 5, 5e-4, 256, 100),
+        "TD3: 2 × 256, lr 5e-4 / 5e-4, batch 64, σ 0.35": (td3.net_arch, td3.learning_rate, td3.critic_learning_rate,
+                                                            td3.batch_size, td3.noise_sigma) ==
+        ((256, 256), 5e-4, 5e-4, 64, 0.35),
+        "DQN: lr 5e-4, batch 64, ε 0.25 throughout": (dqn.learning_rate, dqn.batch_size, dqn.exploration_final_eps,
+                                                      dqn.extra.get("exploration_initial_eps")) == (5e-4, 64, 0.25, 0.25),
+    }
+
+
+def claim_setup(prof: Ch06Profile) -> Any:
+    checks = setup_checks(prof)
+    deviation = [] if prof.srl_epochs == 100 else [f"{prof.srl_epochs} representation epochs instead of 100"]
+    if tuple(prof.channels) != (32, 64):
+        deviation.append(f"φe's convolutions {prof.channels[0]} / {prof.channels[1]} instead of 32 / 64")
+    return CLAIM_RULES["6.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch06.py (setup_checks)",
+                                        prof.name, prof.seeds, untested=deviation)

@@ -227,3 +227,11 @@ def test_fig_6_14_rule_on_synthetic_records(tmp_path):
     assert c.verdict == "partial" and "arena8" in c.reason
     c = ch06.claim_fig6_14(None, None, replace(E2_PROF, envs=("g6",)), "f")
     assert c.verdict == "inconclusive"
+
+
+def test_setup_checks_hold_and_fewer_epochs_are_a_stated_deviation():
+    checks = ch06.setup_checks(ch06.PROFILES["default"])
+    assert all(checks.values()), [k for k, v in checks.items() if not v]
+    assert ch06.claim_setup(ch06.PROFILES["full"]).verdict == "reproduced"
+    c = ch06.claim_setup(ch06.PROFILES["default"])
+    assert c.verdict == "partial" and "25 representation epochs" in c.reason
