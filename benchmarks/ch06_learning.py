@@ -11,6 +11,10 @@ First measurements (AMD EPYC, seed 0, E1 at 2 000 transitions, thesis width 32 /
 G6, 6 000 steps: DQN on MDP-H learns at once (episodes reach the target from the third tenth on; greedy 50 / 50 in
 4.68 steps; 373 steps/s); latent TD3 on ours does not (greedy 7 of 50, training reach ratio 0–0.33 per tenth;
 161 steps/s), though ours' decoder is exact (accuracy 1.0) and splits the latent cube 0.14 / 0.28 / 0.18 / 0.40.
+G14, 15 000 steps: both learn; DQN on MDP-H first (mean training-episode length per tenth 121, 18, 15, 50, 28, 13,
+12, 13, 12, 12; greedy 50 / 50 in 8.96 steps against the optimal mean 8.87; 289 steps/s), latent TD3 later (154,
+147, 52, 24, 18, 28, 19, 16, 19, 18; greedy 50 / 50 in 13.3 steps; 135 steps/s) on a representation whose decoder
+was still only 0.63 accurate after 25 epochs. On this seed DQN converges faster: the opposite of Fig. 6.12b.
 E1 alone (``srl_run``): ours on G6 at 25 epochs recovers the grid (T 0.99, ρ 0.95); on G14 at 25 epochs it does not
 (T 0.90, ρ 0.64, decoder 0.63) and at 60 epochs nearly (T 0.99, ρ 0.79, decoder 1.0); MDP-H on G14 at 25 epochs
 does (T 0.93, ρ 0.81).
