@@ -61,17 +61,7 @@ def main() -> None:
     end, lengths, outcomes = arr["end_steps"], arr["lengths"], arr["outcomes"]
     tenth = args.steps / 10
     bins = [(end > k * tenth) & (end <= (k + 1) * tenth) for k in range(10)]
-    test = ch06.rl_env(args.algo, args.env, model)
-    steps, reached = [], 0
-    for i in range(50):
-        obs, _ = test.reset(seed=10_000 + i)
-        done, k, info = False, 0, {}
-        while not done:
-            a, _ = agent.predict(obs, deterministic=True)
-            obs, _, term, trunc, info = test.step(a)
-            k, done = k + 1, term or trunc
-        reached += info.get("outcome") == "reached"
-        steps.append(k)
+    test = ch06.greedy_test(agent, ch06.rl_env(args.algo, args.env, model), 50)
     print(json.dumps({"benchmark": "ch06_learning", "algo": args.algo, "env": args.env, "seed": args.seed,
                       "overrides": {k: list(v) if isinstance(v, tuple) else v for k, v in overrides.items()},
                       "representation": {k: met[k] for k in met if k in ("trustworthiness", "rank_correlation",
@@ -81,7 +71,7 @@ def main() -> None:
                       "mean_length_per_tenth": [round(float(lengths[b].mean()), 1) if b.any() else None for b in bins],
                       "reached_per_tenth": [round(float(np.mean(outcomes[b] == 0)), 2) if b.any() else None
                                             for b in bins],
-                      "greedy_test": {"reached": reached / 50, "mean_steps": float(np.mean(steps))}}))
+                      "greedy_test": {"reached": test["success"], "mean_steps": test["mean_steps"]}}))
 
 
 if __name__ == "__main__":
