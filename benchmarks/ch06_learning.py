@@ -7,7 +7,16 @@ This is how chapter 6's default budgets are to be chosen (measure before fixing 
 
     python benchmarks/ch06_learning.py td3_latent g14 15000 [--seed 0] [--set '{"srl_epochs": 60}']
 
-First measurements (AMD EPYC, seed 0, E1 at 2 000 transitions, thesis width 32 / 64, before any default run):
+Measured on an AMD EPYC before any default run (E1 at 2 000 transitions, thesis width 32 / 64).
+
+**With the agents' state standardised** (the chapter's choice since these probes; (s̄ − mean) / std of the
+representation's training states):
+G6, 6 000 steps, seed 0: latent TD3 greedy 50 / 50 in 4.68 steps (training reach ratio 0.33, 0.29, then 0.99–1.0 per
+tenth; 157 steps/s); DQN on MDP-H 50 / 50 in 4.68 (reaches 1.0 from the third tenth; 418 steps/s).
+G14, 15 000 steps, seed 1: TD3 50 / 50 in 14.1 steps (mean training length per tenth 200, 175, 119, 25, 18, …);
+DQN 50 / 50 in 8.96 (58, 14, 14, 13, …): DQN converges first, on this seed too.
+
+**Unstandardised** (the first probes, which led to that choice):
 G6, 6 000 steps: DQN on MDP-H learns at once (episodes reach the target from the third tenth on; greedy 50 / 50 in
 4.68 steps; 373 steps/s); latent TD3 on ours does not (greedy 7 of 50, training reach ratio 0–0.33 per tenth;
 161 steps/s), though ours' decoder is exact (accuracy 1.0) and splits the latent cube 0.14 / 0.28 / 0.18 / 0.40.
@@ -15,6 +24,8 @@ G14, 15 000 steps: both learn; DQN on MDP-H first (mean training-episode length 
 12, 13, 12, 12; greedy 50 / 50 in 8.96 steps against the optimal mean 8.87; 289 steps/s), latent TD3 later (154,
 147, 52, 24, 18, 28, 19, 16, 19, 18; greedy 50 / 50 in 13.3 steps; 135 steps/s) on a representation whose decoder
 was still only 0.63 accurate after 25 epochs. On this seed DQN converges faster: the opposite of Fig. 6.12b.
+Unstandardised latent TD3 on G6 at 15 000 steps was still 7 / 50, its actor decoding to the same move (right) in all
+36 cells; on G14, seed 1, it was 0 / 50.
 E1 alone (``srl_run``): ours on G6 at 25 epochs recovers the grid (T 0.99, ρ 0.95); on G14 at 25 epochs it does not
 (T 0.90, ρ 0.64, decoder 0.63) and at 60 epochs nearly (T 0.99, ρ 0.79, decoder 1.0); MDP-H on G14 at 25 epochs
 does (T 0.93, ρ 0.81).
@@ -51,7 +62,8 @@ def main() -> None:
     met, curves = ch06.srl_run(ch06.SRLUnit(method, args.env, args.seed, prof))
     srl_s = time.perf_counter() - t0
     model = ch06.model_from_curves(curves.__getitem__, method, args.env, args.seed, prof)
-    env = ch06.rl_env(args.algo, args.env, model)
+    norm = {"shift": curves["state.shift"], "scale": curves["state.scale"]}
+    env = ch06.rl_env(args.algo, args.env, model, **norm)
     agent = make_agent(ch06.agent_config(args.algo), env, seed=args.seed)
     log = EpisodeLogger()
     t1 = time.perf_counter()
@@ -61,7 +73,7 @@ def main() -> None:
     end, lengths, outcomes = arr["end_steps"], arr["lengths"], arr["outcomes"]
     tenth = args.steps / 10
     bins = [(end > k * tenth) & (end <= (k + 1) * tenth) for k in range(10)]
-    test = ch06.greedy_test(agent, ch06.rl_env(args.algo, args.env, model), 50)
+    test = ch06.greedy_test(agent, ch06.rl_env(args.algo, args.env, model, **norm), 50)
     print(json.dumps({"benchmark": "ch06_learning", "algo": args.algo, "env": args.env, "seed": args.seed,
                       "overrides": {k: list(v) if isinstance(v, tuple) else v for k, v in overrides.items()},
                       "representation": {k: met[k] for k in met if k in ("trustworthiness", "rank_correlation",

@@ -16,6 +16,10 @@ The chapter's choices the thesis leaves open, fixed here before any result was s
 * the representations (D1–D3, D10–D12): :mod:`priorlib.homomorphism`'s trainer, stride-2 "same" convolutions,
   every ω = 1, hinge ε = 1 with batch-permutation negatives, no stopped gradients, the JSAE rows latent and
   reward-free;
+* the agents' state (measured before any default run, ``benchmarks/ch06_learning.py``): the frozen φe's state
+  standardised by the mean and standard deviation of its training data's states, for TD3 and DQN alike (the thesis
+  does not say; unstandardised, latent TD3's actor ignored the state on G6 and took one move everywhere: greedy 7 of
+  50; standardised: 50 of 50 in the optimal number of steps);
 * the metrics (spec §7): on the held-out observations, the grid structure (trustworthiness of the cell means
   against the cells with 4 neighbours, Spearman ρ of pairwise distances, spread) and, for the latent-action methods,
   the action structure over every cell × action (decoder accuracy, silhouettes of ψe and ΔT̄ by action, Procrustes
@@ -183,6 +187,7 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.homomorphism import train_homomorphism
     from priorlib.srl import principal_components
     from priorlib.srl.data import held_out_split
+    from priorlib.srl.wrapper import standardisation
 
     prof = spec.prof
     th.set_num_threads(1)
@@ -194,12 +199,14 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         nav_scores(model, data, test_idx, spec.env)
     key = obs_key(spec.env)
     s = encode_images(model, key, data.obs[key][test_idx])
+    shift, scale = standardisation(encode_images(model, key, data.obs[key][train_idx]))
     metrics = {"method": spec.method, "env": spec.env, "seed": spec.seed, "transitions": len(data),
                "epochs": cfg.epochs, "n_actions": n_actions, **scores[0],
                "final_losses": {k: float(v[-1]) for k, v in history.items()}}
     curves = {"pc": principal_components(s, 2 if is_grid(spec.env) else 3), "reward": data.rewards[test_idx],
               **scores[1], **{f"loss_{k}": np.asarray(v) for k, v in history.items()},
-              **{f"param.{k}": v.numpy() for k, v in model.state_dict().items()}}
+              **{f"param.{k}": v.numpy() for k, v in model.state_dict().items()},
+              "state.shift": shift, "state.scale": scale}
     return metrics, curves
 
 
@@ -286,16 +293,16 @@ def agent_config(algo: str):
     raise ValueError(f"unknown chapter-6 agent {algo!r}; available: {', '.join(RL_ALGOS)}")
 
 
-def rl_env(algo: str, env_name: str, model, distractors: int | None = None):
-    """The environment ``algo`` learns in: the frozen φe's state (each distinct grid image encoded once), and for
-    TD3 the 5-D latent actions decoded by δd."""
+def rl_env(algo: str, env_name: str, model, distractors: int | None = None, shift: Any = None, scale: Any = None):
+    """The environment ``algo`` learns in: the frozen φe's state, (s̄ − shift) / scale (each distinct grid image
+    encoded once), and for TD3 the 5-D latent actions decoded by δd."""
     from priorlib.homomorphism import CachedEncoderObs, LatentActionEnv
     from priorlib.srl.wrapper import FrozenEncoderObs
 
     if algo not in RL_ALGOS:
         raise ValueError(f"unknown chapter-6 agent {algo!r}; available: {', '.join(RL_ALGOS)}")
     env = make_env(env_name, distractors=distractors)
-    env = (CachedEncoderObs if is_grid(env_name) else FrozenEncoderObs)(env, model.encoder)
+    env = (CachedEncoderObs if is_grid(env_name) else FrozenEncoderObs)(env, model.encoder, shift=shift, scale=scale)
     if algo == "td3_latent":
         if not model.latent_actions:
             raise ValueError(f"latent TD3 needs a model with latent actions (ours), got {model.method!r}")
@@ -390,8 +397,8 @@ def representation_seed(prof: Ch06Profile, rl_seed: int) -> int:
 
 @dataclass(frozen=True)
 class RLUnit(Unit):
-    """One agent (latent TD3 or DQN) in one environment for one seed, on the frozen E1 model whose parameters it
-    carries (``params``: name → array, not part of its identity)."""
+    """One agent (latent TD3 or DQN) in one environment for one seed, on the frozen E1 model whose parameters and
+    state standardisation it carries (``params``: name → array, not part of its identity)."""
 
     algo: str
     env: str
@@ -427,12 +434,13 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     th.set_num_threads(1)
     model = model_from_curves(spec.params.__getitem__, RL_METHOD[spec.algo], spec.env,
                               representation_seed(prof, spec.seed), prof)
-    env = rl_env(spec.algo, spec.env, model)
+    norm = {"shift": spec.params["state.shift"], "scale": spec.params["state.scale"]}
+    env = rl_env(spec.algo, spec.env, model, **norm)
     agent = make_agent(agent_config(spec.algo), env, seed=spec.seed)
     log = EpisodeLogger()
     agent.learn(prof.steps_for(spec.env), callback=log)
     arr = log.arrays()
-    test = greedy_test(agent, rl_env(spec.algo, spec.env, model), prof.eval_starts)
+    test = greedy_test(agent, rl_env(spec.algo, spec.env, model, **norm), prof.eval_starts)
     metrics = {"algo": spec.algo, "env": spec.env, "seed": spec.seed,
                "representation_seed": representation_seed(prof, spec.seed), "env_steps": int(agent.num_timesteps),
                "episodes": int(len(arr["lengths"])), "test_success": test["success"],
@@ -478,7 +486,7 @@ def rl_units(prof: Ch06Profile, srl: ExperimentRecord) -> list[RLUnit]:
         for algo in RL_ALGOS:
             for s in prof.rl_seeds:
                 key = UnitKey(condition(RL_METHOD[algo], e), representation_seed(prof, s))
-                names = [n for n in srl.curve_names(key) if n.startswith("param.")]
+                names = [n for n in srl.curve_names(key) if n.startswith(("param.", "state."))]
                 units.append(RLUnit(algo, e, s, prof, {n: srl.curve(key, n) for n in names}))
     return sorted(units, key=lambda u: (0 if is_grid(u.env) else -1, u.algo != "td3_latent"))
 

@@ -54,6 +54,7 @@ def test_a_smoke_unit_scores_its_held_out_states_and_stores_its_model(env_name, 
         assert curves["delta"].shape == (36 * 4, 10) and curves["latent_action"].shape == (36 * 4, 5)
     else:
         assert met["knn_mse_xy"] >= 0 and len(met["pc_ranges"]) == 3
+    assert curves["state.shift"].shape == (10,) and (curves["state.scale"] > 0).all()
     store = ResultStore("ch06", "smoke", root=tmp_path)
     rec = store.experiment("representations", {}, seeds=[0])
     rec.add(unit.key, met, curves)
@@ -87,6 +88,10 @@ def test_e2_agents_are_table_6_2s_and_act_in_the_right_spaces():
     mdph = make_model(HomConfig(method="mdp_h", channels=(4, 8)), space, 4)
     env = ch06.rl_env("td3_latent", "g6", ours)
     assert env.action_space.shape == (5,) and env.observation_space.shape == (10,)
+    raw, _ = env.reset(seed=0)
+    shift, scale = np.full(10, 0.5), np.full(10, 2.0)
+    std, _ = ch06.rl_env("td3_latent", "g6", ours, shift=shift, scale=scale).reset(seed=0)
+    np.testing.assert_allclose(std, (raw - 0.5) / 2.0, rtol=1e-5, atol=1e-6)     # the agents see (s̄ − shift) / scale
     obs, _ = env.reset(seed=0)
     _, _, _, _, info = env.step(env.action_space.sample())
     assert info["discrete_action"] in range(4) and obs.shape == (10,)
@@ -163,7 +168,8 @@ def test_smoke_policies_train_on_the_stored_representations(tmp_path):
     units = ch06.rl_units(prof, srl)
     assert sorted((u.algo, u.seed) for u in units) == [("dqn_mdph", 0), ("dqn_mdph", 1), ("td3_latent", 0),
                                                        ("td3_latent", 1)]
-    assert all(u.params and all(k.startswith("param.") for k in u.params) for u in units)
+    assert all(u.params and all(k.startswith(("param.", "state.")) for k in u.params) for u in units)
+    assert all(u.params["state.shift"].shape == (10,) and (u.params["state.scale"] > 0).all() for u in units)
     met, curves = ch06.rl_run(units[0])
     assert met["env_steps"] == prof.steps_for("g6") and 0 <= met["test_success"] <= 1
     assert len(curves["episode_length"]) == met["episodes"] == len(curves["episode_end_step"])
