@@ -413,11 +413,21 @@ def seeds_on(prof: Ch05Profile, map_name: str) -> tuple[int, ...]:
     return tuple(prof.rl_seeds) if map_name in prof.rl_maps else (prof.rl_seeds[0],)
 
 
+def trained_maps(prof: Ch05Profile) -> list[str]:
+    """The maps any agent trains on: rl_maps, then Fig. 5.7's other maps (ours alone)."""
+    return list(prof.rl_maps) + [m for m in sequence_maps(prof) if m not in prof.rl_maps]
+
+
+def agent_maps(prof: Ch05Profile) -> list[tuple[str, str]]:
+    """Every (agent, map) that trains: each agent on each of rl_maps, then ours on Fig. 5.7's other maps."""
+    return [(a, m) for a in prof.rl_agents for m in prof.rl_maps] + \
+        [("ours", m) for m in trained_maps(prof) if m not in prof.rl_maps]
+
+
 def rl_units(prof: Ch05Profile) -> list[RLUnit]:
     """Every (agent, map, seed) DDPG run, the costliest first (the AE's 200 epochs, then the camera agents)."""
     cost = {"ae": 3.0, "true_pose": 0.5}
-    units = [RLUnit(a, m, s, prof) for a in prof.rl_agents for m in prof.rl_maps for s in prof.rl_seeds]
-    units += [RLUnit("ours", m, prof.rl_seeds[0], prof) for m in sequence_maps(prof) if m not in prof.rl_maps]
+    units = [RLUnit(a, m, s, prof) for a, m in agent_maps(prof) for s in seeds_on(prof, m)]
     if prof.transfer and prof.transfer_map not in prof.rl_maps:
         units.append(RLUnit("ours", prof.transfer_map, prof.rl_seeds[0], prof))
     return sorted(units, key=lambda u: -cost.get(u.agent, 1.0))
@@ -427,10 +437,9 @@ def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     """Fig. 5.6: every agent on every map and seed."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.rl_seeds))
     store.run_units_parallel(rec, rl_units(prof), rl_run)
-    runs = [(a, m) for a in prof.rl_agents for m in prof.rl_maps] + \
-        [("ours", m) for m in sequence_maps(prof) if m not in prof.rl_maps]
     rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
-                                  for k in ("final_success_ratio", "test_success", "crash_ratio")} for a, m in runs})
+                                  for k in ("final_success_ratio", "test_success", "crash_ratio")}
+                for a, m in agent_maps(prof)})
     return rec
 
 
@@ -459,7 +468,7 @@ def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]
 def run_random(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     rec = store.experiment("random_policy", {"task": TASK, "eval_pairs": prof.eval_pairs},
                            seeds=list(prof.rl_seeds))
-    maps = list(prof.rl_maps) + [m for m in sequence_maps(prof) if m not in prof.rl_maps]
+    maps = trained_maps(prof)
     store.run_units(rec, [RandomUnit(m, s, prof) for m in maps for s in seeds_on(prof, m)], random_run)
     rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in maps})
     return rec
@@ -702,9 +711,8 @@ def rl_text(rl: Any, rnd: Any, prof: Ch05Profile) -> str:
     from priorlib.report.text import text_table
 
     rows = []
-    runs = [(m, a) for m in prof.rl_maps for a in prof.rl_agents] + \
-        [(m, "ours") for m in sequence_maps(prof) if m not in prof.rl_maps]
-    for m, a in runs:
+    maps = trained_maps(prof)
+    for a, m in sorted(agent_maps(prof), key=lambda p: maps.index(p[1])):      # map by map, agents in order
         seeds = seeds_on(prof, m)
         bar = float(np.mean([rnd.metrics(UnitKey(m, s))["test_success"] for s in seeds]))
         ms = [rl.metrics(UnitKey(condition(a, m), s)) for s in seeds]

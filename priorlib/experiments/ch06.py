@@ -141,15 +141,13 @@ def encode_images(model, key: str, images: np.ndarray) -> np.ndarray:
     return encode(model.encoder, {key: images})
 
 
-def grid_scores(model, data, test_idx: np.ndarray, env_name: str, prof: Ch06Profile) -> tuple[dict, dict]:
-    """The grid-structure and (latent-action methods) action-structure metrics and their arrays."""
+def grid_scores(model, s: np.ndarray, states: np.ndarray, env_name: str) -> tuple[dict, dict]:
+    """The grid-structure metrics of the held-out states ``s`` (true ``states`` beside them) and, for the
+    latent-action methods, the action structure over every cell × action; their arrays."""
     from priorlib.homomorphism import action_structure, grid_structure, latent_actions, recovers_grid
 
     key = obs_key(env_name)
-    test = data.subset(test_idx)
-    s = encode_images(model, key, test.obs[key])
-    cells = test.states[:, :2].astype(int)
-    g = grid_structure(s, cells)
+    g = grid_structure(s, states[:, :2].astype(int))
     metrics: dict[str, Any] = {"trustworthiness": g.trustworthiness, "rank_correlation": g.rank_correlation,
                                "spread": g.spread, "cells_scored": g.n_cells, "recovers_grid": recovers_grid(g)}
     env = make_env(env_name, distractors=0)
@@ -166,18 +164,16 @@ def grid_scores(model, data, test_idx: np.ndarray, env_name: str, prof: Ch06Prof
     return metrics, curves
 
 
-def nav_scores(model, data, test_idx: np.ndarray, env_name: str) -> tuple[dict, dict]:
-    """The arena's metrics: KNN-MSE of (x, y), GTC of (x, y, θ), spread, the first three PCs' ranges."""
+def nav_scores(s: np.ndarray, states: np.ndarray) -> tuple[dict, dict]:
+    """The arena's metrics of the held-out states ``s``: KNN-MSE of (x, y), GTC of (x, y, θ), spread, the first three
+    PCs' ranges."""
     from priorlib.homomorphism import pc_ranges
     from priorlib.srl import gtc, knn_mse
 
-    key = obs_key(env_name)
-    test = data.subset(test_idx)
-    s = encode_images(model, key, test.obs[key])
-    metrics = {"knn_mse_xy": knn_mse(s, test.states[:, :2], k=min(KNN_K, len(s) - 1)),
-               "gtc_pose": gtc(s, test.states[:, :3]), "spread": float(s.std(axis=0).mean()),
+    metrics = {"knn_mse_xy": knn_mse(s, states[:, :2], k=min(KNN_K, len(s) - 1)),
+               "gtc_pose": gtc(s, states[:, :3]), "spread": float(s.std(axis=0).mean()),
                "pc_ranges": pc_ranges(s, 3).tolist()}
-    return metrics, {"true_states": test.states}
+    return metrics, {"true_states": states}
 
 
 def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -195,10 +191,10 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     train_idx, test_idx = held_out_split(len(data), spec.seed)
     cfg = srl_config(prof, spec.method, spec.env, spec.seed, batch=min(prof.srl_batch, len(train_idx)))
     model, history = train_homomorphism(data.subset(train_idx), obs_space, n_actions, cfg)
-    scores = grid_scores(model, data, test_idx, spec.env, prof) if is_grid(spec.env) else \
-        nav_scores(model, data, test_idx, spec.env)
     key = obs_key(spec.env)
     s = encode_images(model, key, data.obs[key][test_idx])
+    states = data.states[test_idx]
+    scores = grid_scores(model, s, states, spec.env) if is_grid(spec.env) else nav_scores(s, states)
     shift, scale = standardisation(encode_images(model, key, data.obs[key][train_idx]))
     metrics = {"method": spec.method, "env": spec.env, "seed": spec.seed, "transitions": len(data),
                "epochs": cfg.epochs, "n_actions": n_actions, **scores[0],
@@ -411,17 +407,10 @@ class RLUnit(Unit):
 def greedy_test(policy: Any, env: Any, starts: int) -> dict[str, float]:
     """``policy`` (anything with SB3's ``predict``) from ``starts`` seeded random starts: the share reaching the
     target and the mean episode length."""
-    reached, steps = 0, []
-    for i in range(starts):
-        obs, _ = env.reset(seed=EVAL_SEED + i)
-        done, k, info = False, 0, {}
-        while not done:
-            a, _ = policy.predict(obs, deterministic=True)
-            obs, _, term, trunc, info = env.step(a)
-            k, done = k + 1, term or trunc
-        reached += info.get("outcome") == "reached"
-        steps.append(k)
-    return {"success": reached / starts, "mean_steps": float(np.mean(steps))}
+    from priorlib.agents.training import evaluate
+
+    res = evaluate(policy, env, starts, seed=EVAL_SEED)
+    return {"success": res.get("reached_ratio", 0.0), "mean_steps": res["mean_length"]}
 
 
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -460,18 +449,11 @@ class RandomUnit(Unit):
     condition_fields = ("env",)
 
 
-class _RandomPolicy:
-    def __init__(self, space: Any, seed: int):
-        self.space = space
-        self.space.seed(seed)
-
-    def predict(self, obs: Any, deterministic: bool = True) -> tuple[Any, None]:
-        return self.space.sample(), None
-
-
 def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from priorlib.agents.training import RandomPolicy
+
     env = make_env(spec.env)
-    test = greedy_test(_RandomPolicy(env.action_space, spec.seed), env, spec.prof.eval_starts)
+    test = greedy_test(RandomPolicy(env.action_space, spec.seed), env, spec.prof.eval_starts)
     env.close()
     return {"env": spec.env, "seed": spec.seed, "test_success": test["success"],
             "test_mean_steps": test["mean_steps"]}, {}
@@ -600,15 +582,22 @@ def learned_in(rl: Any, rnd: Any, env_name: str, prof: Ch06Profile) -> tuple[boo
     return max(got.values()) >= bar + LEARN_MARGIN, text
 
 
+def e2_preconditions(rl: Any, rnd: Any, prof: Ch06Profile, envs: tuple[str, ...]) -> tuple[bool, dict[str, bool]]:
+    """Whether an E2 claim's environments ran, and its preconditions: they ran, and in each at least one agent
+    learned."""
+    missing = [e for e in envs if e not in prof.envs]
+    if missing:
+        return False, {f"{', '.join(missing)} ran": False}
+    return True, dict(learned_in(rl, rnd, e, prof)[::-1] for e in envs)
+
+
 def claim_fig6_12(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
     from priorlib.report.store import UnitKey, condition
 
     rule = CLAIM_RULES["6.fig6.12"]
-    need = [e for e in ("g14", "g5d") if e not in prof.envs]
-    if need:
-        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds,
-                          preconditions={f"{', '.join(need)} ran": False})
-    pre = dict(learned_in(rl, rnd, e, prof)[::-1] for e in ("g14", "g5d"))
+    ran, pre = e2_preconditions(rl, rnd, prof, ("g14", "g5d"))
+    if not ran:
+        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds, preconditions=pre)
     s = {e: auc_summary(rl, e, prof) for e in prof.envs if is_grid(e)}
     g14 = s["g14"]
     checks = {f"G14 best-{prof.best_k} AUC: TD3 {g14['td3_latent']['best_mean']:.2f} < DQN "
@@ -629,11 +618,9 @@ def claim_fig6_12(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
 
 def claim_fig6_14(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["6.fig6.14"]
-    need = [e for e in ("arena3", "arena8") if e not in prof.envs]
-    if need:
-        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds,
-                          preconditions={f"{', '.join(need)} ran": False})
-    pre = dict(learned_in(rl, rnd, e, prof)[::-1] for e in ("arena3", "arena8"))
+    ran, pre = e2_preconditions(rl, rnd, prof, ("arena3", "arena8"))
+    if not ran:
+        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds, preconditions=pre)
     s = {e: auc_summary(rl, e, prof) for e in ("arena3", "arena8")}
     checks = {}
     for e, v in s.items():

@@ -94,9 +94,8 @@ def image_ids(*images: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
     """The distinct images among the arrays (each (N_i, H, W, 3)) and each array's index into them."""
     allimg = np.concatenate(images)
     flat = np.ascontiguousarray(allimg.reshape(len(allimg), -1))
-    uniq, first, inv = np.unique(flat.view(np.dtype((np.void, flat.shape[1]))).ravel(), return_index=True,
-                                 return_inverse=True)
-    del uniq
+    _, first, inv = np.unique(flat.view(np.dtype((np.void, flat.shape[1]))).ravel(), return_index=True,
+                              return_inverse=True)
     splits = np.cumsum([len(x) for x in images])[:-1]
     return allimg[first], np.split(inv.reshape(-1), splits)
 
