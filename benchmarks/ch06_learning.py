@@ -26,6 +26,13 @@ G14, 15 000 steps: both learn; DQN on MDP-H first (mean training-episode length 
 was still only 0.63 accurate after 25 epochs. On this seed DQN converges faster: the opposite of Fig. 6.12b.
 Unstandardised latent TD3 on G6 at 15 000 steps was still 7 / 50, its actor decoding to the same move (right) in all
 36 cells; on G14, seed 1, it was 0 / 50.
+Sizing ``default`` (standardised state; E1 at the default budget):
+3-action arena, 12 000 steps, seed 0: neither agent learned. Latent TD3 greedy 0.16 of 50 starts (reach ratio per
+tenth 0.09–0.40, no trend; 126 steps/s; its representation's KNN-MSE(x, y) 3.61 m²), DQN on MDP-H 0.16 (0.14 … 0.67,
+then 0; 215 steps/s; KNN-MSE 3.78 m²); the random policy reaches 0.12 (8 actions: 0.08) of the same starts. E1 took
+~60 s a unit there (2 000 camera transitions, 25 epochs). So ``default`` runs no agent in the arena.
+Ours on G14 at 50 epochs (``srl_run``): seed 1 T 0.991, ρ 0.853, decoder 1.0; seed 2 T 0.995, ρ 0.892, decoder 1.0
+(55 s a unit); ``default`` trains G14's representations 50 epochs.
 E1 alone (``srl_run``): ours on G6 at 25 epochs recovers the grid (T 0.99, ρ 0.95); on G14 at 25 epochs it does not
 (T 0.90, ρ 0.64, decoder 0.63) and at 60 epochs nearly (T 0.99, ρ 0.79, decoder 1.0); MDP-H on G14 at 25 epochs
 does (T 0.93, ρ 0.81).
@@ -57,6 +64,7 @@ def main() -> None:
     args = ap.parse_args()
     overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.set).items()}
     prof = replace(ch06.PROFILES["default"], **overrides)
+    prof = replace(prof, envs=tuple(dict.fromkeys((*prof.envs, args.env))), rl_envs=(args.env,))  # keeps its model
     t0 = time.perf_counter()
     method = ch06.RL_METHOD[args.algo]
     met, curves = ch06.srl_run(ch06.SRLUnit(method, args.env, args.seed, prof))

@@ -29,7 +29,7 @@ The chapter's choices the thesis leaves open, fixed here before any result was s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -38,7 +38,7 @@ import torch as th
 from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
                                                Ch06Profile, make_profile)
 from priorlib.report.claims import ClaimRule
-from priorlib.report.store import ExperimentRecord, ResultStore, Unit
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 
 CHAPTER = "ch06"
 
@@ -115,7 +115,7 @@ def srl_config(prof: Ch06Profile, method: str, env_name: str, seed: int, batch: 
     from priorlib.homomorphism import HomConfig
 
     return HomConfig(method=method, obs_key=obs_key(env_name), channels=tuple(prof.channels),
-                     batch_size=batch or prof.srl_batch, epochs=prof.srl_epochs, seed=seed)
+                     batch_size=batch or prof.srl_batch, epochs=prof.epochs_for(env_name), seed=seed)
 
 
 @dataclass(frozen=True)
@@ -201,9 +201,15 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                "final_losses": {k: float(v[-1]) for k, v in history.items()}}
     curves = {"pc": principal_components(s, 2 if is_grid(spec.env) else 3), "reward": data.rewards[test_idx],
               **scores[1], **{f"loss_{k}": np.asarray(v) for k, v in history.items()},
-              **{f"param.{k}": v.numpy() for k, v in model.state_dict().items()},
               "state.shift": shift, "state.scale": scale}
+    if serves_agents(prof, spec.method, spec.env):
+        curves |= {f"param.{k}": v.numpy() for k, v in model.state_dict().items()}
     return metrics, curves
+
+
+def serves_agents(prof: Ch06Profile, method: str, env_name: str) -> bool:
+    """Whether E2's agents use this representation (its parameters are then kept, unpublished: 0.7–2.8 MB a model)."""
+    return env_name in prof.rl_envs and method in RL_METHOD.values()
 
 
 def srl_units(prof: Ch06Profile) -> list[SRLUnit]:
@@ -220,10 +226,26 @@ def run_srl(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
               "episode_steps": {"grid": prof.grid_episode_steps, "nav": prof.nav_episode_steps},
               "config": HomConfig(channels=tuple(prof.channels), batch_size=prof.srl_batch,
                                   epochs=prof.srl_epochs).record(),
-              "env_methods": {e: list(ENV_METHODS[e]) for e in prof.envs}}
-    rec = store.experiment("representations", params, seeds=list(prof.seeds))
+              "env_methods": {e: list(ENV_METHODS[e]) for e in prof.envs},
+              "epochs": {e: prof.epochs_for(e) for e in prof.envs}}
+    rec = store.experiment("representations", params, seeds=list(prof.seeds), unpublished=UNPUBLISHED)
+    pending = set(pending_policy_representations(store, prof))
+    for u in srl_units(prof):
+        if u.key in pending and rec.done(u.key) and not any(n.startswith("param.") for n in rec.curve_names(u.key)):
+            rec.forget(u.key)      # its parameters are not in this checkout: trained again for the agents that need it
     store.run_units_parallel(rec, srl_units(prof), srl_run)
     return rec
+
+
+#: E1's curves kept out of the published results: the models' parameters (the agents reload them).
+UNPUBLISHED = ("param.",)
+
+
+def pending_policy_representations(store: ResultStore, prof: Ch06Profile) -> list[Any]:
+    """The E1 unit keys whose models an unfinished E2 unit needs."""
+    rec = store.experiment("policies", rl_parameters(prof), seeds=list(prof.rl_seeds))
+    return sorted({_e1_key(RL_METHOD[u.algo], u.env, representation_seed(prof, u.seed)) for u in rl_unit_specs(prof)
+                   if not rec.done(u.key)}, key=str)
 
 
 def model_from_curves(curves: Any, method: str, env_name: str, seed: int, prof: Ch06Profile):
@@ -239,8 +261,6 @@ def model_from_curves(curves: Any, method: str, env_name: str, seed: int, prof: 
 
 def load_model(rec: ExperimentRecord, method: str, env_name: str, seed: int, prof: Ch06Profile):
     """The trained (frozen) model of one E1 unit of ``rec``, rebuilt from its stored parameters."""
-    from priorlib.report.store import UnitKey, condition
-
     key = UnitKey(condition(method, env_name), seed)
     return model_from_curves(lambda name: rec.curve(key, name), method, env_name, seed, prof)
 
@@ -334,10 +354,12 @@ CLAIM_RULES = {r.id: r for r in (
 )}
 
 
-def _mean_over_seeds(rec: Any, method: str, env_name: str, key: str, seeds: Any) -> float:
-    from priorlib.report.store import UnitKey, condition
+def _e1_key(method: str, env_name: str, seed: int) -> Any:
+    return UnitKey(condition(method, env_name), seed)
 
-    return float(np.mean([rec.metrics(UnitKey(condition(method, env_name), s))[key] for s in seeds]))
+
+def _mean_over_seeds(rec: Any, method: str, env_name: str, key: str, seeds: Any) -> float:
+    return float(np.mean([rec.metrics(_e1_key(method, env_name, s))[key] for s in seeds]))
 
 
 def claim_fig6_10(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
@@ -378,6 +400,56 @@ def claim_fig6_11(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
               for k, (op, bar) in ACTION_BARS.items()}
     return rule.judge({"mean over seeds": score}, checks, evidence, prof.name, prof.seeds,
                       preconditions={"ours ran on G14": True})
+
+
+#: Fig. 6.13's axis ranges (PC1, PC2, PC3) per method, read off the thesis's tick labels (spec §6).
+THESIS_PC_RANGES = {"ours": ((-30, 30), (-7.5, 12.5), (-3, 4)), "mdp_h": ((-30, 30), (-2, 4), (-4, 4)),
+                    "d_mdp": ((-2, 3), (-0.75, 0.75), (-0.6, 0.8)), "jsae": ((-0.06, 0.08), (-0.03, 0.04),
+                                                                            (-0.02, 0.02)),
+                    "jsae_c": ((-40, 60), (-4, 6), (-2, 4))}
+CONTRASTIVE, NON_CONTRASTIVE = ("ours", "mdp_h", "jsae_c"), ("d_mdp", "jsae")
+NEAR_COLLAPSE = 0.1      # JSAE's spread below this share of ours' (Fig. 6.13d)
+
+CLAIM_RULES["6.fig6.13"] = ClaimRule(
+    "6.fig6.13", "result", "robot navigation (3 actions), first 3 PCs of the learned states: ours is smooth and "
+    "follows the reward; the contrastive-loss methods (ours, MDP-H, JSAE-C) learn better representations, JSAE nearly "
+    "collapses (Fig. 6.13; no row of claims.md)",
+    "contrastive methods better; JSAE near-collapsed (PC ranges ±0.06 against ours' ±30)",
+    f"arena, 3 actions, held-out observations, mean over the seeds: (1) mean KNN-MSE of (x, y) (k = {KNN_K}) of "
+    f"ours, MDP-H and JSAE-C < that of D-MDP and JSAE, (2) spread(JSAE) < {NEAR_COLLAPSE} × spread(ours), "
+    "(3) GTC of (x, y, θ) of ours >= D-MDP's; reproduced if all, partial if some; the first three PCs' ranges are "
+    "reported beside the thesis's",
+    precondition=f"all five methods ran on the 3-action arena and ours' latents are not collapsed (spread > "
+                 f"{COLLAPSE:g})")
+
+
+def knn_chance(xy: np.ndarray) -> float:
+    """KNN-MSE's chance level: the mean squared distance between two random held-out positions, 2 Σ var."""
+    return float(2 * np.asarray(xy, float).var(axis=0).sum())
+
+
+def claim_fig6_13(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
+    """6.fig6.13 from the E1 record (the 3-action arena)."""
+    rule = CLAIM_RULES["6.fig6.13"]
+    if "arena3" not in prof.envs:
+        return rule.judge("not run", {}, evidence, prof.name, prof.seeds, preconditions={"arena3 ran": False})
+    score = {m: {k: _mean_over_seeds(rec, m, "arena3", k, prof.seeds) for k in ("knn_mse_xy", "gtc_pose", "spread")}
+             for m in METHODS}
+    ranges = {m: np.mean([rec.metrics(_e1_key(m, "arena3", s))["pc_ranges"] for s in prof.seeds], axis=0).tolist()
+              for m in METHODS}
+    knn_c = float(np.mean([score[m]["knn_mse_xy"] for m in CONTRASTIVE]))
+    knn_n = float(np.mean([score[m]["knn_mse_xy"] for m in NON_CONTRASTIVE]))
+    sj, so = score["jsae"]["spread"], score["ours"]["spread"]
+    checks = {f"KNN-MSE(x, y): contrastive {knn_c:.3f} < others {knn_n:.3f} m²": knn_c < knn_n,
+              f"JSAE near-collapsed: spread {sj:.3g} < {NEAR_COLLAPSE} × ours' {so:.3g}": sj < NEAR_COLLAPSE * so,
+              f"GTC(pose): ours {score['ours']['gtc_pose']:.3f} >= D-MDP {score['d_mdp']['gtc_pose']:.3f}":
+              score["ours"]["gtc_pose"] >= score["d_mdp"]["gtc_pose"]}
+    pre = {f"ours not collapsed (spread {so:.3g} > {COLLAPSE:g})": so > COLLAPSE}
+    chance = float(np.mean([knn_chance(rec.curve(_e1_key("ours", "arena3", s), "true_states")[:, :2])
+                            for s in prof.seeds]))
+    return rule.judge({"mean over seeds": score, "knn_mse_chance_m2": chance, "pc_ranges": ranges,
+                       "thesis_pc_ranges": {m: [list(r) for r in v] for m, v in THESIS_PC_RANGES.items()}},
+                      checks, evidence, prof.name, prof.seeds, preconditions=pre)
 
 
 # ---- E2: latent TD3 against DQN (Figs 6.12, 6.14) -------------------------------------------------------------
@@ -459,34 +531,47 @@ def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]
             "test_mean_steps": test["mean_steps"]}, {}
 
 
-def rl_units(prof: Ch06Profile, srl: ExperimentRecord) -> list[RLUnit]:
-    """Every (agent, environment, RL seed), each carrying its E1 model's parameters, the camera arena first."""
-    from priorlib.report.store import UnitKey, condition
-
-    units = []
-    for e in prof.envs:
-        for algo in RL_ALGOS:
-            for s in prof.rl_seeds:
-                key = UnitKey(condition(RL_METHOD[algo], e), representation_seed(prof, s))
-                names = [n for n in srl.curve_names(key) if n.startswith(("param.", "state."))]
-                units.append(RLUnit(algo, e, s, prof, {n: srl.curve(key, n) for n in names}))
+def rl_unit_specs(prof: Ch06Profile) -> list[RLUnit]:
+    """Every (agent, environment, RL seed) without its model, the camera arena first, TD3 (the slower) first."""
+    units = [RLUnit(algo, e, s, prof) for e in prof.rl_envs for algo in RL_ALGOS for s in prof.rl_seeds]
     return sorted(units, key=lambda u: (0 if is_grid(u.env) else -1, u.algo != "td3_latent"))
+
+
+def rl_units(prof: Ch06Profile, srl: ExperimentRecord, done: Any = None) -> list[RLUnit]:
+    """Every (agent, environment, RL seed), each carrying its E1 model's parameters (not loaded for the units
+    ``done(key)`` says have finished)."""
+    units = []
+    for u in rl_unit_specs(prof):
+        if done is not None and done(u.key):
+            units.append(u)
+            continue
+        key = _e1_key(RL_METHOD[u.algo], u.env, representation_seed(prof, u.seed))
+        names = [n for n in srl.curve_names(key) if n.startswith(("param.", "state."))]
+        if not any(n.startswith("param.") for n in names):
+            raise KeyError(f"the parameters of representation {key} are not stored ({srl.unpublished_path}); run "
+                           f"run_srl first (it retrains the representations unfinished agents need)")
+        units.append(replace(u, params={n: srl.curve(key, n) for n in names}))
+    return units
 
 
 def run_random(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
     rec = store.experiment("random_policy", {"eval_starts": prof.eval_starts, "eval_seed": EVAL_SEED},
                            seeds=[0])
-    store.run_units(rec, [RandomUnit(e, 0, prof) for e in prof.envs], random_run)
+    store.run_units(rec, [RandomUnit(e, 0, prof) for e in prof.rl_envs], random_run)
     return rec
+
+
+def rl_parameters(prof: Ch06Profile) -> dict[str, Any]:
+    """E2's recorded parameters."""
+    return {"agents": {a: agent_config(a).record() for a in RL_ALGOS}, "representation": RL_METHOD,
+            "steps": {e: prof.steps_for(e) for e in prof.rl_envs}, "eval_starts": prof.eval_starts,
+            "eval_seed": EVAL_SEED, "representation_seeds": {s: representation_seed(prof, s) for s in prof.rl_seeds}}
 
 
 def run_rl(store: ResultStore, prof: Ch06Profile, srl: ExperimentRecord) -> ExperimentRecord:
     """E2: every agent in every environment on every RL seed."""
-    params = {"agents": {a: agent_config(a).record() for a in RL_ALGOS}, "representation": RL_METHOD,
-              "steps": dict(prof.rl_steps), "eval_starts": prof.eval_starts, "eval_seed": EVAL_SEED,
-              "representation_seeds": {s: representation_seed(prof, s) for s in prof.rl_seeds}}
-    rec = store.experiment("policies", params, seeds=list(prof.rl_seeds))
-    store.run_units_parallel(rec, rl_units(prof, srl), rl_run)
+    rec = store.experiment("policies", rl_parameters(prof), seeds=list(prof.rl_seeds))
+    store.run_units_parallel(rec, rl_units(prof, srl, rec.done), rl_run)
     return rec
 
 
@@ -507,8 +592,6 @@ def binned_curve(values: np.ndarray, end_steps: np.ndarray, total: int, bins: in
 def seed_curves(rec: Any, algo: str, env_name: str, prof: Ch06Profile) -> np.ndarray:
     """(seeds, bins): mean episode length per bin on the grids, the share of episodes reaching the target in the
     arena."""
-    from priorlib.report.store import UnitKey, condition
-
     rows = []
     for s in prof.rl_seeds:
         key = UnitKey(condition(algo, env_name), s)
@@ -572,8 +655,6 @@ def auc_summary(rl: Any, env_name: str, prof: Ch06Profile) -> dict[str, Any]:
 
 def learned_in(rl: Any, rnd: Any, env_name: str, prof: Ch06Profile) -> tuple[bool, str]:
     """Whether at least one agent learned ``env_name``: its mean greedy success beats the random policy's."""
-    from priorlib.report.store import UnitKey, condition
-
     bar = rnd.metrics(UnitKey(env_name, 0))["test_success"]
     got = {a: float(np.mean([rl.metrics(UnitKey(condition(a, env_name), s))["test_success"] for s in prof.rl_seeds]))
            for a in RL_ALGOS}
@@ -585,20 +666,18 @@ def learned_in(rl: Any, rnd: Any, env_name: str, prof: Ch06Profile) -> tuple[boo
 def e2_preconditions(rl: Any, rnd: Any, prof: Ch06Profile, envs: tuple[str, ...]) -> tuple[bool, dict[str, bool]]:
     """Whether an E2 claim's environments ran, and its preconditions: they ran, and in each at least one agent
     learned."""
-    missing = [e for e in envs if e not in prof.envs]
+    missing = [e for e in envs if e not in prof.rl_envs]
     if missing:
-        return False, {f"{', '.join(missing)} ran": False}
+        return False, {f"the agents ran in {', '.join(missing)} (not at the {prof.name} profile)": False}
     return True, dict(learned_in(rl, rnd, e, prof)[::-1] for e in envs)
 
 
 def claim_fig6_12(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
-    from priorlib.report.store import UnitKey, condition
-
     rule = CLAIM_RULES["6.fig6.12"]
     ran, pre = e2_preconditions(rl, rnd, prof, ("g14", "g5d"))
     if not ran:
         return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds, preconditions=pre)
-    s = {e: auc_summary(rl, e, prof) for e in prof.envs if is_grid(e)}
+    s = {e: auc_summary(rl, e, prof) for e in prof.rl_envs if is_grid(e)}
     g14 = s["g14"]
     checks = {f"G14 best-{prof.best_k} AUC: TD3 {g14['td3_latent']['best_mean']:.2f} < DQN "
               f"{g14['dqn_mdph']['best_mean']:.2f} steps": g14["td3_latent"]["best_mean"] < g14["dqn_mdph"]["best_mean"],
@@ -688,8 +767,96 @@ def setup_checks(prof: Ch06Profile) -> dict[str, bool]:
 
 def claim_setup(prof: Ch06Profile) -> Any:
     checks = setup_checks(prof)
-    deviation = [] if prof.srl_epochs == 100 else [f"{prof.srl_epochs} representation epochs instead of 100"]
+    epochs = {e: prof.epochs_for(e) for e in prof.envs}
+    deviation = [] if set(epochs.values()) == {100} else \
+        ["representation epochs " + ", ".join(f"{e} {n}" for e, n in epochs.items()) + " instead of 100"]
+    if set(prof.envs) != set(ENVS) or set(prof.rl_envs) != set(ENVS):
+        deviation.append(f"representations in {', '.join(prof.envs)} and agents in {', '.join(prof.rl_envs)} only")
     if tuple(prof.channels) != (32, 64):
         deviation.append(f"φe's convolutions {prof.channels[0]} / {prof.channels[1]} instead of 32 / 64")
     return CLAIM_RULES["6.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch06.py (setup_checks)",
                                         prof.name, prof.seeds, untested=deviation)
+
+
+# ---- the chapter's claims, figures and printed tables ----------------------------------------------------------
+def evaluate_claims(store: Any, prof: Ch06Profile, srl: Any, rl: Any, rnd: Any, evidence: dict[str, str]) -> list:
+    """The chapter's six claims, into ``claims.json``."""
+    claims = [claim_setup(prof), claim_fig6_10(srl, prof, evidence["fig6.10"]),
+              claim_fig6_11(srl, prof, evidence["fig6.11"]), claim_fig6_12(rl, rnd, prof, evidence["fig6.12"]),
+              claim_fig6_13(srl, prof, evidence["fig6.13"]), claim_fig6_14(rl, rnd, prof, evidence["fig6.14"])]
+    store.write_claims(claims)
+    return claims
+
+
+FIGURE_NAMES = {"fig6.8": "fig6.8_observations.png", "fig6.10": "fig6.10_latent_states_14x14.png",
+                "fig6.11": "fig6.11_latent_actions_transitions.png", "fig6.12": "fig6.12_steps_over_training.png",
+                "fig6.13": "fig6.13_latent_states_navigation.png", "fig6.14": "fig6.14_success_ratio.png",
+                "figB.1": "figB.1_latent_actions_6x6.png", "figB.2": "figB.2_latent_states_6x6.png"}
+FIGURE_SOURCES = {"fig6.8": ("priorlib/mdp/pixel_grid.py", "data/maps/ch6_arena.json"),
+                  "fig6.10": ("representations",), "fig6.11": ("representations",), "fig6.12": ("policies",),
+                  "fig6.13": ("representations",), "fig6.14": ("policies",), "figB.1": ("representations",),
+                  "figB.2": ("representations",)}
+
+GRID_COLUMNS = ("trustworthiness", "rank_correlation", "spread", "decoder_accuracy", "silhouette_actions",
+                "silhouette_transitions", "procrustes_disparity")
+NAV_COLUMNS = ("knn_mse_xy", "gtc_pose", "spread")
+
+
+def srl_text(srl: Any, prof: Ch06Profile) -> str:
+    """E1 per environment and method, mean over the seeds: the grid scores (grids) or the arena's (arena); '—'
+    where a method has no latent actions."""
+    from priorlib.report.text import text_table
+
+    out = []
+    for grid, cols in ((True, GRID_COLUMNS), (False, NAV_COLUMNS)):
+        rows = []
+        for e in [e for e in prof.envs if is_grid(e) == grid]:
+            for m in ENV_METHODS[e]:
+                ms = [srl.metrics(_e1_key(m, e, s)) for s in prof.seeds]
+                rows.append((e, m, *("—" if c not in ms[0] else f"{np.mean([x[c] for x in ms]):.3f}" for c in cols)))
+        if rows:
+            out.append(text_table(("env", "method", *cols), rows))
+    return f"mean over {len(prof.seeds)} seed(s), held-out observations\n" + "\n\n".join(out)
+
+
+def rl_text(rl: Any, rnd: Any, prof: Ch06Profile) -> str:
+    """E2 per environment and agent: AUC (best-k mean, median, mean with its 95 % interval), greedy test success and
+    steps (mean over seeds), and the random policy's success."""
+    from priorlib.report.text import text_table
+
+    rows = []
+    for e in prof.rl_envs:
+        s = auc_summary(rl, e, prof)
+        bar = rnd.metrics(UnitKey(e, 0))["test_success"]
+        for a in RL_ALGOS:
+            ms = [rl.metrics(UnitKey(condition(a, e), seed)) for seed in prof.rl_seeds]
+            rows.append((e, a, f"{s[a]['best_mean']:.3f}", f"{s[a]['median']:.3f}", s[a]["mean_ci"],
+                         f"{np.mean([m['test_success'] for m in ms]):.2f}",
+                         f"{np.mean([m['test_mean_steps'] for m in ms]):.1f}", f"{bar:.2f}"))
+    return (f"AUC: grids mean training-episode length (lower is better), arena share of episodes reaching the target "
+            f"(higher is better); best {prof.best_k} of {len(prof.rl_seeds)} seeds\n" +
+            text_table(("env", "agent", f"AUC best {prof.best_k}", "AUC median", "AUC mean [95 % CI]",
+                        "greedy success", "greedy steps", "random success"), rows))
+
+
+def settings_text(prof: Ch06Profile) -> str:
+    """Tables 6.1 and 6.2: the thesis's settings beside this profile's."""
+    from priorlib.report.text import text_table
+
+    cfg = srl_config(prof, "ours", "g14", 0)
+    epochs = ", ".join(f"{e} {prof.epochs_for(e)}" for e in prof.envs)
+    t61 = [("latent state", "10", cfg.state_dim), ("latent action", "5", cfg.action_dim),
+           ("learning rate", "5e-4", f"{cfg.learning_rate:g}"), ("batch", "256", prof.srl_batch),
+           ("epochs", "100", epochs), ("optimiser", "Adam", "Adam"),
+           ("φe convolutions", "32 / 64 (strides not given)", f"{prof.channels[0]} / {prof.channels[1]}, stride 2"),
+           ("data", "not given", f"{prof.srl_steps} random transitions, a fifth held out")]
+    td3, dqn = agent_config("td3_latent"), agent_config("dqn_mdph")
+    t62 = [("TD3 networks", "2 × 256", f"{len(td3.net_arch)} × {td3.net_arch[0]}"),
+           ("TD3 lr actor / critic", "5e-4 / 5e-4", f"{td3.learning_rate:g} / {td3.critic_learning_rate:g}"),
+           ("TD3 exploration", "Gaussian σ 0.35", f"Gaussian σ {td3.noise_sigma}"),
+           ("DQN lr", "5e-4", f"{dqn.learning_rate:g}"), ("DQN ε", "0.25", f"{dqn.exploration_final_eps} throughout"),
+           ("batch", "64", f"{td3.batch_size} / {dqn.batch_size}"), ("γ", "not given", GAMMA),
+           ("seeds", "10 (figures: best 3)", f"{len(prof.rl_seeds)} (best {prof.best_k} and all)"),
+           ("env steps", "not given", ", ".join(f"{e} {prof.steps_for(e)}" for e in prof.rl_envs))]
+    return ("Table 6.1 (representations)\n" + text_table(("setting", "thesis", "ours"), t61, align="<<<") +
+            "\n\nTable 6.2 (agents)\n" + text_table(("setting", "thesis", "ours"), t62, align="<<<"))

@@ -3,10 +3,18 @@
 Kept apart from :mod:`priorlib.experiments.ch06` so that the command line checks ``-p`` values against them
 without loading torch, gymnasium or the simulators.
 
-Only experiment E1 (the representation comparison of §6.5.3) has budgets so far; the chapter is not registered
-until E2 (latent TD3 vs DQN) is built and ``default`` is sized from measured learning curves. The E1 sizes are the
-reproduction spec's (``ch06.md`` §10–§11: D9's 2 000 / 10 000 random transitions, 25 / 100 epochs).
+``default`` was sized from measured learning curves before its first run (``benchmarks/ch06_learning.py`` and
+``benchmarks/homomorphism.py``, an AMD EPYC, 2 cores):
+
+* E1 on the reproduction spec's 2 000 random transitions, 25 epochs (Table 6.1: 100), except 14 × 14 at 50 (ours at
+  25 epochs: T 0.90, ρ 0.64, decoder 0.63, not the grid; at 50, seeds 1 and 2: T 0.99, ρ 0.85 / 0.89, decoder 1.0,
+  55 s a unit) and the 3-action arena at 15 (the spec's; ~60 s a unit at 25);
+* the agents in the three grids only, on 5 seeds: in the 3-action arena at 12 000 steps neither agent learned (greedy
+  success 0.16 for latent TD3 and for DQN against the random policy's 0.12 on the same 50 starts; ~100 s of TD3 per
+  seed), so Fig. 6.14 would test nothing; the 8-action arena (its representations serve only its agents) is
+  ``full``'s too.
 """
+
 
 from __future__ import annotations
 
@@ -35,7 +43,9 @@ class Ch06Profile:
     (the thesis: 32 and 64); grid_episode_steps / nav_episode_steps: the random policy's episode cap while collecting
     (spec D9: 50 and 200).
 
-    E2 (§6.5.4): rl_seeds: the seeds of every agent (the thesis: 10, its figures the best 3); rl_steps: env steps of
+    srl_epochs_by_env: (env, epochs) pairs overriding srl_epochs in those environments.
+
+    E2 (§6.5.4): rl_envs: the environments the agents run in (a subset of envs); rl_seeds: the seeds of every agent (the thesis: 10, its figures the best 3); rl_steps: env steps of
     each environment's runs, as (env, steps) pairs; best_k: how many of the best seeds the thesis view keeps;
     eval_starts: random starts of each final greedy test (G5D with its three distractors).
     """
@@ -49,11 +59,17 @@ class Ch06Profile:
     channels: tuple[int, int] = (32, 64)
     grid_episode_steps: int = 50
     nav_episode_steps: int = 200
+    srl_epochs_by_env: tuple[tuple[str, int], ...] = ()
+    rl_envs: tuple[str, ...] = ENVS
     rl_seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
     rl_steps: tuple[tuple[str, int], ...] = (("g6", 6000), ("g14", 15_000), ("g5d", 6000), ("arena3", 12_000),
                                              ("arena8", 12_000))
     best_k: int = 3
     eval_starts: int = 50
+
+    def epochs_for(self, env: str) -> int:
+        """The representation epochs of every method in ``env``."""
+        return dict(self.srl_epochs_by_env).get(env, self.srl_epochs)
 
     def steps_for(self, env: str) -> int:
         """The env steps of each run in ``env``."""
@@ -65,10 +81,18 @@ class Ch06Profile:
         bad = [e for e in self.envs if e not in ENVS]
         if bad or not self.envs:
             raise ValueError(f"unknown chapter-6 environment(s) {bad}; available: {', '.join(ENVS)}")
+        by_env = dict(self.srl_epochs_by_env)
+        if any(e not in ENVS for e in by_env) or any(v < 1 for v in by_env.values()):
+            raise ValueError(f"srl_epochs_by_env needs known environments ({', '.join(ENVS)}) and positive epochs, "
+                             f"got {by_env}")
+        bad = [e for e in self.rl_envs if e not in self.envs]
+        if bad:
+            raise ValueError(f"rl_envs {bad} are not among the profile's environments {self.envs} (E2's agents use "
+                             f"E1's representations of the same environment)")
         check_seeds(self.rl_seeds)
         check_counts(self, ("best_k", "eval_starts"))
         steps = dict(self.rl_steps)
-        missing = [e for e in self.envs if e not in steps]
+        missing = [e for e in self.rl_envs if e not in steps]
         if missing or any(v < 1 for v in steps.values()):
             raise ValueError(f"rl_steps needs a positive budget for every environment run; missing or bad: "
                              f"{missing or {k: v for k, v in steps.items() if v < 1}}")
@@ -84,7 +108,8 @@ class Ch06Profile:
 PROFILES = {
     "smoke": Ch06Profile("smoke", seeds=(0,), srl_steps=300, srl_epochs=1, srl_batch=64, channels=(8, 16),
                          rl_seeds=(0, 1), rl_steps=tuple((e, 300) for e in ENVS), best_k=1, eval_starts=3),
-    "default": Ch06Profile("default"),
+    "default": Ch06Profile("default", envs=("g6", "g14", "g5d", "arena3"),
+                           srl_epochs_by_env=(("g14", 50), ("arena3", 15)), rl_envs=GRID_ENVS),
     "full": Ch06Profile("full", srl_steps=10_000, srl_epochs=100, rl_seeds=tuple(range(10)),
                         rl_steps=(("g6", 30_000), ("g14", 100_000), ("g5d", 30_000), ("arena3", 100_000),
                                   ("arena8", 100_000))),

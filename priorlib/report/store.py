@@ -208,8 +208,13 @@ class ExperimentRecord:
     """One experiment's results file: finished units, their curves, a summary and provenance."""
 
     def __init__(self, path: Path, name: str, chapter: str, profile: str, parameters: Mapping[str, Any],
-                 seeds: list[int], redo: bool = False):
+                 seeds: list[int], redo: bool = False, unpublished: tuple[str, ...] = ()):
         self.path, self.npz_path = path, path.with_suffix(".npz")
+        #: Curves whose names start with one of these prefixes (large arrays such as model parameters, needed by a
+        #: later experiment of the same run, not by its figures) go to ``<name>.unpublished.npz`` (not committed).
+        self.unpublished = tuple(unpublished)
+        self.unpublished_path = path.with_suffix(".unpublished.npz")
+        self._hidden: dict[str, np.ndarray] = {}
         self.name, self.chapter, self.profile = name, chapter, profile
         self.parameters = _jsonable(dict(parameters))
         self.seeds = [int(s) for s in seeds]
@@ -235,18 +240,37 @@ class ExperimentRecord:
         if self.npz_path.exists():
             with np.load(self.npz_path) as z:
                 self._curves = {k: z[k] for k in z.files}
+        if self.unpublished and self.unpublished_path.exists():
+            with np.load(self.unpublished_path) as z:
+                self._hidden = {k: z[k] for k in z.files}
 
     def done(self, key: UnitKey | str) -> bool:
         """True when unit ``key`` has already finished."""
         return _key(key) in self.units
 
+    def forget(self, key: UnitKey | str) -> None:
+        """Drop a finished unit (its metrics and curves), so that a run computes it again (the files are rewritten
+        when the next unit is added)."""
+        k = _key(key)
+        self.units.pop(k, None)
+        self.unit_wall_s.pop(k, None)
+        self.unit_commit.pop(k, None)
+        for d in (self._curves, self._hidden):
+            for full in [f for f in d if f.split("::", 1)[0] == k]:
+                del d[full]
+
     def add(self, key: UnitKey | str, metrics: Mapping[str, Any], curves: Mapping[str, np.ndarray] | None = None,
             wall_time_s: float = 0.0) -> None:
         """Record a finished unit and write the files at once (curves first, then the JSON)."""
         key = _key(key)
+        hidden = {c: a for c, a in (curves or {}).items() if self.unpublished and c.startswith(self.unpublished)}
         for cname, arr in (curves or {}).items():
-            self._curves[f"{key}::{cname}"] = np.asarray(arr)
-        if curves:
+            (self._hidden if cname in hidden else self._curves)[f"{key}::{cname}"] = np.asarray(arr)
+        if hidden:
+            buf = io.BytesIO()
+            np.savez(buf, **self._hidden)
+            atomic_write_bytes(self.unpublished_path, buf.getvalue())
+        if len(hidden) < len(curves or {}):
             buf = io.BytesIO()
             np.savez_compressed(buf, **self._curves)
             atomic_write_bytes(self.npz_path, buf.getvalue())
@@ -265,8 +289,11 @@ class ExperimentRecord:
     def curve(self, key: UnitKey | str, name: str) -> np.ndarray:
         """One stored curve of a unit."""
         full = f"{_key(key)}::{name}"
+        if full in self._hidden:
+            return self._hidden[full]
         if full not in self._curves:
-            raise KeyError(f"no curve {name!r} for unit {_key(key)!r} in {self.npz_path}")
+            where = self.unpublished_path if self.unpublished and name.startswith(self.unpublished) else self.npz_path
+            raise KeyError(f"no curve {name!r} for unit {_key(key)!r} in {where}")
         return self._curves[full]
 
     def curve_names(self, key: UnitKey | str) -> list[str]:
@@ -274,7 +301,7 @@ class ExperimentRecord:
         k = _key(key)
         if k not in self.units:
             raise KeyError(f"unit {k!r} has not run in {self.path}")
-        return [full.split("::", 1)[1] for full in self._curves if full.split("::", 1)[0] == k]
+        return [full.split("::", 1)[1] for full in (*self._curves, *self._hidden) if full.split("::", 1)[0] == k]
 
     def per_seed(self, condition: str, metric: str, seeds: Iterable[int] | None = None) -> list[Any]:
         """``metric`` of ``condition``'s unit for each seed (the record's seeds unless given), in seed order."""
@@ -325,12 +352,14 @@ class ResultStore:
         self.chapter, self.profile, self.redo = chapter, profile, redo
         self.dir = Path(root) / chapter / profile if root is not None else results_dir(chapter, profile)
 
-    def experiment(self, name: str, parameters: Mapping[str, Any], seeds: list[int]) -> ExperimentRecord:
-        """Open (or start) an experiment's record; finished units with the same parameters are kept."""
+    def experiment(self, name: str, parameters: Mapping[str, Any], seeds: list[int],
+                   unpublished: tuple[str, ...] = ()) -> ExperimentRecord:
+        """Open (or start) an experiment's record; finished units with the same parameters are kept.
+        ``unpublished``: curve-name prefixes kept in ``<name>.unpublished.npz`` (see :class:`ExperimentRecord`)."""
         if not name or "/" in name:
             raise ValueError(f"experiment name must be a plain file stem, got {name!r}")
         return ExperimentRecord(self.dir / f"{name}.json", name, self.chapter, self.profile, parameters, seeds,
-                                redo=self.redo)
+                                redo=self.redo, unpublished=unpublished)
 
     def path(self, name: str) -> Path:
         """The results file of experiment ``name``."""

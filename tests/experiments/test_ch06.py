@@ -24,6 +24,13 @@ def test_profiles_check_their_fields():
     full = ch06.PROFILES["full"]
     assert (full.srl_epochs, full.srl_batch, full.channels, len(full.seeds)) == (100, 256, (32, 64), 3)  # Table 6.1
     assert ch06.make_profile("default", seeds=[5]).seeds == (5,)
+    with pytest.raises(ValueError, match="rl_envs"):
+        replace(SMOKE, envs=("g6",))                         # its agents would need g14's representations too
+    with pytest.raises(ValueError, match="srl_epochs_by_env"):
+        replace(SMOKE, srl_epochs_by_env=(("g7", 3),))
+    default = ch06.PROFILES["default"]
+    assert [default.epochs_for(e) for e in ("g6", "g14", "arena3")] == [25, 50, 15]
+    assert ch06.srl_config(default, "ours", "g14", 0).epochs == 50
 
 
 def test_the_environments_are_the_chapters():
@@ -69,7 +76,8 @@ def test_a_smoke_unit_scores_its_held_out_states_and_stores_its_model(env_name, 
 
 
 def test_units_cover_each_environments_methods():
-    units = ch06.srl_units(ch06.PROFILES["default"])
+    units = ch06.srl_units(ch06.PROFILES["full"])
+    assert {u.env for u in ch06.srl_units(ch06.PROFILES["default"])} == {"g6", "g14", "g5d", "arena3"}
     per_env = {e: sorted({u.method for u in units if u.env == e}) for e in ch06.ENVS}
     assert per_env["g14"] == sorted(ch06.METHODS) and per_env["g5d"] == ["mdp_h", "ours"]
     assert len(units) == 3 * (5 + 5 + 2 + 5 + 2) and not ch06.is_grid(units[0].env)   # the camera units first
@@ -133,7 +141,7 @@ def test_fig_6_10_rule_on_synthetic_records(tmp_path):
     assert c.verdict == "not_reproduced" and "negative checks not counted" in c.reason
     c = ch06.claim_fig6_10(_e1_record(tmp_path / "d", THESIS_LIKE, spread=0.0), prof, "f")
     assert c.verdict == "inconclusive" and "collapsed" in c.reason
-    assert ch06.claim_fig6_10(None, replace(prof, envs=("g6",)), "f").verdict == "inconclusive"
+    assert ch06.claim_fig6_10(None, replace(prof, envs=("g6",), rl_envs=("g6",)), "f").verdict == "inconclusive"
 
 
 def test_fig_6_11_rule_on_synthetic_records(tmp_path):
@@ -159,7 +167,7 @@ def test_binned_curves_auc_and_best_k():
 
 
 def test_smoke_policies_train_on_the_stored_representations(tmp_path):
-    prof = replace(SMOKE, envs=("g6",), rl_seeds=(0, 1))
+    prof = replace(SMOKE, envs=("g6",), rl_envs=("g6",), rl_seeds=(0, 1))
     store = ResultStore("ch06", "smoke", root=tmp_path)
     srl = store.experiment("representations", {}, seeds=[0])
     for m in ("ours", "mdp_h"):
@@ -203,7 +211,8 @@ def _rl_records(tmp_path, auc_by: dict[str, dict[str, float]], success: float = 
     return rl, rnd
 
 
-E2_PROF = replace(ch06.PROFILES["default"], rl_seeds=(0, 1, 2, 3), rl_steps=tuple((e, 10_000) for e in ch06.ENVS))
+E2_PROF = replace(ch06.PROFILES["default"], envs=ch06.ENVS, rl_envs=ch06.ENVS, rl_seeds=(0, 1, 2, 3),
+                  rl_steps=tuple((e, 10_000) for e in ch06.ENVS))
 
 
 def test_fig_6_12_rule_on_synthetic_records(tmp_path):
@@ -231,8 +240,8 @@ def test_fig_6_14_rule_on_synthetic_records(tmp_path):
     worse = dict(arenas, arena8={"td3_latent": 2, "dqn_mdph": 5})
     c = ch06.claim_fig6_14(*_rl_records(tmp_path / "b", worse), E2_PROF, "f")
     assert c.verdict == "partial" and "arena8" in c.reason
-    c = ch06.claim_fig6_14(None, None, replace(E2_PROF, envs=("g6",)), "f")
-    assert c.verdict == "inconclusive"
+    c = ch06.claim_fig6_14(None, None, replace(E2_PROF, rl_envs=("g6",)), "f")
+    assert c.verdict == "inconclusive" and "arena3, arena8" in c.reason
 
 
 def test_setup_checks_hold_and_fewer_epochs_are_a_stated_deviation():
@@ -240,4 +249,58 @@ def test_setup_checks_hold_and_fewer_epochs_are_a_stated_deviation():
     assert all(checks.values()), [k for k, v in checks.items() if not v]
     assert ch06.claim_setup(ch06.PROFILES["full"]).verdict == "reproduced"
     c = ch06.claim_setup(ch06.PROFILES["default"])
-    assert c.verdict == "partial" and "25 representation epochs" in c.reason
+    assert c.verdict == "partial" and "representation epochs g6 25, g14 50" in c.reason
+    assert "agents in g6, g14, g5d only" in c.reason
+
+
+def _arena_record(tmp_path, knn: dict[str, float], spread: dict[str, float], gtc: dict[str, float]):
+    from priorlib.report.store import UnitKey, condition
+
+    rec = ResultStore("ch06", "smoke", root=tmp_path).experiment("representations", {}, seeds=[0, 1])
+    xy = np.random.default_rng(0).uniform(0, 5, size=(200, 3))
+    for m in ch06.METHODS:
+        for s in (0, 1):
+            met = {"knn_mse_xy": knn[m], "spread": spread.get(m, 1.0), "gtc_pose": gtc.get(m, 0.5),
+                   "pc_ranges": [[-1.0, 1.0]] * 3}
+            rec.add(UnitKey(condition(m, "arena3"), s), met, {"true_states": xy})
+    return rec
+
+
+def test_fig_6_13_rule_on_synthetic_records(tmp_path):
+    prof = replace(ch06.PROFILES["default"], seeds=(0, 1))
+    knn = {"ours": 1.0, "mdp_h": 1.5, "jsae_c": 2.0, "d_mdp": 3.0, "jsae": 4.0}
+    c = ch06.claim_fig6_13(_arena_record(tmp_path / "a", knn, {"jsae": 0.01}, {"ours": 0.8, "d_mdp": 0.4}), prof, "f")
+    assert c.verdict == "reproduced", c.reason
+    assert c.ours["thesis_pc_ranges"]["jsae"][0] == [-0.06, 0.08]
+    assert 2 * 2 * 25 / 12 * 0.8 < c.ours["knn_mse_chance_m2"] < 2 * 2 * 25 / 12 * 1.2   # 2 Σ var of U(0, 5)²
+    c = ch06.claim_fig6_13(_arena_record(tmp_path / "b", knn, {"jsae": 0.5}, {"ours": 0.8, "d_mdp": 0.4}), prof, "f")
+    assert c.verdict == "partial" and "JSAE near-collapsed" in c.reason
+    swapped = dict(knn, ours=5.0, mdp_h=5.0, jsae_c=5.0)
+    c = ch06.claim_fig6_13(_arena_record(tmp_path / "c", swapped, {"jsae": 0.5}, {"ours": 0.3, "d_mdp": 0.4}), prof,
+                           "f")
+    assert c.verdict == "not_reproduced"
+    c = ch06.claim_fig6_13(_arena_record(tmp_path / "d", knn, {"ours": 0.0}, {}), prof, "f")
+    assert c.verdict == "inconclusive" and "collapsed" in c.reason
+    assert ch06.claim_fig6_13(None, replace(prof, envs=("g6",), rl_envs=("g6",)), "f").verdict == "inconclusive"
+
+
+def test_only_the_agents_representations_keep_their_parameters_and_missing_ones_are_retrained(tmp_path):
+    prof = replace(SMOKE, envs=("g6", "arena3"), rl_envs=("g6",), rl_seeds=(0,), seeds=(0,))
+    assert ch06.serves_agents(prof, "ours", "g6") and not ch06.serves_agents(prof, "jsae", "g6")
+    assert not ch06.serves_agents(prof, "ours", "arena3")
+    _, curves = ch06.srl_run(ch06.SRLUnit("jsae", "g6", 0, prof))
+    assert not any(k.startswith("param.") for k in curves) and "state.shift" in curves
+    store = ResultStore("ch06", "smoke", root=tmp_path)
+    pending = ch06.pending_policy_representations(store, prof)
+    assert [str(k) for k in pending] == [str(ch06._e1_key("mdp_h", "g6", 0)), str(ch06._e1_key("ours", "g6", 0))]
+    g6 = replace(prof, envs=("g6",))
+    srl = ch06.run_srl(store, g6)
+    units = ch06.rl_units(g6, srl)
+    assert all(any(k.startswith("param.") for k in u.params) for u in units)
+    srl.unpublished_path.unlink()                                      # a fresh checkout of the published results
+    fresh = store.experiment("representations", srl.parameters, seeds=[0], unpublished=ch06.UNPUBLISHED)
+    assert fresh.done(ch06._e1_key("ours", "g6", 0))
+    with pytest.raises(KeyError, match="not stored"):
+        ch06.rl_units(g6, fresh)
+    again = ch06.run_srl(store, g6)                                    # E2 unfinished: its two models are retrained
+    assert all(any(k.startswith("param.") for k in u.params) for u in ch06.rl_units(g6, again))

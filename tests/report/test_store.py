@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from priorlib.report import Claim, ResultStore, build_report, verdict_from_checks, write_claims
+from priorlib.report.store import UnitKey
 
 
 def test_units_are_written_at_once_and_skipped_on_rerun(tmp_path):
@@ -194,3 +195,23 @@ def test_curve_names_lists_one_units_curves(tmp_path):
     assert sorted(rec.curve_names("a/seed0")) == ["param.w", "x"] and rec.curve_names("a/seed1") == ["y"]
     with pytest.raises(KeyError, match="has not run"):
         rec.curve_names("b/seed0")
+
+
+def test_unpublished_curves_live_in_their_own_file_and_forget_drops_a_unit(tmp_path):
+    store = ResultStore("chX", "smoke", root=tmp_path)
+    rec = store.experiment("e", {"a": 1}, seeds=[0], unpublished=("param.",))
+    rec.add(UnitKey("m", 0), {"v": 1}, {"pc": np.arange(3), "param.w": np.ones((2, 2))})
+    rec.add(UnitKey("m", 1), {"v": 2}, {"pc": np.arange(4)})
+    assert rec.unpublished_path.name == "e.unpublished.npz" and rec.unpublished_path.exists()
+    with np.load(rec.npz_path) as z:
+        assert all("param." not in k for k in z.files)           # the published curves hold no parameters
+    again = store.experiment("e", {"a": 1}, seeds=[0], unpublished=("param.",))
+    np.testing.assert_array_equal(again.curve(UnitKey("m", 0), "param.w"), np.ones((2, 2)))
+    assert sorted(again.curve_names(UnitKey("m", 0))) == ["param.w", "pc"]
+    rec.unpublished_path.unlink()                                # a fresh checkout: the published files only
+    bare = store.experiment("e", {"a": 1}, seeds=[0], unpublished=("param.",))
+    with pytest.raises(KeyError, match="e.unpublished.npz"):
+        bare.curve(UnitKey("m", 0), "param.w")
+    bare.forget(UnitKey("m", 0))
+    assert not bare.done(UnitKey("m", 0)) and bare.done(UnitKey("m", 1))
+    assert bare.curve_names(UnitKey("m", 1)) == ["pc"]
