@@ -30,6 +30,7 @@ The chapter's choices the thesis leaves open, fixed here before any result was s
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -204,7 +205,13 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
               "state.shift": shift, "state.scale": scale}
     if serves_agents(prof, spec.method, spec.env):
         curves |= {f"param.{k}": v.numpy() for k, v in model.state_dict().items()}
+        curves |= {NORM_SHIFT: shift, NORM_SCALE: scale}         # the model's own standardisation, kept beside it
     return metrics, curves
+
+
+#: The standardisation stored with a model's parameters (the agents read these, so a model and its scaling travel
+#: together even when the parameters were computed again on another machine).
+NORM_SHIFT, NORM_SCALE = "param.state_shift", "param.state_scale"
 
 
 def serves_agents(prof: Ch06Profile, method: str, env_name: str) -> bool:
@@ -229,12 +236,39 @@ def run_srl(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
               "env_methods": {e: list(ENV_METHODS[e]) for e in prof.envs},
               "epochs": {e: prof.epochs_for(e) for e in prof.envs}}
     rec = store.experiment("representations", params, seeds=list(prof.seeds), unpublished=UNPUBLISHED)
-    pending = set(pending_policy_representations(store, prof))
-    for u in srl_units(prof):
-        if u.key in pending and rec.done(u.key) and not any(n.startswith("param.") for n in rec.curve_names(u.key)):
-            rec.forget(u.key)      # its parameters are not in this checkout: trained again for the agents that need it
     store.run_units_parallel(rec, srl_units(prof), srl_run)
+    pending = set(pending_policy_representations(store, prof))
+    missing = {u.key: u for u in srl_units(prof) if u.key in pending and not has_model(rec, u.key)}
+    if missing:
+        retrain_models(store, rec, missing)
     return rec
+
+
+def has_model(rec: ExperimentRecord, key: Any) -> bool:
+    """Whether the unit's model parameters (and their standardisation) are in this checkout."""
+    return NORM_SHIFT in rec.curve_names(key)
+
+
+def retrain_models(store: ResultStore, rec: ExperimentRecord, units: dict[Any, SRLUnit]) -> None:
+    """Train again the representations whose parameters unfinished agents need but this checkout lacks (the
+    unpublished file is not committed), attaching only their parameters: the published metrics stay as they are.
+    Says so when a model comes out different from the published one (training is not bit-identical across CPUs)."""
+    import tempfile
+    import warnings
+
+    print(f"{rec.chapter}/{rec.name}: {len(units)} representation(s) trained again for the agents: their parameters "
+          f"are not in {rec.unpublished_path}", flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        scratch = ResultStore(store.chapter, store.profile, root=Path(tmp)).experiment(
+            rec.name, rec.parameters, rec.seeds, unpublished=UNPUBLISHED)
+        store.run_units_parallel(scratch, list(units.values()), srl_run)
+        for key in units:
+            gap = float(np.max(np.abs(scratch.curve(key, "state.shift") - rec.curve(key, "state.shift"))))
+            if gap > 1e-6:
+                warnings.warn(f"representation {key} trained again differs from the published one (state mean max "
+                              f"|Δ| {gap:.3g}): its agents use the new model, the published E1 metrics are the old "
+                              f"one's", stacklevel=2)
+            rec.attach(key, {n: scratch.curve(key, n) for n in scratch.curve_names(key) if n.startswith(UNPUBLISHED)})
 
 
 #: E1's curves kept out of the published results: the models' parameters (the agents reload them).
@@ -495,7 +529,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     th.set_num_threads(1)
     model = model_from_curves(spec.params.__getitem__, RL_METHOD[spec.algo], spec.env,
                               representation_seed(prof, spec.seed), prof)
-    norm = {"shift": spec.params["state.shift"], "scale": spec.params["state.scale"]}
+    norm = {"shift": spec.params[NORM_SHIFT], "scale": spec.params[NORM_SCALE]}
     env = rl_env(spec.algo, spec.env, model, **norm)
     agent = make_agent(agent_config(spec.algo), env, seed=spec.seed)
     log = EpisodeLogger()
@@ -546,11 +580,10 @@ def rl_units(prof: Ch06Profile, srl: ExperimentRecord, done: Any = None) -> list
             units.append(u)
             continue
         key = _e1_key(RL_METHOD[u.algo], u.env, representation_seed(prof, u.seed))
-        names = [n for n in srl.curve_names(key) if n.startswith(("param.", "state."))]
-        if not any(n.startswith("param.") for n in names):
+        if not has_model(srl, key):
             raise KeyError(f"the parameters of representation {key} are not stored ({srl.unpublished_path}); run "
-                           f"run_srl first (it retrains the representations unfinished agents need)")
-        units.append(replace(u, params={n: srl.curve(key, n) for n in names}))
+                           f"run_srl first (it trains again the representations unfinished agents need)")
+        units.append(replace(u, params={n: srl.curve(key, n) for n in srl.curve_names(key) if n.startswith("param.")}))
     return units
 
 
@@ -564,7 +597,7 @@ def run_random(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
 def rl_parameters(prof: Ch06Profile) -> dict[str, Any]:
     """E2's recorded parameters."""
     return {"agents": {a: agent_config(a).record() for a in RL_ALGOS}, "representation": RL_METHOD,
-            "steps": {e: prof.steps_for(e) for e in prof.rl_envs}, "eval_starts": prof.eval_starts,
+            "steps": dict(prof.rl_steps), "eval_starts": prof.eval_starts,
             "eval_seed": EVAL_SEED, "representation_seeds": {s: representation_seed(prof, s) for s in prof.rl_seeds}}
 
 
@@ -576,8 +609,9 @@ def run_rl(store: ResultStore, prof: Ch06Profile, srl: ExperimentRecord) -> Expe
 
 
 def binned_curve(values: np.ndarray, end_steps: np.ndarray, total: int, bins: int = CURVE_BINS) -> np.ndarray:
-    """The mean of ``values`` (one per training episode) in ``bins`` equal env-step bins by each episode's end step
-    (NaN where no episode ended)."""
+    """The mean of ``values`` (one per training episode) in ``bins`` equal env-step bins by each episode's end step.
+    A bin where no episode ended lies inside one episode: it takes that episode's value (the first episode ending
+    after the bin; after the last end, the last episode's); NaN only when no episode ended at all."""
     values, end_steps = np.asarray(values, float), np.asarray(end_steps, float)
     if len(values) != len(end_steps):
         raise ValueError(f"values ({len(values)}) and end_steps ({len(end_steps)}) differ in length")
@@ -586,6 +620,11 @@ def binned_curve(values: np.ndarray, end_steps: np.ndarray, total: int, bins: in
     for b in range(bins):
         if (idx == b).any():
             out[b] = values[idx == b].mean()
+    empty = np.flatnonzero(np.isnan(out))
+    if len(values) and len(empty):
+        order = np.argsort(idx, kind="stable")
+        first_after = np.minimum(np.searchsorted(idx[order], empty, side="right"), len(values) - 1)
+        out[empty] = values[order][first_after]
     return out
 
 
@@ -602,7 +641,7 @@ def seed_curves(rec: Any, algo: str, env_name: str, prof: Ch06Profile) -> np.nda
 
 
 def auc(curves: np.ndarray) -> np.ndarray:
-    """Each seed's area under its curve: the mean over the bins that saw an episode end."""
+    """Each seed's area under its curve: the mean over its bins."""
     return np.nanmean(curves, axis=1)
 
 
@@ -620,7 +659,8 @@ CLAIM_RULES |= {r.id: r for r in (
     ClaimRule("6.fig6.12", "result", "steps to goal over training: latent TD3 policy converges faster than DQN once "
               "the maze and action set grow (14x14, 8 actions); robust to distractors (Fig. 6.12)",
               "TD3 faster than DQN on 14 × 14; robust to distractors",
-              "training-episode length in 50 env-step bins, each seed scored by its mean (AUC, lower is better): "
+              "training-episode length in 50 env-step bins by end step (a bin where no episode ended takes the value "
+              "of the episode spanning it), each seed scored by its mean (AUC, lower is better): "
               "(1) G14: TD3's best-3 mean AUC < DQN's, (2) G14: TD3's median AUC over all seeds < DQN's, (3) G5D: at "
               f"least 2 of TD3's best 3 seeds reach the target greedily from >= {ROBUST_SUCCESS:.0%} of 50 random "
               f"starts with the three distractors, in <= {ROBUST_STEPS} × the optimal mean {G5_OPTIMAL_STEPS} steps; "
@@ -629,8 +669,8 @@ CLAIM_RULES |= {r.id: r for r in (
                            f"random policy's by {LEARN_MARGIN})"),
     ClaimRule("6.fig6.14", "result", "robot navigation (3 and 8 actions): latent policy above DQN in success ratio "
               "(Fig. 6.14)", "latent TD3 above DQN with 3 and 8 actions",
-              "share of training episodes reaching the target in 50 env-step bins, each seed scored by its mean (AUC, "
-              "higher is better): with 3 and with 8 actions, (1) TD3's best-3 mean AUC > DQN's, (2) TD3's median AUC "
+              "share of training episodes reaching the target in 50 env-step bins (filled as Fig. 6.12's), each seed "
+              "scored by its mean (AUC, higher is better): with 3 and with 8 actions, (1) TD3's best-3 mean AUC > DQN's, (2) TD3's median AUC "
               "over all seeds > DQN's; reproduced if all four hold, partial if some",
               precondition=f"in each arena at least one agent learned (greedy success, mean over seeds, beats the "
                            f"random policy's by {LEARN_MARGIN})"),
@@ -638,18 +678,22 @@ CLAIM_RULES |= {r.id: r for r in (
 
 
 def auc_summary(rl: Any, env_name: str, prof: Ch06Profile) -> dict[str, Any]:
-    """Per agent: every seed's AUC, the best-k seeds and their mean, the median over all seeds, the rliable mean
-    with its 95 % interval."""
-    from priorlib.stats import aggregate
+    """Per agent: every seed's AUC, the best-k seeds and their mean, the median over all seeds, the mean (Student-t)
+    and the IQM (rliable's stratified bootstrap) with their 95 % intervals; and ``p_td3_better``, rliable's
+    probability that a TD3 seed's AUC is better than a DQN seed's, with its interval."""
+    from priorlib.stats import aggregate, probability_of_improvement
 
     lower = is_grid(env_name)
-    out = {}
+    out: dict[str, Any] = {}
     for algo in RL_ALGOS:
         a = auc(seed_curves(rl, algo, env_name, prof))
         best = best_k(a, prof.best_k, lower)
         out[algo] = {"auc": a.tolist(), "best_seeds": [prof.rl_seeds[i] for i in best],
                      "best_mean": float(a[best].mean()), "median": float(np.median(a)),
-                     "mean_ci": str(aggregate(a, "mean"))}
+                     "mean_ci": str(aggregate(a, "mean")), "iqm_ci": str(aggregate(a, "iqm"))}
+    sign = -1.0 if lower else 1.0
+    out["p_td3_better"] = str(probability_of_improvement(sign * np.asarray(out["td3_latent"]["auc"]),
+                                                         sign * np.asarray(out["dqn_mdph"]["auc"])))
     return out
 
 
@@ -715,8 +759,8 @@ CLAIM_RULES["6.setup"] = ClaimRule(
     "6.setup", "setup", "RGB 50x50 observations; mazes 6x6/4 actions, 14x14/8 actions, 5x5/4 actions with up to 3 "
     "moving distractors; reward 6.13 (bonus at goal, -eta * normalised Manhattan distance); latent state 10, latent "
     "action 5; lr 5e-4, batch 256, 100 epochs, Adam; robot nav: camera 48x48, 3 and 8 discrete actions, reward 6.14",
-    "setup", "every construction check holds; 100 epochs (and the rest of Table 6.1) in full; fewer epochs at another "
-    "profile are a stated deviation (partial)")
+    "setup", "every construction check holds; 100 epochs (and the rest of Table 6.1) in full; fewer epochs, a "
+    "narrower encoder or fewer environments at another profile are stated deviations (partial)")
 
 
 def setup_checks(prof: Ch06Profile) -> dict[str, bool]:
@@ -825,17 +869,20 @@ def rl_text(rl: Any, rnd: Any, prof: Ch06Profile) -> str:
     from priorlib.report.text import text_table
 
     rows = []
+    summaries = {e: auc_summary(rl, e, prof) for e in prof.rl_envs}
     for e in prof.rl_envs:
-        s = auc_summary(rl, e, prof)
+        s = summaries[e]
         bar = rnd.metrics(UnitKey(e, 0))["test_success"]
         for a in RL_ALGOS:
             ms = [rl.metrics(UnitKey(condition(a, e), seed)) for seed in prof.rl_seeds]
-            rows.append((e, a, f"{s[a]['best_mean']:.3f}", f"{s[a]['median']:.3f}", s[a]["mean_ci"],
+            rows.append((e, a, f"{s[a]['best_mean']:.3f}", f"{s[a]['median']:.3f}", s[a]["iqm_ci"],
                          f"{np.mean([m['test_success'] for m in ms]):.2f}",
                          f"{np.mean([m['test_mean_steps'] for m in ms]):.1f}", f"{bar:.2f}"))
+    better = "\n".join(f"{e}: P(a TD3 seed's AUC is better than a DQN seed's) = {summaries[e]['p_td3_better']}"
+                       for e in prof.rl_envs)
     return (f"AUC: grids mean training-episode length (lower is better), arena share of episodes reaching the target "
-            f"(higher is better); best {prof.best_k} of {len(prof.rl_seeds)} seeds\n" +
-            text_table(("env", "agent", f"AUC best {prof.best_k}", "AUC median", "AUC mean [95 % CI]",
+            f"(higher is better); best {prof.best_k} of {len(prof.rl_seeds)} seeds\n{better}\n" +
+            text_table(("env", "agent", f"AUC best {prof.best_k}", "AUC median", "AUC IQM [95 % CI]",
                         "greedy success", "greedy steps", "random success"), rows))
 
 

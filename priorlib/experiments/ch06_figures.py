@@ -17,6 +17,7 @@ from priorlib.stats import band_label
 
 LABELS = {"ours": "ours", "mdp_h": "MDP-H [87]", "d_mdp": "D-MDP [102]", "jsae": "JSAE", "jsae_c": "JSAE-C"}
 ALGO_LABELS = {"td3_latent": "latent TD3 (ours)", "dqn_mdph": "DQN on MDP-H"}
+SHORT = {"g6": "6 × 6", "g14": "14 × 14", "g5d": "5 × 5 + distractors"}
 ENV_LABELS = {"g6": "6 × 6, 4 actions", "g14": "14 × 14, 8 actions", "g5d": "5 × 5, 4 actions, 3 distractors",
               "arena3": "arena, 3 actions", "arena8": "arena, 8 actions"}
 MOVE_NAMES = {(0, -1): "up", (0, 1): "down", (-1, 0): "left", (1, 0): "right", (-1, -1): "up-left",
@@ -45,6 +46,7 @@ def fig6_8(path: Path, prof: Any) -> plt.Figure:
 
 def _latent_panel(ax: Any, pc: np.ndarray, reward: np.ndarray, title: str) -> Any:
     sc = ax.scatter(pc[:, 0], pc[:, 1], c=reward, s=6, cmap="viridis")
+    ax.ticklabel_format(style="sci", scilimits=(-2, 3))
     ax.set(xlabel="PC1 (a.u.)", ylabel="PC2 (a.u.)", title=title)
     return sc
 
@@ -105,12 +107,13 @@ def _action_row(axes: Any, rec: Any, env_name: str, seed: int, colour_by_decoded
             sel = lab == a
             ax.scatter(pc[sel, 0], pc[sel, 1], s=5, color=PALETTE[a % len(PALETTE)], label=f"{a}: {MOVE_NAMES[mv]}")
         sil = met["silhouette_actions" if name == "latent_action" else "silhouette_transitions"]
+        ax.ticklabel_format(style="sci", scilimits=(-2, 3))
         ax.set(xlabel="PC1 (a.u.)", ylabel="PC2 (a.u.)",
-               title=f"{ENV_LABELS[env_name]}: {what}\nsilhouette {sil:.2f}" +
+               title=f"{SHORT[env_name]}: {what}\nsilhouette {sil:.2f}" +
                      (f", decoder accuracy {met['decoder_accuracy']:.2f}" if name == "latent_action" else
                       f", Procrustes disparity {met['procrustes_disparity']:.3f}"))
     axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                   title="decoded action" if colour_by_decoded else "action")
+                   title="action (both panels)" if not colour_by_decoded else "left: decoded action\nright: action")
 
 
 def fig6_11(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figure:
@@ -141,29 +144,33 @@ def figB_1(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figu
 
 def fig6_13(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figure:
     """Fig. 6.13: the first three principal components of the five methods' held-out latent states in the 3-action
-    arena, coloured by the Eq. 6.14 reward; the thesis's PC ranges beside ours in each title."""
+    arena, coloured by the robot's distance to the target (Eq. 6.14's reward is −0.05 × it away from the target and
+    walls); the thesis's PC ranges beside ours in each title."""
     use_house_style()
     seed = prof.seeds[0] if seed is None else seed
     methods = ch06.ENV_METHODS["arena3"]
-    fig = plt.figure(figsize=(3.6 * len(methods), 4.4), layout="constrained")
-    sc = None
-    axes = []
+    fig = plt.figure(figsize=(13.5, 9.0))
+    sc, axes = None, []
     for k, m in enumerate(methods):
-        ax = fig.add_subplot(1, len(methods), k + 1, projection="3d")
+        ax = fig.add_subplot(2, 3, k + 1, projection="3d")
         axes.append(ax)
         key = UnitKey(condition(m, "arena3"), seed)
-        pc, r = rec.curve(key, "pc"), rec.curve(key, "reward")
-        sc = ax.scatter(pc[:, 0], pc[:, 1], pc[:, 2], c=np.clip(r, -1, 1), s=3, cmap="viridis", vmin=-1, vmax=1)
-        ours = rec.metrics(key)["pc_ranges"]
-        thesis = ch06.THESIS_PC_RANGES[m]
-        ax.set(xlabel="PC1", ylabel="PC2", zlabel="PC3")
+        pc, dist = rec.curve(key, "pc"), rec.curve(key, "true_states")[:, 3]
+        sc = ax.scatter(pc[:, 0], pc[:, 1], pc[:, 2], c=dist, s=4, cmap="viridis_r")
+        ours, thesis = rec.metrics(key)["pc_ranges"], ch06.THESIS_PC_RANGES[m]
+        ax.set_xlabel("PC1", labelpad=2)
+        ax.set_ylabel("PC2", labelpad=2)
+        ax.set_zlabel("PC3", labelpad=2)
         ranges = "\n".join(f"PC{i + 1}: {lo:.2g} … {hi:.2g} (thesis {t[0]:g} … {t[1]:g})"
                             for i, ((lo, hi), t) in enumerate(zip(ours, thesis)))
         ax.set_title(f"({chr(97 + k)}) {LABELS[m]}\n{ranges}", fontsize=8)
         ax.tick_params(labelsize=6)
-    fig.colorbar(sc, ax=axes, label="reward (Eq. 6.14; the −10 of a crash drawn at −1)", shrink=0.6)
-    fig.suptitle(f"Fig. 6.13: arena, 3 actions, first three PCs of the held-out latent states, seed {seed} (each PC's "
+    cax = fig.add_axes((0.72, 0.12, 0.015, 0.3))
+    fig.colorbar(sc, cax=cax, label="distance to the target (m)")
+    fig.text(0.70, 0.46, "Eq. 6.14's reward away from the\ntarget and the walls: −0.05 × distance", fontsize=8)
+    fig.suptitle(f"Fig. 6.13: arena, 3 actions, first three PCs of the held-out latent states, seed {seed}\n(each PC's "
                  "range, ours beside the thesis's axis range, a.u.)", fontsize=10)
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.85, wspace=0.15, hspace=0.3)
     savefig(fig, path)
     return fig
 
@@ -209,12 +216,12 @@ def learning_curves(path: Path, rl: Any, prof: Any, envs: list[str], fig_name: s
             grid = ch06.is_grid(e)
             ax.set(xlabel="env steps (thousands)",
                    ylabel="training-episode length (steps)" if grid else "share of episodes reaching the target",
-                   title=f"{ENV_LABELS[e]}\n{what}")
+                   title=f"{ENV_LABELS[e]}, {prof.steps_for(e) // ch06.CURVE_BINS}-step bins\n{what}")
             if not grid:
                 ax.set_ylim(-0.02, 1.02)
-            ax.legend(fontsize=7, loc="upper right" if grid else "upper left")
-    fig.suptitle(f"{fig_name}: per {prof.steps_for(envs[0]) // ch06.CURVE_BINS}-step bin of training "
-                 f"(AUC: the curve's mean; {'lower' if ch06.is_grid(envs[0]) else 'higher'} is better)", fontsize=10)
+            ax.legend(fontsize=7, loc="best")
+    fig.suptitle(f"{fig_name}: {ch06.CURVE_BINS} bins of training by episode end (AUC: the curve's mean; "
+                 f"{'lower' if ch06.is_grid(envs[0]) else 'higher'} is better)", fontsize=10)
     savefig(fig, path)
     return fig
 

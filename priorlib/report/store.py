@@ -248,32 +248,33 @@ class ExperimentRecord:
         """True when unit ``key`` has already finished."""
         return _key(key) in self.units
 
-    def forget(self, key: UnitKey | str) -> None:
-        """Drop a finished unit (its metrics and curves), so that a run computes it again (the files are rewritten
-        when the next unit is added)."""
+    def attach(self, key: UnitKey | str, curves: Mapping[str, np.ndarray]) -> None:
+        """Add ``curves`` to a finished unit, its metrics untouched (for example a model's parameters computed again
+        where the published results lack them); writes the files at once."""
         k = _key(key)
-        self.units.pop(k, None)
-        self.unit_wall_s.pop(k, None)
-        self.unit_commit.pop(k, None)
-        for d in (self._curves, self._hidden):
-            for full in [f for f in d if f.split("::", 1)[0] == k]:
-                del d[full]
+        if k not in self.units:
+            raise KeyError(f"unit {k!r} has not run in {self.path}")
+        self._write_curves(k, curves)
 
-    def add(self, key: UnitKey | str, metrics: Mapping[str, Any], curves: Mapping[str, np.ndarray] | None = None,
-            wall_time_s: float = 0.0) -> None:
-        """Record a finished unit and write the files at once (curves first, then the JSON)."""
-        key = _key(key)
-        hidden = {c: a for c, a in (curves or {}).items() if self.unpublished and c.startswith(self.unpublished)}
-        for cname, arr in (curves or {}).items():
+    def _write_curves(self, key: str, curves: Mapping[str, np.ndarray]) -> None:
+        hidden = {c for c in curves if self.unpublished and c.startswith(self.unpublished)}
+        for cname, arr in curves.items():
             (self._hidden if cname in hidden else self._curves)[f"{key}::{cname}"] = np.asarray(arr)
         if hidden:
             buf = io.BytesIO()
             np.savez(buf, **self._hidden)
             atomic_write_bytes(self.unpublished_path, buf.getvalue())
-        if len(hidden) < len(curves or {}):
+        if len(hidden) < len(curves):
             buf = io.BytesIO()
             np.savez_compressed(buf, **self._curves)
             atomic_write_bytes(self.npz_path, buf.getvalue())
+
+    def add(self, key: UnitKey | str, metrics: Mapping[str, Any], curves: Mapping[str, np.ndarray] | None = None,
+            wall_time_s: float = 0.0) -> None:
+        """Record a finished unit and write the files at once (curves first, then the JSON)."""
+        key = _key(key)
+        if curves:
+            self._write_curves(key, curves)
         self.units[key] = _jsonable(dict(metrics))
         self.unit_wall_s[key] = round(float(wall_time_s), 4)
         self.unit_commit[key] = str(self._provenance["git"]["commit"])

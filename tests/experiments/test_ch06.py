@@ -157,9 +157,12 @@ def test_binned_curves_auc_and_best_k():
     lengths = np.array([100.0, 80.0, 10.0, 5.0])
     end = np.array([100, 180, 190, 400])
     got = ch06.binned_curve(lengths, end, 400, bins=4)
-    np.testing.assert_allclose(got[[0, 1, 3]], [100.0, 45.0, 5.0])
-    assert np.isnan(got[2])                                       # no episode ended in steps 201-300
-    np.testing.assert_allclose(ch06.auc(got[None]), [50.0])
+    np.testing.assert_allclose(got, [100.0, 45.0, 5.0, 5.0])     # steps 201-300 lie inside the episode ending at 400
+    np.testing.assert_allclose(ch06.auc(got[None]), [38.75])
+    np.testing.assert_allclose(ch06.binned_curve([7.0], [30], 400, bins=4), [7.0] * 4)   # after the last end: its value
+    assert np.isnan(ch06.binned_curve([], [], 400, bins=4)).all()
+    spanning = ch06.binned_curve([50.0, 300.0, 10.0], [50, 350, 360], 400, bins=4)
+    np.testing.assert_allclose(spanning, [50.0, 300.0, 300.0, 155.0])   # the 300-step episode spans bins 1 and 2
     assert list(ch06.best_k(np.array([3.0, 1.0, 2.0, 5.0]), 2, lower_is_better=True)) == [1, 2]
     assert list(ch06.best_k(np.array([3.0, 1.0, 2.0, 5.0]), 2, lower_is_better=False)) == [3, 0]
     with pytest.raises(ValueError, match="differ in length"):
@@ -176,8 +179,8 @@ def test_smoke_policies_train_on_the_stored_representations(tmp_path):
     units = ch06.rl_units(prof, srl)
     assert sorted((u.algo, u.seed) for u in units) == [("dqn_mdph", 0), ("dqn_mdph", 1), ("td3_latent", 0),
                                                        ("td3_latent", 1)]
-    assert all(u.params and all(k.startswith(("param.", "state.")) for k in u.params) for u in units)
-    assert all(u.params["state.shift"].shape == (10,) and (u.params["state.scale"] > 0).all() for u in units)
+    assert all(u.params and all(k.startswith("param.") for k in u.params) for u in units)
+    assert all(u.params[ch06.NORM_SHIFT].shape == (10,) and (u.params[ch06.NORM_SCALE] > 0).all() for u in units)
     met, curves = ch06.rl_run(units[0])
     assert met["env_steps"] == prof.steps_for("g6") and 0 <= met["test_success"] <= 1
     assert len(curves["episode_length"]) == met["episodes"] == len(curves["episode_end_step"])
@@ -296,11 +299,20 @@ def test_only_the_agents_representations_keep_their_parameters_and_missing_ones_
     g6 = replace(prof, envs=("g6",))
     srl = ch06.run_srl(store, g6)
     units = ch06.rl_units(g6, srl)
-    assert all(any(k.startswith("param.") for k in u.params) for u in units)
+    assert all(ch06.NORM_SHIFT in u.params for u in units)
+    published = {k: dict(v) for k, v in srl.units.items()}
     srl.unpublished_path.unlink()                                      # a fresh checkout of the published results
     fresh = store.experiment("representations", srl.parameters, seeds=[0], unpublished=ch06.UNPUBLISHED)
-    assert fresh.done(ch06._e1_key("ours", "g6", 0))
+    assert fresh.done(ch06._e1_key("ours", "g6", 0)) and not ch06.has_model(fresh, ch06._e1_key("ours", "g6", 0))
     with pytest.raises(KeyError, match="not stored"):
         ch06.rl_units(g6, fresh)
     again = ch06.run_srl(store, g6)                                    # E2 unfinished: its two models are retrained
-    assert all(any(k.startswith("param.") for k in u.params) for u in ch06.rl_units(g6, again))
+    assert all(ch06.NORM_SHIFT in u.params for u in ch06.rl_units(g6, again))
+    assert again.units == published                                   # the published metrics stay as they were
+    done = store.experiment("policies", ch06.rl_parameters(g6), seeds=[0])
+    for u in ch06.rl_unit_specs(g6):
+        done.add(u.key, {"test_success": 1.0})
+    srl.unpublished_path.unlink()
+    assert ch06.pending_policy_representations(store, g6) == []      # every agent finished: nothing to retrain
+    ch06.run_srl(store, g6)
+    assert not srl.unpublished_path.exists()

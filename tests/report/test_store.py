@@ -197,7 +197,7 @@ def test_curve_names_lists_one_units_curves(tmp_path):
         rec.curve_names("b/seed0")
 
 
-def test_unpublished_curves_live_in_their_own_file_and_forget_drops_a_unit(tmp_path):
+def test_unpublished_curves_live_in_their_own_file_and_attach_adds_to_a_finished_unit(tmp_path):
     store = ResultStore("chX", "smoke", root=tmp_path)
     rec = store.experiment("e", {"a": 1}, seeds=[0], unpublished=("param.",))
     rec.add(UnitKey("m", 0), {"v": 1}, {"pc": np.arange(3), "param.w": np.ones((2, 2))})
@@ -212,6 +212,10 @@ def test_unpublished_curves_live_in_their_own_file_and_forget_drops_a_unit(tmp_p
     bare = store.experiment("e", {"a": 1}, seeds=[0], unpublished=("param.",))
     with pytest.raises(KeyError, match="e.unpublished.npz"):
         bare.curve(UnitKey("m", 0), "param.w")
-    bare.forget(UnitKey("m", 0))
-    assert not bare.done(UnitKey("m", 0)) and bare.done(UnitKey("m", 1))
-    assert bare.curve_names(UnitKey("m", 1)) == ["pc"]
+    bare.attach(UnitKey("m", 0), {"param.w": np.zeros((2, 2))})           # computed again: metrics untouched
+    assert bare.metrics(UnitKey("m", 0)) == {"v": 1} and bare.unpublished_path.exists()
+    reread = store.experiment("e", {"a": 1}, seeds=[0], unpublished=("param.",))
+    np.testing.assert_array_equal(reread.curve(UnitKey("m", 0), "param.w"), np.zeros((2, 2)))
+    np.testing.assert_array_equal(reread.curve(UnitKey("m", 0), "pc"), np.arange(3))
+    with pytest.raises(KeyError, match="has not run"):
+        bare.attach(UnitKey("m", 7), {"param.w": np.zeros(1)})
