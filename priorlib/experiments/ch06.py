@@ -597,7 +597,7 @@ def run_random(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
 def rl_parameters(prof: Ch06Profile) -> dict[str, Any]:
     """E2's recorded parameters."""
     return {"agents": {a: agent_config(a).record() for a in RL_ALGOS}, "representation": RL_METHOD,
-            "steps": dict(prof.rl_steps), "eval_starts": prof.eval_starts,
+            "steps": {e: prof.steps_for(e) for e in prof.rl_envs}, "eval_starts": prof.eval_starts,
             "eval_seed": EVAL_SEED, "representation_seeds": {s: representation_seed(prof, s) for s in prof.rl_seeds}}
 
 
