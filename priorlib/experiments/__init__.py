@@ -71,7 +71,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                          "full": Cost(8040, 15, measured=False)}),
     "ch06": ChapterSpec("ch06", "MDP-homomorphism state and action representations: latent TD3 vs DQN",
                         "notebooks/ch06_homomorphism.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(41 / 60, 1.8), "default": Cost(26, 3, measured=False),
+                        {"smoke": Cost(41 / 60, 1.8), "default": Cost(23, 3.6),
                          "full": Cost(1500, 20, measured=False)}),
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
                         "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 3600, "full": 172800},

@@ -217,7 +217,9 @@ def learning_curves(path: Path, rl: Any, prof: Any, envs: list[str], fig_name: s
             ax.set(xlabel="env steps (thousands)",
                    ylabel="training-episode length (steps)" if grid else "share of episodes reaching the target",
                    title=f"{ENV_LABELS[e]}, {prof.steps_for(e) // ch06.CURVE_BINS}-step bins\n{what}")
-            if not grid:
+            if grid:
+                ax.set_ylim(bottom=0)              # an episode takes at least one step (the t band may reach below)
+            else:
                 ax.set_ylim(-0.02, 1.02)
             ax.legend(fontsize=7, loc="best")
     fig.suptitle(f"{fig_name}: {ch06.CURVE_BINS} bins of training by episode end (AUC: the curve's mean; "
