@@ -133,10 +133,9 @@ def _linear(start: float) -> Any:
     return lambda progress_remaining: progress_remaining * start
 
 
-def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
-    kw: dict[str, Any] = {"net_arch": list(cfg.net_arch), "activation_fn": ACTIVATION_MODULES[cfg.activation]}
-    if cfg.optimizer_foreach:
-        kw["optimizer_kwargs"] = {"foreach": True}
+def _extractor_kwargs(cfg: AgentConfig) -> dict[str, Any]:
+    """The policy keywords of ``cfg.features_extractor`` (none when it is None: SB3's own extractor)."""
+    kw: dict[str, Any] = {}
     if cfg.features_extractor is not None:
         from priorlib.agents.extractors import EXTRACTORS
         kw["features_extractor_class"] = EXTRACTORS[cfg.features_extractor]
@@ -144,6 +143,14 @@ def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
             kw["features_extractor_kwargs"] = dict(cfg.features_kwargs)
         if cfg.features_extractor == "state_net":
             kw["normalize_images"] = False        # the State-Net scales its camera input itself
+    return kw
+
+
+def _policy_kwargs(cfg: AgentConfig) -> dict[str, Any]:
+    kw: dict[str, Any] = {"net_arch": list(cfg.net_arch), "activation_fn": ACTIVATION_MODULES[cfg.activation]}
+    if cfg.optimizer_foreach:
+        kw["optimizer_kwargs"] = {"foreach": True}
+    kw.update(_extractor_kwargs(cfg))
     return kw
 
 
@@ -230,6 +237,7 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
                                "activation_fn": act, "critic_action_layer": cfg.critic_action_layer}
         if cfg.optimizer_foreach:
             kw["policy_kwargs"]["optimizer_kwargs"] = {"foreach": True}
+        kw["policy_kwargs"].update(_extractor_kwargs(cfg))     # actor and critic each build one (SB3's default)
         cls = ThesisDDPG if cfg.algo == "ddpg" else ThesisTD3
         model = cls(ThesisTD3Policy, env, **kw, **extra)
         model.critic_learning_rate = cfg.critic_learning_rate

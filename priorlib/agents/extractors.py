@@ -1,6 +1,6 @@
-"""SB3 feature extractors for the thesis's networks: the shared first layer of Figs 7.5–7.7, and the State-Net of
+"""SB3 feature extractors for the thesis's networks: the shared first layer of Figs 7.5–7.7, the State-Net of
 Fig. 4.2 trained end to end by the RL loss (chapter 4's end-to-end baseline; SB3's NatureCNN does not fit
-24×32 images)."""
+24×32 images), and the LiDAR convolutions of Fig. 8.2 (chapter 8's DDPG)."""
 
 from __future__ import annotations
 
@@ -70,7 +70,79 @@ class StateNetExtractor(BaseFeaturesExtractor):
         return self.encoder(obs)
 
 
+def conv_lengths(beams: int, kernels: tuple[int, ...], stride: int) -> tuple[int, ...]:
+    """The sequence lengths through unpadded 1-D convolutions: ``beams`` first, then one per kernel."""
+    lengths = [int(beams)]
+    for k in kernels:
+        lengths.append((lengths[-1] - k) // stride + 1 if lengths[-1] >= k else 0)
+    return tuple(lengths)
+
+
+def min_beams(kernels: tuple[int, ...], stride: int) -> int:
+    """The fewest beams that leave at least one output of every unpadded convolution."""
+    n = 1
+    for k in reversed(kernels):
+        n = (n - 1) * stride + k
+    return n
+
+
+class LidarConvExtractor(BaseFeaturesExtractor):
+    """Fig. 8.2: three 1-D convolutions over the LiDAR beams (8 filters each, stride 2, kernels 5, 3, 3, ReLU,
+    no padding: 100 → 48 → 23 → 11 positions, so 88 features), concatenated with the previous action and the
+    target in the robot frame: [conv, a_{t-1}, g], 92 features for 100 beams (Eq. 8.15's s_t).
+
+    The thesis fixes the layers above; we decided (it says nothing) to divide the LiDAR by its maximum range
+    (``max_range``; None: the upper bound of the ``lidar`` space, the env's ``lidar_max_range``, 3 m in chapter 8)
+    and to pass the other keys unscaled. The beam count and the kernels are free (the output length is
+    computed); ValueError names a missing key or too few beams. Actor and critic each get their own copy
+    (``share_features_extractor=False``, SB3's default for DDPG / TD3)."""
+
+    def __init__(self, observation_space: gym.spaces.Dict, filters: int = 8, kernels: tuple[int, ...] = (5, 3, 3),
+                 stride: int = 2, max_range: float | None = None, lidar_key: str = "lidar",
+                 extra_keys: tuple[str, ...] = ("prev_action", "target_rel")):
+        if not isinstance(observation_space, gym.spaces.Dict):
+            raise ValueError(f"LidarConvExtractor needs Dict observations, got {type(observation_space).__name__}")
+        kernels, extra_keys = tuple(int(k) for k in kernels), tuple(extra_keys)
+        missing = [k for k in (lidar_key, *extra_keys) if k not in observation_space.spaces]
+        if missing:
+            raise ValueError(f"LidarConvExtractor needs observation keys {[lidar_key, *extra_keys]}; missing "
+                             f"{missing}; the observation has {list(observation_space.spaces)}")
+        if not kernels or min(kernels) < 1 or stride < 1 or filters < 1:
+            raise ValueError(f"LidarConvExtractor needs positive kernels, stride and filters, got kernels={kernels}, "
+                             f"stride={stride}, filters={filters}")
+        lidar_space = observation_space[lidar_key]
+        if len(lidar_space.shape) != 1:
+            raise ValueError(f"LidarConvExtractor needs a 1-D {lidar_key!r} (one range per beam), got shape "
+                             f"{lidar_space.shape}")
+        beams = int(lidar_space.shape[0])
+        lengths = conv_lengths(beams, kernels, stride)
+        if min(lengths) < 1:
+            raise ValueError(f"{lidar_key!r} has {beams} beams, too few for kernels {kernels} with stride {stride}: "
+                             f"lengths {lengths}; needs at least {min_beams(kernels, stride)} beams")
+        if max_range is None:
+            max_range = float(np.max(lidar_space.high))
+        if not (np.isfinite(max_range) and max_range > 0):
+            raise ValueError(f"LidarConvExtractor needs a finite max_range > 0 to scale {lidar_key!r}, got "
+                             f"{max_range} (pass max_range when the space is unbounded)")
+        extra_dims = [int(np.prod(observation_space[k].shape)) for k in extra_keys]
+        super().__init__(observation_space, filters * lengths[-1] + sum(extra_dims))
+        self.lidar_key, self.extra_keys, self.max_range = lidar_key, extra_keys, float(max_range)
+        self.conv_lengths = lengths              # beams, then the positions after each convolution
+        layers: list[nn.Module] = []
+        channels = 1
+        for k in kernels:
+            layers += [nn.Conv1d(channels, filters, k, stride=stride), nn.ReLU()]
+            channels = filters
+        self.cnn = nn.Sequential(*layers, nn.Flatten())
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        lidar = obs[self.lidar_key] / self.max_range
+        parts = [self.cnn(lidar.unsqueeze(1))] + [obs[k].flatten(1) for k in self.extra_keys]
+        return torch.cat(parts, dim=1)
+
+
 #: Feature extractors by the name an :class:`~priorlib.agents.deep.AgentConfig` gives.
 EXTRACTORS: dict[str, type[BaseFeaturesExtractor]] = {"shared_tanh": SharedTanhLayer,
                                                        "depth_and_kinematics": DepthAndKinematics,
-                                                       "state_net": StateNetExtractor}
+                                                       "state_net": StateNetExtractor,
+                                                       "lidar_conv": LidarConvExtractor}

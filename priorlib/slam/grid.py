@@ -12,6 +12,11 @@ holds ``cells · ln 2`` and a grid whose every cell is 0 or 1 holds 0. The thesi
 (:func:`entropy_eq_8_13`) keeps only *one* of the two terms per cell — ``p ln p`` for unknown and
 free cells, ``(1−p) ln(1−p)`` for occupied ones — without the leading minus, so it is ≤ 0, an
 unknown cell counts ``−½ ln 2`` and a known free or occupied cell with p ∈ {0, 1} counts 0.
+:func:`entropy_eq_8_13_interior` is that sum over the map's interior cells (ground truth not
+``OUTSIDE``) divided by their number: −½ ln 2 for an unknown interior, 0 for a certain one (the
+cells outside the walls are never observed and would add a constant −½ ln 2 each). A known cell
+at p = 1/e counts −1/e < −½ ln 2, so strictly the normalised term lies in [−1/e, 0]; in practice
+in [−½ ln 2, 0]. Grids keep both sums running (:attr:`OccupancyGrid.stats` columns 1 and 3).
 """
 
 from __future__ import annotations
@@ -59,15 +64,16 @@ def _cell_terms(h, v, thr):
 
 
 @numba.njit(cache=True)
-def integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, thr, k, ox, oy, res, px, py,
-                   pth, angles, ranges, max_range, usable_range):
+def integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, interior_mask, thr, k, ox, oy,
+                   res, px, py, pth, angles, ranges, max_range, usable_range):
     """Register one scan taken at (px, py, pth) into map k: every cell on a beam's Bresenham line before its
     endpoint gains a visit; the endpoint cell gains a visit and a hit (and the endpoint in its accumulator)
     unless the beam reached ``max_range`` (no return) — such beams, and beams longer than ``usable_range``,
     only mark free cells up to ``usable_range``. Cells off the grid are skipped. ``stats[k]`` (entropy,
-    Eq. 8.13 sum, known cells of ``free_mask``), the scan matcher's cell ``state`` (bit 0: an obstacle,
-    hits > fullness · visits; bit 1: not free, visited and hits >= fullness · visits) and the mean
-    endpoint ``mean`` of each hit cell are kept up to date cell by cell."""
+    Eq. 8.13 sum, known cells of ``free_mask``, Eq. 8.13 sum over ``interior_mask``), the scan matcher's
+    cell ``state`` (bit 0: an obstacle, hits > fullness · visits; bit 1: not free, visited and
+    hits >= fullness · visits) and the mean endpoint ``mean`` of each hit cell are kept up to date cell
+    by cell."""
     ny = hits.shape[1]
     nx = hits.shape[2]
     x0 = int(np.floor((px - ox) / res))
@@ -116,6 +122,8 @@ def integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_
                 stats[k, 1] += t1 - t0
                 if free_mask[cy, cx]:
                     stats[k, 2] += n1 - n0
+                if interior_mask[cy, cx]:
+                    stats[k, 3] += t1 - t0
             if last:
                 break
             e2 = 2 * err
@@ -128,12 +136,12 @@ def integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_
 
 
 @numba.njit(cache=True)
-def integrate_particles(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, thr, ox, oy, res, poses,
-                        angles, ranges, max_range, usable_range):
+def integrate_particles(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, interior_mask, thr, ox, oy,
+                        res, poses, angles, ranges, max_range, usable_range):
     """:func:`integrate_scan` of one scan into every map k at poses[k]."""
     for k in range(poses.shape[0]):
-        integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, thr, k, ox, oy, res,
-                       poses[k, 0], poses[k, 1], poses[k, 2], angles, ranges, max_range, usable_range)
+        integrate_scan(hits, visits, accx, accy, state, mean, fullness, stats, free_mask, interior_mask, thr, k, ox,
+                       oy, res, poses[k, 0], poses[k, 1], poses[k, 2], angles, ranges, max_range, usable_range)
 
 
 @dataclass
@@ -163,10 +171,13 @@ class OccupancyGrid:
         self.accy = np.zeros((p, ny, nx), dtype=np.float64)
         self.state = np.zeros((p, ny, nx), dtype=np.int8)          # scan-matcher flags (see integrate_scan)
         self.mean = np.zeros((p, ny, nx, 2), dtype=np.float64)     # mean endpoint of each hit cell
-        self.free_mask = np.zeros((ny, nx), dtype=np.bool_)   # cells counted by :attr:`known_free`
-        self.stats = np.zeros((p, 3))                          # entropy, Eq. 8.13 sum, known cells of free_mask
+        self.free_mask = np.zeros((ny, nx), dtype=np.bool_)     # cells counted by stats[:, 2] (see set_truth)
+        self.interior_mask = np.ones((ny, nx), dtype=np.bool_)  # cells summed in stats[:, 3] (see set_truth)
+        # entropy, Eq. 8.13 sum, known cells of free_mask, Eq. 8.13 sum over interior_mask
+        self.stats = np.zeros((p, 4))
         self.stats[:, 0] = self.cells * LN2
         self.stats[:, 1] = -0.5 * LN2 * self.cells
+        self.stats[:, 3] = -0.5 * LN2 * self.cells
 
     # ---- construction ---------------------------------------------------------------------------
     @classmethod
@@ -206,6 +217,11 @@ class OccupancyGrid:
     def cells(self) -> int:
         return self.shape[0] * self.shape[1]
 
+    @property
+    def interior_cells(self) -> int:
+        """Number of cells in :attr:`interior_mask` (every cell until :meth:`set_truth`)."""
+        return int(self.interior_mask.sum())
+
     def clear(self) -> None:
         """Forget everything (every cell unknown)."""
         for a in (self.hits, self.visits, self.accx, self.accy, self.state, self.mean):
@@ -213,6 +229,7 @@ class OccupancyGrid:
         self.stats[:, 0] = self.cells * LN2
         self.stats[:, 1] = -0.5 * LN2 * self.cells
         self.stats[:, 2] = 0.0
+        self.stats[:, 3] = -0.5 * LN2 * self.interior_cells
 
     def take(self, idx: np.ndarray) -> None:
         """Replace the particle maps by copies of maps ``idx`` (resampling)."""
@@ -253,16 +270,19 @@ class OccupancyGrid:
             raise ValueError(f"particle must be in [0, {self.particles}), got {particle}")
         usable = max_range if usable_range is None else float(usable_range)
         integrate_scan(self.hits, self.visits, self.accx, self.accy, self.state, self.mean, self.match_fullness,
-                       self.stats, self.free_mask,
+                       self.stats, self.free_mask, self.interior_mask,
                        self.occupancy_threshold, int(particle), self.origin[0], self.origin[1],
                        self.resolution, pose[0], pose[1], pose[2], a, r, float(max_range), usable)
 
     def set_truth(self, truth: np.ndarray) -> None:
-        """Count known cells among the ground truth's FREE cells from now on (for a running completeness)."""
+        """From now on count known cells among the ground truth's FREE cells and sum Eq. 8.13 over its cells that
+        are not OUTSIDE (a running completeness and interior Eq. 8.13 term)."""
         if truth.shape != self.shape:
             raise ValueError(f"ground truth shape {truth.shape} differs from the grid's {self.shape}")
         self.free_mask = np.ascontiguousarray(truth == FREE)
+        self.interior_mask = np.ascontiguousarray(truth != OUTSIDE)
         self.stats[:, 2] = [(self.known(k) & self.free_mask).sum() for k in range(self.particles)]
+        self.stats[:, 3] = [entropy_eq_8_13(self, k, self.interior_mask) for k in range(self.particles)]
 
     def integrate_all(self, poses: np.ndarray, ranges: np.ndarray, angles: np.ndarray, max_range: float,
                       usable_range: float | None = None) -> None:
@@ -273,7 +293,7 @@ class OccupancyGrid:
             raise ValueError(f"poses must have shape ({self.particles}, 3), got {poses.shape}")
         usable = max_range if usable_range is None else float(usable_range)
         integrate_particles(self.hits, self.visits, self.accx, self.accy, self.state, self.mean,
-                            self.match_fullness, self.stats, self.free_mask,
+                            self.match_fullness, self.stats, self.free_mask, self.interior_mask,
                             self.occupancy_threshold, self.origin[0], self.origin[1], self.resolution, poses, a, r,
                             float(max_range), usable)
 
@@ -320,6 +340,19 @@ def entropy_eq_8_13(grid: OccupancyGrid, particle: int = 0, mask: np.ndarray | N
         t = np.where(occ, (1 - p) * np.log(1 - p), p * np.log(p))
     t = np.nan_to_num(t, nan=0.0)
     return float(t[mask].sum() if mask is not None else t.sum())
+
+
+def entropy_eq_8_13_interior(grid: OccupancyGrid, truth: np.ndarray, particle: int = 0) -> float:
+    """Eq. 8.13 summed over the cells whose ground truth is not OUTSIDE, divided by their number (−½ ln 2 if all
+    are unknown, 0 if all are certain; see module docs); ValueError for a mismatched or all-OUTSIDE truth."""
+    truth = np.asarray(truth)
+    if truth.shape != grid.shape:
+        raise ValueError(f"ground truth shape {truth.shape} differs from the grid's {grid.shape}")
+    interior = truth != OUTSIDE
+    n = int(interior.sum())
+    if n == 0:
+        raise ValueError("ground truth has no interior cells (every cell is OUTSIDE)")
+    return entropy_eq_8_13(grid, particle, interior) / n
 
 
 def ground_truth(spec: MapSpec, grid: OccupancyGrid) -> np.ndarray:

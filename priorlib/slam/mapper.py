@@ -1,9 +1,17 @@
 """One mapping front end for three modes: RBPF SLAM, mapping with known poses, and mapping at dead-reckoning poses.
 
-``rbpf`` is the thesis's gmapping; ``known_pose`` maps at the true pose every step (the fast mode
-for reward shaping when pose error is not the question); ``odometry`` maps at the noisy
+``rbpf`` is the thesis's gmapping; ``known_pose`` maps at the true pose every step, or at the
+RBPF's update cadence (the fast mode for reward shaping when pose error is not the question); ``odometry`` maps at the noisy
 odometry pose (the baseline that shows what SLAM buys). All three expose the same pose estimate,
-grid, entropy, Eq. 8.13 sum and completeness ζ against the map's ground truth.
+grid, entropy, Eq. 8.13 sum (whole grid, and normalised over the map's interior) and completeness ζ
+against the map's ground truth.
+
+Update cadence. The RBPF changes its maps only at filter updates, once the odometry has travelled
+``rbpf.linear_update`` metres or turned ``rbpf.angular_update`` radians (path length and summed
+|Δθ| since the last update). With ``rbpf_cadence=True`` the ``known_pose`` and ``odometry`` modes
+integrate a scan on the same trigger, computed from the same odometry poses (so on one drive
+log both modes change their maps on the same steps); the first scan (:meth:`Mapper.reset`) is
+always integrated, and the pose estimate still follows every step.
 """
 
 from __future__ import annotations
@@ -17,7 +25,7 @@ import numpy as np
 from priorlib.config import check_keywords
 from priorlib.envs.maps import MapSpec
 from priorlib.slam.grid import OccupancyGrid, cell_accuracy, check_scan, ground_truth
-from priorlib.slam.rbpf import RBPF, RBPFConfig
+from priorlib.slam.rbpf import RBPF, RBPFConfig, relative_motion
 
 MODES = ("rbpf", "known_pose", "odometry")
 
@@ -32,6 +40,7 @@ class SlamConfig:
     margin: float = 0.5                 # m of grid around the map
     usable_range: float | None = None   # gmapping maxUrange; None: the LiDAR's max range
     rbpf: RBPFConfig = field(default_factory=RBPFConfig)
+    rbpf_cadence: bool = False          # known_pose / odometry: integrate only at the RBPF's update trigger
 
     def __post_init__(self):
         if self.mode not in MODES:
@@ -68,9 +77,12 @@ class Mapper:
         self.truth = ground_truth(spec, self.grid)
         self.grid.set_truth(self.truth)
         self.n_free = int(self.grid.free_mask.sum())
+        self.n_interior = self.grid.interior_cells
         self.rbpf = RBPF(cfg.rbpf, self.grid, self.angles, self.max_range, self.usable_range, seed) \
             if cfg.mode == "rbpf" else None
         self._pose = np.zeros(3)
+        self._odom = np.zeros(3)        # odometry pose of the last step (rbpf_cadence)
+        self._lin = self._ang = 0.0     # odometry travelled / turned since the last integration (rbpf_cadence)
         self.updated = False
 
     def reseed(self, seed: Any) -> None:
@@ -88,6 +100,8 @@ class Mapper:
             r, _ = check_scan(ranges, self.angles)
             self.grid.clear()
             self.grid.integrate(pose, r, self.angles, self.max_range, self.usable_range)
+            self._odom = np.asarray(pose if odom_pose is None else odom_pose, dtype=float).copy()
+            self._lin = self._ang = 0.0
         self._pose = pose
         self.updated = True
 
@@ -101,6 +115,18 @@ class Mapper:
             raise ValueError("known_pose mapping needs the true pose (true_pose=...)")
         r, _ = check_scan(ranges, self.angles)
         self._pose = np.asarray(pose, dtype=float).copy()
+        if self.cfg.rbpf_cadence:
+            odom = np.asarray(odom_pose, dtype=float)
+            if odom.shape != (3,) or not np.all(np.isfinite(odom)):
+                raise ValueError(f"odometry pose must be finite (x, y, theta), got {odom_pose!r}")
+            delta = relative_motion(self._odom, odom)
+            self._odom = odom.copy()
+            self._lin += float(np.hypot(delta[0], delta[1]))
+            self._ang += abs(float(delta[2]))
+            if self._lin < self.cfg.rbpf.linear_update and self._ang < self.cfg.rbpf.angular_update:
+                self.updated = False
+                return False
+            self._lin = self._ang = 0.0
         self.grid.integrate(self._pose, r, self.angles, self.max_range, self.usable_range)
         self.updated = True
         return True
@@ -125,6 +151,11 @@ class Mapper:
     def entropy_8_13(self) -> float:
         """The thesis's Eq. 8.13 sum of the reported map (≤ 0)."""
         return float(self.grid.stats[self.best, 1])
+
+    @property
+    def entropy_8_13_interior(self) -> float:
+        """r3_int: the Eq. 8.13 sum over the map's interior cells (truth not OUTSIDE) / their number (−½ ln 2 … 0)."""
+        return float(self.grid.stats[self.best, 3] / self.n_interior)
 
     @property
     def completeness(self) -> float:

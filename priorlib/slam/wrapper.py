@@ -2,14 +2,29 @@
 
 Every step feeds the env's noisy odometry pose (``info["odom_pose"]``) and LiDAR scan to a
 :class:`~priorlib.slam.mapper.Mapper`. ``info["slam"]`` then carries the pose estimate, the map's
-binary entropy, the Eq. 8.13 sum and the completeness ζ. Optional observation keys (Eq. 9.1):
-``slam_pose`` (the estimate), ``map_left`` (1 − ζ) and ``steps_left`` (fraction of the episode's
-steps left). An optional map reward is added to the env's reward on non-terminal steps:
+binary entropy, the Eq. 8.13 sum (whole grid and interior-normalised) and the completeness ζ.
+Optional observation keys (Eq. 9.1): ``slam_pose`` (the estimate), ``map_left`` (1 − ζ) and
+``steps_left`` (fraction of the episode's steps left). An optional map reward, times
+``map_weight``, is added to the env's reward on non-terminal steps (and on truncated ones unless
+``map_reward_on_truncation=False``):
 
 * ``entropy_reduction``: H_{t−1} − H_t in nats (the information-gain reward of Eq. 9.6, signed so
   that reducing the map's uncertainty pays);
 * ``completeness_gain``: ζ_t − ζ_{t−1} (the oracle reward of Eq. 9.5);
-* ``entropy_8_13``: the Eq. 8.13 sum itself (≤ 0; Eq. 8.14 weights it with −λ_H).
+* ``entropy_8_13``: the Eq. 8.13 sum itself over the whole grid (≤ 0);
+* ``entropy_8_13_interior``: r3_int, the Eq. 8.13 sum over the map's interior cells (ground truth
+  not OUTSIDE) divided by their number: −½ ln 2 while the interior is unknown, 0 once it is certain.
+
+Sign of the Eq. 8.13 terms (spec ch08 §1.2, A8.1). Both terms are ≤ 0, and ``map_weight``
+carries the sign. **Primary reading:** ``map_weight = +λ_H``. The reward gains λ_H · r3 ≤ 0, a
+penalty on the entropy still left, which rises to 0 as the map is uncovered; this matches the
+thesis's text ("positively rewarded if it reduces the uncertainties", L10186–10190). **Literal
+ablation:** ``map_weight = −λ_H``, Eq. 8.14 as printed (−λ_H · r3 ≥ 0). That pays a bonus that
+*grows* with the map's uncertainty, which contradicts the text.
+
+Eq. 8.14 pays exactly r_crashed at a timeout, so chapter 8 sets ``map_reward_on_truncation=False``
+and no map term is added on the truncated step. The default (True) keeps the older behaviour: the
+term is added on every step that is not terminated.
 
 With ``complete_at`` = C, an episode ends once ζ ≥ C, paying ``r_complete`` (Eqs 9.2, 9.4–9.6).
 """
@@ -24,19 +39,26 @@ from gymnasium import spaces
 
 from priorlib.slam.mapper import Mapper, SlamConfig
 
-MAP_REWARDS = ("none", "entropy_reduction", "completeness_gain", "entropy_8_13")
+MAP_REWARDS = ("none", "entropy_reduction", "completeness_gain", "entropy_8_13", "entropy_8_13_interior")
 SLAM_OBS_KEYS = ("slam_pose", "map_left", "steps_left")
 
 
 class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
-    """SLAM (``slam``: a :class:`SlamConfig` or its keywords) inside a :class:`~priorlib.envs.NavigationEnv`."""
+    """SLAM (``slam``: a :class:`SlamConfig` or its keywords) inside a :class:`~priorlib.envs.NavigationEnv`.
+
+    ``map_weight`` multiplies the map reward and carries its sign: on ``entropy_8_13_interior`` use +λ_H
+    (primary: a penalty on the entropy left) or −λ_H (Eq. 8.14 as printed: a bonus that grows with the
+    uncertainty); see the module docs. ``map_reward_on_truncation=False`` adds no map term on truncated
+    (timeout) steps, as on terminated ones."""
 
     def __init__(self, env: gym.Env, slam: SlamConfig | dict[str, Any] | None = None,
                  obs_keys: tuple[str, ...] = (), map_reward: str = "none", map_weight: float = 1.0,
-                 complete_at: float | None = None, r_complete: float = 100.0, seed: int = 0):
+                 complete_at: float | None = None, r_complete: float = 100.0, seed: int = 0,
+                 map_reward_on_truncation: bool = True):
         gym.utils.RecordConstructorArgs.__init__(self, slam=slam, obs_keys=obs_keys, map_reward=map_reward,
                                                  map_weight=map_weight, complete_at=complete_at,
-                                                 r_complete=r_complete, seed=seed)
+                                                 r_complete=r_complete, seed=seed,
+                                                 map_reward_on_truncation=map_reward_on_truncation)
         gym.Wrapper.__init__(self, env)
         base = env.unwrapped
         if not hasattr(base, "task") or not hasattr(base.task, "lidar_cfg"):
@@ -53,6 +75,7 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
             raise ValueError(f"complete_at must be in (0, 1], got {complete_at}")
         self.obs_keys, self.map_reward, self.map_weight = tuple(obs_keys), map_reward, float(map_weight)
         self.complete_at, self.r_complete = complete_at, float(r_complete)
+        self.map_reward_on_truncation = bool(map_reward_on_truncation)
         self.seed = int(seed)
         lidar = base.task.lidar_cfg
         self.mapper = Mapper(self.slam_cfg, base.task.spec, lidar.angles, lidar.max_range, seed)
@@ -83,7 +106,20 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         """What the mapper knows now."""
         m = self.mapper
         return {"pose": m.pose, "entropy": m.entropy, "entropy_8_13": m.entropy_8_13,
-                "completeness": m.completeness, "updated": m.updated}
+                "entropy_8_13_interior": m.entropy_8_13_interior, "completeness": m.completeness,
+                "updated": m.updated}
+
+    def _map_term(self, ent: float, zeta: float) -> float:
+        """The chosen map reward of this step, before ``map_weight``."""
+        if self.map_reward == "entropy_reduction":
+            return self._prev[0] - ent
+        if self.map_reward == "completeness_gain":
+            return zeta - self._prev[1]
+        if self.map_reward == "entropy_8_13":
+            return self.mapper.entropy_8_13
+        if self.map_reward == "entropy_8_13_interior":
+            return self.mapper.entropy_8_13_interior
+        return 0.0
 
     # ---- gym API --------------------------------------------------------------------------------
     def reset(self, **kwargs):
@@ -102,12 +138,8 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.mapper.step(info["odom_pose"], base.lidar_ranges(obs), true_pose=base.pose)
         ent, zeta = self.mapper.entropy, self.mapper.completeness
         if not terminated:
-            if self.map_reward == "entropy_reduction":
-                reward += self.map_weight * (self._prev[0] - ent)
-            elif self.map_reward == "completeness_gain":
-                reward += self.map_weight * (zeta - self._prev[1])
-            elif self.map_reward == "entropy_8_13":
-                reward += self.map_weight * self.mapper.entropy_8_13
+            if self.map_reward != "none" and (self.map_reward_on_truncation or not truncated):
+                reward += self.map_weight * self._map_term(ent, zeta)
             if self.complete_at is not None and zeta >= self.complete_at:
                 terminated, truncated = True, False
                 reward = self.r_complete
