@@ -19,7 +19,8 @@ class BatchedNavVecEnv(VecEnv):
     """``num_envs`` independent target-reaching episodes in one 2-D world, auto-reset the SB3 way.
 
     One random generator serves the batch; ``seed(s)`` (or ``reset`` after ``seed``) makes runs repeatable.
-    Finished episodes put ``terminal_observation``, ``outcome`` and ``TimeLimit.truncated`` in their info.
+    Finished episodes put ``terminal_observation``, ``outcome``, ``TimeLimit.truncated`` and the robot's last true and
+    odometry poses (``terminal_pose``, ``terminal_odom_pose``) in their info.
     """
 
     def __init__(self, num_envs: int, seed: int | None = None, **kwargs: Any):
@@ -62,7 +63,9 @@ class BatchedNavVecEnv(VecEnv):
             for i in idx:
                 infos[i] = {"terminal_observation": {k: v[i].copy() for k, v in obs.items()},
                             "outcome": outcomes[i], "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                            "episode": {"r": float(self.episode_returns[i]), "l": int(self.episode_lengths[i])}}
+                            "episode": {"r": float(self.episode_returns[i]), "l": int(self.episode_lengths[i])},
+                            "terminal_pose": self.task.world.pose[i].copy(),
+                            "terminal_odom_pose": self.task.odom_pose[i].copy()}
                 self.task.reset(np.array([i]), self.rng)
             fresh = self.task.observe(self.rng, idx)
             for k in obs:

@@ -1,0 +1,156 @@
+"""SLAM for every robot of a batched navigation VecEnv: one mapper per robot, the map reward, SB3 auto-reset.
+
+:class:`SlamVecEnv` is :class:`~priorlib.slam.wrapper.SlamWrapper` for a
+:class:`~priorlib.envs.vec.BatchedNavVecEnv`: each robot's mapper gets that robot's odometry pose, raw LiDAR
+ranges and true pose every step, ``map_weight`` × the map term (:data:`~priorlib.slam.wrapper.MAP_REWARDS`,
+computed by SlamWrapper's own code) is added to its reward on steps that are not terminated (and on truncated
+ones only with ``map_reward_on_truncation``), and ``infos[i]["slam"]`` carries its stats. When a robot's
+episode ends the step's scan still goes into the old map (the stats and the timeout's map term use it), then
+its mapper is reset with the new episode's first scan; the other robots' maps are untouched.
+
+Order: SlamVecEnv goes *inside* :class:`~priorlib.envs.vec.FlattenVecObs`, on the Dict observations, where the
+LiDAR is still in metres (FlattenVecObs scales it to [-1, 1]) and the finished episodes' terminal observations
+are still Dicts; FlattenVecObs then converts both as for any batched env::
+
+    FlattenVecObs(SlamVecEnv(BatchedNavVecEnv(8, seed=0, **kw), {"mode": "known_pose"},
+                             map_reward="entropy_8_13_interior", map_weight=1.0,
+                             map_reward_on_truncation=False), keys=kw["obs_keys"])
+
+:func:`make_slam_train_env` builds exactly that for a task of :mod:`priorlib.agents.nav_tasks`.
+
+With one robot, the same seed and the same actions it gives SlamWrapper(NavigationEnv)'s rewards and stats
+(the env draws from one generator in the same order; the tests check it). Not (yet) here: SlamWrapper's
+``obs_keys`` and ``complete_at`` (chapter 8 uses neither).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvWrapper
+
+from priorlib.slam.mapper import Mapper, SlamConfig
+from priorlib.slam.wrapper import MAP_REWARDS, SlamWrapper
+
+
+class _RobotSlam:
+    """One robot's mapper and the previous step's (entropy, ζ): the state SlamWrapper's map-term code reads."""
+
+    # SlamWrapper._map_term and SlamWrapper.slam_info read only ``map_reward``, ``mapper`` and ``_prev``
+    map_term = SlamWrapper._map_term
+    slam_info = SlamWrapper.slam_info
+
+    def __init__(self, mapper: Mapper, map_reward: str):
+        self.mapper, self.map_reward = mapper, map_reward
+        self._prev = (0.0, 0.0)
+
+    def start(self, pose: np.ndarray, ranges: np.ndarray, odom_pose: np.ndarray) -> None:
+        """A fresh map from an episode's first scan."""
+        self.mapper.reset(pose, ranges, odom_pose=odom_pose)
+        self._prev = (self.mapper.entropy, self.mapper.completeness)
+
+
+class SlamVecEnv(VecEnvWrapper):
+    """A :class:`~priorlib.slam.mapper.Mapper` (``slam``: a :class:`SlamConfig` or its keywords; default
+    known_pose) per robot of a :class:`~priorlib.envs.vec.BatchedNavVecEnv`, with SlamWrapper's map reward.
+
+    ``map_weight`` carries the sign (chapter 8: +λ_H on ``entropy_8_13_interior``); robot ``i``'s mapper is
+    seeded ``seed + i`` and, on a seeded reset, ``[env seed of i, seed]`` as SlamWrapper does."""
+
+    def __init__(self, venv: VecEnv, slam: SlamConfig | dict[str, Any] | None = None, map_reward: str = "none",
+                 map_weight: float = 1.0, seed: int = 0, map_reward_on_truncation: bool = True):
+        task = getattr(venv, "task", None)
+        if task is None or not hasattr(task, "lidar_cfg") or not hasattr(task, "odom_pose"):
+            raise ValueError(f"SlamVecEnv needs a priorlib.envs.vec.BatchedNavVecEnv (inside FlattenVecObs), "
+                             f"got {type(venv).__name__}")
+        if not isinstance(venv.observation_space, spaces.Dict):
+            raise ValueError(f"SlamVecEnv needs the batched env's Dict observations (put it inside FlattenVecObs), "
+                             f"got {type(venv).__name__} with {type(venv.observation_space).__name__} observations")
+        if "lidar" not in venv.observation_space.spaces:
+            raise ValueError(f"SlamVecEnv maps from the 'lidar' observation; the env observes only "
+                             f"{', '.join(venv.observation_space.spaces)}")
+        if map_reward not in MAP_REWARDS:
+            raise ValueError(f"unknown map_reward {map_reward!r}; available: {', '.join(MAP_REWARDS)}")
+        super().__init__(venv)
+        self.slam_cfg = slam if isinstance(slam, SlamConfig) else \
+            SlamConfig.from_kwargs(**{"mode": "known_pose", **(slam or {})})
+        self.map_reward, self.map_weight = map_reward, float(map_weight)
+        self.map_reward_on_truncation = bool(map_reward_on_truncation)
+        self.mapper_seed = int(seed)
+        self._map_return = np.zeros(self.num_envs)       # map reward of each robot's running episode so far
+        lid = task.lidar_cfg
+        self.robots = [_RobotSlam(Mapper(self.slam_cfg, task.spec, lid.angles, lid.max_range, self.mapper_seed + i),
+                                  map_reward) for i in range(self.num_envs)]
+        self._task = task
+
+    @property
+    def mappers(self) -> list[Mapper]:
+        """Robot ``i``'s mapper at index ``i``."""
+        return [r.mapper for r in self.robots]
+
+    def slam_info(self, i: int) -> dict[str, Any]:
+        """What robot ``i``'s mapper knows now."""
+        return self.robots[i].slam_info()
+
+    # ---- VecEnv API -----------------------------------------------------------------------------
+    def reset(self):
+        seeds = list(getattr(self.venv, "_seeds", [None] * self.num_envs))
+        obs = self.venv.reset()
+        task = self._task
+        for i, robot in enumerate(self.robots):
+            if seeds[i] is not None:         # a seeded reset fixes the filter's noise too
+                robot.mapper.reseed([int(seeds[i]), self.mapper_seed])
+            robot.start(task.world.pose[i], np.asarray(obs["lidar"][i], dtype=float), task.odom_pose[i])
+        self._map_return[:] = 0.0
+        self.reset_infos = [{"slam": r.slam_info()} for r in self.robots]
+        return obs
+
+    def step_wait(self):
+        obs, reward, done, infos = self.venv.step_wait()
+        task = self._task
+        # a finished robot is already reset: its step's poses are in its info (BatchedNavVecEnv puts them there)
+        pose = np.array([infos[i]["terminal_pose"] if done[i] else task.world.pose[i] for i in range(self.num_envs)])
+        odom = np.array([infos[i]["terminal_odom_pose"] if done[i] else task.odom_pose[i]
+                         for i in range(self.num_envs)])
+        reward = reward.astype(np.float64)
+        for i, robot in enumerate(self.robots):
+            info = infos[i]
+            final = info.get("terminal_observation") if done[i] else None
+            scan = obs["lidar"][i] if final is None else final["lidar"]
+            robot.mapper.step(odom[i], np.asarray(scan, dtype=float), true_pose=pose[i])
+            ent, zeta = robot.mapper.entropy, robot.mapper.completeness
+            truncated = bool(done[i] and info.get("TimeLimit.truncated", False))
+            terminated = bool(done[i]) and not truncated
+            term = 0.0
+            if not terminated and self.map_reward != "none" and (self.map_reward_on_truncation or not truncated):
+                term = self.map_weight * robot.map_term(ent, zeta)
+                reward[i] += term
+            robot._prev = (ent, zeta)
+            info["slam"] = robot.slam_info()
+            if "episode" in info:            # the returned episode return is what the agent was paid
+                info["episode"]["r"] += term + self._map_return[i]
+                info["episode"]["map_r"] = term + self._map_return[i]
+            self._map_return[i] = 0.0 if done[i] else self._map_return[i] + term
+            if done[i]:                      # the new episode's first scan starts a fresh map
+                robot.start(task.world.pose[i], np.asarray(obs["lidar"][i], dtype=float), task.odom_pose[i])
+        return obs, reward.astype(np.float32), done, infos
+
+
+def make_slam_train_env(task: str, n_envs: int, seed: int, slam: SlamConfig | dict[str, Any] | None = None,
+                        map_reward: str = "entropy_8_13_interior", map_weight: float = 1.0,
+                        map_reward_on_truncation: bool = False, **overrides: Any) -> VecEnv:
+    """:func:`~priorlib.agents.nav_tasks.make_train_env` with a :class:`SlamVecEnv` under the flattening
+    (defaults: chapter 8's entropy agent, known_pose, +1.0 × r3_int, no map term at a timeout)."""
+    from priorlib.agents.nav_tasks import task_kwargs, timeout_is_terminal
+    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
+
+    if n_envs < 1:
+        raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+    kw = task_kwargs(task, **overrides)
+    inner = SlamVecEnv(BatchedNavVecEnv(n_envs, seed=seed, **kw), slam, map_reward=map_reward, map_weight=map_weight,
+                       seed=seed, map_reward_on_truncation=map_reward_on_truncation)
+    env = FlattenVecObs(inner, keys=kw["obs_keys"])
+    env.timeouts_terminal = timeout_is_terminal(task, **overrides)
+    return env
