@@ -44,8 +44,12 @@ def fig6_8(path: Path, prof: Any) -> plt.Figure:
     return fig
 
 
-def _latent_panel(ax: Any, pc: np.ndarray, reward: np.ndarray, title: str) -> Any:
-    sc = ax.scatter(pc[:, 0], pc[:, 1], c=reward, s=6, cmap="viridis")
+def _latent_panel(ax: Any, pc: np.ndarray, reward: np.ndarray, title: str, vmin: float, vmax: float) -> Any:
+    """PC1 against PC2 coloured by Eq. 6.13's distance term; the transitions onto the target (+1) drawn as stars so
+    that they do not stretch the colour scale."""
+    goal = np.asarray(reward) >= 1.0
+    sc = ax.scatter(pc[~goal, 0], pc[~goal, 1], c=reward[~goal], s=6, cmap="viridis", vmin=vmin, vmax=vmax)
+    ax.scatter(pc[goal, 0], pc[goal, 1], marker="*", s=60, color="red", label="transition onto the target (+1)")
     ax.ticklabel_format(style="sci", scilimits=(-2, 3))
     ax.set(xlabel="PC1 (a.u.)", ylabel="PC2 (a.u.)", title=title)
     return sc
@@ -59,13 +63,19 @@ def latent_states(path: Path, rec: Any, prof: Any, env_name: str, fig_name: str,
     methods = ch06.ENV_METHODS[env_name]
     fig, axes = plt.subplots(1, len(methods), figsize=(3.2 * len(methods), 3.6), layout="constrained")
     sc = None
+    rewards = np.concatenate([rec.curve(UnitKey(condition(m, env_name), seed), "reward") for m in methods])
+    shaping = rewards[rewards < 1.0]
+    lo, hi = (float(shaping.min()), float(shaping.max())) if len(shaping) else (-1.0, 0.0)
     for k, (ax, m) in enumerate(zip(np.atleast_1d(axes), methods)):
         key = UnitKey(condition(m, env_name), seed)
         met = rec.metrics(key)
         sc = _latent_panel(ax, rec.curve(key, "pc"), rec.curve(key, "reward"),
                            f"({chr(97 + k)}) {LABELS[m]}\nT {met['trustworthiness']:.2f}, "
-                           f"ρ {met['rank_correlation']:.2f}")
-    fig.colorbar(sc, ax=axes, label="reward of the transition (Eq. 6.13)", shrink=0.8)
+                           f"ρ {met['rank_correlation']:.2f}", lo, hi)
+    fig.colorbar(sc, ax=axes, label="reward of the transition (Eq. 6.13: −η · distance)", shrink=0.8)
+    if (rewards >= 1.0).any():
+        handles, labels = np.atleast_1d(axes)[0].get_legend_handles_labels()
+        fig.legend(handles[:1], labels[:1], loc="outside lower center", fontsize=8, frameon=False)
     fig.suptitle(f"{fig_name}: {ENV_LABELS[env_name]}, first two PCs of the held-out latent states, seed {seed} "
                  f"(T: trustworthiness, ρ: distance rank correlation; 'recovers' = T ≥ {ch06.T_MIN}, ρ ≥ "
                  f"{ch06.RHO_MIN})", fontsize=9)
