@@ -64,7 +64,9 @@ def main() -> None:
     ap.add_argument("--extractor", default=None, help="a features extractor name (e.g. lidar_conv: Fig. 8.2)")
     args = ap.parse_args()
     pre = preset(f"ch8_env1/{args.algo}")
-    cfg = pre.agent if args.extractor is None else replace(pre.agent, features_extractor=args.extractor)
+    cfg = pre.agent if args.extractor is None else \
+        replace(pre.agent, features_extractor=args.extractor,
+                features_kwargs={"lidar_beams": 100} if args.extractor == "lidar_conv" else None)
     if args.reward == "entropy":
         from priorlib.slam.vec import make_slam_train_env
 

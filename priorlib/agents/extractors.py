@@ -4,6 +4,8 @@ Fig. 4.2 trained end to end by the RL loss (chapter 4's end-to-end baseline; SB3
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 import torch
@@ -97,12 +99,17 @@ class LidarConvExtractor(BaseFeaturesExtractor):
     computed); ValueError names a missing key or too few beams. Actor and critic each get their own copy
     (``share_features_extractor=False``, SB3's default for DDPG / TD3)."""
 
-    def __init__(self, observation_space: gym.spaces.Dict, filters: int = 8, kernels: tuple[int, ...] = (5, 3, 3),
+    def __init__(self, observation_space: gym.spaces.Space, filters: int = 8, kernels: tuple[int, ...] = (5, 3, 3),
                  stride: int = 2, max_range: float | None = None, lidar_key: str = "lidar",
-                 extra_keys: tuple[str, ...] = ("prev_action", "target_rel")):
-        if not isinstance(observation_space, gym.spaces.Dict):
-            raise ValueError(f"LidarConvExtractor needs Dict observations, got {type(observation_space).__name__}")
+                 extra_keys: tuple[str, ...] = ("prev_action", "target_rel"), lidar_beams: int | None = None):
         kernels, extra_keys = tuple(int(k) for k in kernels), tuple(extra_keys)
+        if isinstance(observation_space, gym.spaces.Box):
+            self._init_flat(observation_space, filters, kernels, stride, lidar_beams)
+            return
+        if not isinstance(observation_space, gym.spaces.Dict):
+            raise ValueError(f"LidarConvExtractor needs Dict observations or a flat Box (with lidar_beams), got "
+                             f"{type(observation_space).__name__}")
+        self.flat_beams = None
         missing = [k for k in (lidar_key, *extra_keys) if k not in observation_space.spaces]
         if missing:
             raise ValueError(f"LidarConvExtractor needs observation keys {[lidar_key, *extra_keys]}; missing "
@@ -128,14 +135,36 @@ class LidarConvExtractor(BaseFeaturesExtractor):
         super().__init__(observation_space, filters * lengths[-1] + sum(extra_dims))
         self.lidar_key, self.extra_keys, self.max_range = lidar_key, extra_keys, float(max_range)
         self.conv_lengths = lengths              # beams, then the positions after each convolution
+        self.cnn = self._convs(filters, kernels, stride)
+
+    def _init_flat(self, space: gym.spaces.Box, filters: int, kernels: tuple[int, ...], stride: int,
+                   beams: int | None) -> None:
+        """A flat observation (FlattenVecObs: the LiDAR first, already scaled to [-1, 1], then the other keys)."""
+        if beams is None or len(space.shape) != 1 or not 0 < int(beams) < space.shape[0]:
+            raise ValueError(f"LidarConvExtractor on a flat Box {space.shape} needs lidar_beams, the number of "
+                             f"LiDAR entries at its start (fewer than its length), got {beams}")
+        beams = int(beams)
+        lengths = conv_lengths(beams, kernels, stride)
+        if min(lengths) < 1:
+            raise ValueError(f"{beams} beams are too few for kernels {kernels} with stride {stride}: lengths "
+                             f"{lengths}; needs at least {min_beams(kernels, stride)} beams")
+        super().__init__(space, filters * lengths[-1] + int(space.shape[0]) - beams)
+        self.flat_beams, self.conv_lengths = beams, lengths
+        self.cnn = self._convs(filters, kernels, stride)
+
+    @staticmethod
+    def _convs(filters: int, kernels: tuple[int, ...], stride: int) -> nn.Sequential:
         layers: list[nn.Module] = []
         channels = 1
         for k in kernels:
             layers += [nn.Conv1d(channels, filters, k, stride=stride), nn.ReLU()]
             channels = filters
-        self.cnn = nn.Sequential(*layers, nn.Flatten())
+        return nn.Sequential(*layers, nn.Flatten())
 
-    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+    def forward(self, obs: Any) -> torch.Tensor:
+        if self.flat_beams is not None:
+            b = self.flat_beams
+            return torch.cat([self.cnn(obs[:, :b].unsqueeze(1)), obs[:, b:]], dim=1)
         lidar = obs[self.lidar_key] / self.max_range
         parts = [self.cnn(lidar.unsqueeze(1))] + [obs[k].flatten(1) for k in self.extra_keys]
         return torch.cat(parts, dim=1)

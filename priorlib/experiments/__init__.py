@@ -76,6 +76,10 @@ CHAPTERS: dict[str, ChapterSpec] = {
     "ch07": ChapterSpec("ch07", "PIRATE in pipe networks: single PPO vs hierarchical RL",
                         "notebooks/ch07_pirate_hrl.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(46 / 60, 0.3), "default": Cost(38, 0.5), "full": Cost(1350, 2, measured=False)}),
+    "ch08": ChapterSpec("ch08", "Map-less navigation with a SLAM-entropy-shaped reward: TD, OA+TD, Entropy+OA+TD",
+                        "notebooks/ch08_slam_shaped_navigation.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
+                        {"smoke": Cost(17 / 60, 0.4), "default": Cost(30, 3, measured=False),
+                         "full": Cost(240, 20, measured=False)}),
 }
 
 

@@ -1,0 +1,860 @@
+"""Chapter 8 experiments: map-less navigation with a SLAM-entropy-shaped reward (Eqs 8.11–8.14) against TD and
+OA+TD rewards (Fig. 8.6, Table 8.3, Fig. 8.7), against move_base on a target sequence (Fig. 8.8), and the policy
+run unchanged in the pybullet twin (Fig. 8.9's role).
+
+The chapter's choices the thesis leaves open are fixed here, before any result was seen (reproduction spec
+``ch08_ch09.md`` §1, its recommended values unless said):
+
+* the task (``nav_tasks.TASKS["ch8_env1"]``): Env-1 (4.5 m × 4 m), the Husarion (v ≤ 1 m/s, ω ≤ 3 rad/s: the
+  stock model; the thesis's ω ∈ [−1, 1] is probably rad/s, A8.5), 100 LiDAR beams over 360° at 3 m, 10 Hz,
+  observation [LiDAR, target in the robot frame, previous action] (Eq. 8.15, 104 values), random start and target
+  (≥ 1 m apart) every episode, arrival within d_min = 0.3 m, 400 steps (the thesis gives no cap; the spec's 500 was
+  cut to the task's 400 that the learning probes ran);
+* the rewards (Eq. 8.14; no coefficient is in the thesis, A8.2): r_reached = +100, r_crashed = −100 also at a
+  timeout (a terminal state, no bootstrap), λ_TD = 10 on Eq. 8.11, λ_OA = 0.05 on Eq. 8.12's 1/d² within 0.6 m,
+  and for the entropy agent λ_H = 1 on r3_int, Eq. 8.13 summed over the map's interior cells and divided by their
+  number; **its sign is the intended one** (a penalty on the entropy still left: Eq. 8.13/8.14 as printed pay a
+  bonus that grows with the map's uncertainty, the opposite of what the text says the term does); the literal sign
+  is the ``entropy_literal`` variant (``full``). No map term on the terminal step (Eq. 8.14 pays r_reached or
+  r_crashed alone there);
+* the map: the entropy agent's occupancy grid (5 cm, occupancy threshold 0.65, Table 8.2) is built from the true
+  pose at the RBPF's update cadence (0.5 m / 0.25 rad) in ``default``, and by the RBPF itself (30 particles) in the
+  ``entropy_rbpf`` variant; it is reset every episode; no agent sees a map, and none is used at test time;
+* the agent: the ``ch8_env1/td3`` learning preset (TD3; 8 robots stepped together; 256-256 heads; batch 128 at
+  replay ratio 0.5; τ 0.005; Gaussian noise σ 0.2; learning rate 1e-3) with the Fig. 8.2 LiDAR convolutions (3 ×
+  Conv1d, 8 filters, kernels 5/3/3, stride 2; 88 features + target + previous action) in front of actor and critic
+  (each its own copy). Table 8.1's DDPG (``algo="ddpg"``) did not learn Env-1 greedily in our probes;
+* the test sets: 100 (start, target) pairs per room, drawn once (``nav_tasks.TEST_SEED``) by the task's own sampler
+  and shared by every agent and seed; greedy policy; Table 8.3's steps over the successful episodes (primary, A8.4)
+  and over all episodes;
+* Fig. 8.8's target sequence (only in the thesis's figure, A8.10): :data:`SEQUENCE`, with the same arrival tolerance
+  d_min for both planners; move_base = global A* on the known, inflated map + DWA on the true pose;
+* the transfer: the Env-1 entropy policy (first seed) in the pybullet twin of Env-1 on fixed pairs (the thesis
+  trained a Jackal in Env-4 for it; we did not: a stated deviation), beside the same pairs in the 2-D world.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from priorlib.experiments.ch08_profile import (AGENTS, PROFILES, REWARDS, TEST_MAPS, VARIANTS,  # noqa: F401
+                                               Ch08Profile, make_profile)
+from priorlib.report.claims import ClaimRule
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
+
+CHAPTER = "ch08"
+TASK = "ch8_env1"
+LAMBDA_TD, LAMBDA_OA, LAMBDA_H = 10.0, 0.05, 1.0
+OA_THRESHOLD = 0.6
+R_REACHED, R_CRASHED = 100.0, -100.0
+LIDAR_BEAMS = 100
+LABELS = {"td": "TD (Eq. 8.11)", "oa_td": "OA+TD (Eq. 8.12)", "entropy": "Entropy+OA+TD (Eq. 8.14)",
+          "entropy_rbpf": "Entropy+OA+TD, RBPF in the loop", "entropy_literal": "Entropy+OA+TD, literal sign",
+          "random": "random policy", "move_base": "move_base (A* + DWA)"}
+MAP_LABELS = {"ch8_env1": "Env-1", "ch8_env2": "Env-2", "ch8_env3": "Env-3"}
+#: Fig. 8.8's sequence in Env-1 (ours, fixed before any run): from the bottom-left corner round the box, to the right
+#: wall, the top-right corner, the pocket above the L-wall and the top-left corner.
+SEQUENCE_START = (0.4, 0.4, 0.0)
+SEQUENCE = ((2.0, 1.5), (3.8, 1.0), (3.8, 3.5), (2.0, 2.6), (0.5, 3.5))
+MAX_LEG_STEPS = 400
+
+#: Table 8.3 and Fig. 8.7 as printed: success %, actions mean ± std, crash %, timeout % (Entropy in Env-1: crash
+#: and timeout together 4 %).
+THESIS_TABLE_8_3 = {
+    "ch8_env1": {"td": (64, 113.07, 85.43, 32, 4), "oa_td": (76, 84.56, 76.31, 3, 21), "entropy": (96, 59.28, 37.99,
+                                                                                              None, None)},
+    "ch8_env2": {"td": (58, 140.68, 99.17, 33, 8), "oa_td": (68, 131.34, 86.78, 6, 26),
+                 "entropy": (89, 124.07, 74.86, 3, 8)},
+    "ch8_env3": {"td": (51, 115.55, 84.38, 36, 13), "oa_td": (62, 76.32, 67.48, 13, 25),
+                 "entropy": (84, 57.14, 40.39, 7, 9)},
+}
+THESIS_SEQUENCE = {"learned": 14.7, "move_base": 16.3}
+
+
+# ---- the agents ----------------------------------------------------------------------------------------------
+def reward(agent: str):
+    """Eq. 8.14's task part for ``agent``: λ_TD · Eq. 8.11 (TD), minus λ_OA · Eq. 8.12 (OA+TD and the entropy
+    agents), ±100 at the end (a timeout pays −100)."""
+    from priorlib.rewards.navigation import ObstacleAwareness, TargetDriven, WeightedSum
+
+    if agent not in AGENTS:
+        raise ValueError(f"unknown chapter-8 agent {agent!r}; available: {', '.join(AGENTS)}")
+    terms = ((LAMBDA_TD, TargetDriven()),)
+    if agent != "td":
+        terms += ((-LAMBDA_OA, ObstacleAwareness(threshold=OA_THRESHOLD)),)
+    return WeightedSum(terms=terms, r_reached=R_REACHED, r_crashed=R_CRASHED, r_timeout=R_CRASHED)
+
+
+def map_weight(agent: str) -> float:
+    """The weight on r3_int: +λ_H (a penalty on the entropy left), −λ_H for the literal sign, 0 without a map."""
+    return {"entropy": LAMBDA_H, "entropy_rbpf": LAMBDA_H, "entropy_literal": -LAMBDA_H}.get(agent, 0.0)
+
+
+def slam_config(agent: str) -> dict[str, Any]:
+    """The entropy agents' mapper: the true pose at the RBPF's update cadence, or the RBPF itself."""
+    return {"mode": "rbpf"} if agent == "entropy_rbpf" else {"mode": "known_pose", "rbpf_cadence": True}
+
+
+def agent_config(prof: Ch08Profile):
+    """The learner: the ``ch8_env1/td3`` preset (or Table 8.1's DDPG), with the Fig. 8.2 convolutions if asked."""
+    from priorlib.agents.nav_presets import preset
+
+    cfg = preset("ch8_env1/td3" if prof.algo == "td3" else "ch8_env1/ddpg-thesis").agent
+    if prof.conv:
+        cfg = replace(cfg, features_extractor="lidar_conv", features_kwargs={"lidar_beams": LIDAR_BEAMS})
+    return cfg
+
+
+def train_env(agent: str, seed: int, n_envs: int) -> Any:
+    """``n_envs`` Env-1 robots with ``agent``'s reward (and, for the entropy agents, a mapper per robot)."""
+    from priorlib.agents.nav_tasks import make_train_env
+
+    if map_weight(agent):
+        from priorlib.slam.vec import make_slam_train_env
+
+        return make_slam_train_env(TASK, n_envs, seed=seed, slam=slam_config(agent),
+                                   map_reward="entropy_8_13_interior", map_weight=map_weight(agent),
+                                   map_reward_on_truncation=False, reward=reward(agent))
+    return make_train_env(TASK, n_envs, seed=seed, reward=reward(agent))
+
+
+def test_pairs(prof: Ch08Profile, map_name: str) -> list[dict[str, Any]]:
+    """The fixed (start, target) pairs of one test room, shared by every agent and seed."""
+    from priorlib.agents.nav_tasks import TEST_SEED, fixed_pairs
+
+    return fixed_pairs(TASK, prof.test_pairs, seed=TEST_SEED, map=map_name)
+
+
+def test_on_pairs(policy: Any, pairs: list[dict[str, Any]], map_name: str) -> dict[str, Any]:
+    """Greedy episodes from every pair at once in ``map_name``: outcome, steps and true path length of each."""
+    from priorlib.agents.nav_tasks import greedy_on_pairs, make_train_env
+
+    env = make_train_env(TASK, len(pairs), seed=0, map=map_name)
+    try:
+        return greedy_on_pairs(policy, env, pairs)
+    finally:
+        env.close()
+
+
+OUTCOMES = ("reached", "crashed", "timeout")
+
+
+def episode_summary(res: dict[str, Any]) -> dict[str, Any]:
+    """Table 8.3 / Fig. 8.7 numbers of one test: outcome shares, steps mean ± std over successes and over all."""
+    out = np.asarray(res["outcomes"])
+    steps = np.asarray(res["lengths"], dtype=float)
+    path = np.asarray(res["path_lengths"], dtype=float)
+    ok = out == "reached"
+    summary = {f"{o}_ratio": float(np.mean(out == o)) for o in OUTCOMES}
+    summary.update({"episodes": int(len(out)), "successes": int(ok.sum()),
+                    "steps_success_mean": float(steps[ok].mean()) if ok.any() else float("nan"),
+                    "steps_success_std": float(steps[ok].std()) if ok.any() else float("nan"),
+                    "steps_all_mean": float(steps.mean()), "steps_all_std": float(steps.std()),
+                    "path_success_mean": float(path[ok].mean()) if ok.any() else float("nan")})
+    return summary
+
+
+def single_env(map_name: str = TASK, backend: str = "2d", dict_obs: bool = False, **kw: Any) -> Any:
+    """One robot of the task in ``map_name`` (the 2-D world or the pybullet twin), observed as the training robots
+    are (flattened and scaled; ``dict_obs``: the raw Dict, LiDAR in metres)."""
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.agents.nav_tasks import task_kwargs
+    from priorlib.envs.wrappers import FlattenObs
+
+    env_id = "priorlib/NavContinuousBullet-v0" if backend == "pybullet" else "priorlib/NavContinuous-v0"
+    task = task_kwargs(TASK, map=map_name, **kw)
+    env = gym.make(env_id, **task)
+    return env if dict_obs else FlattenObs(env, keys=task["obs_keys"], scale=True)
+
+
+class _Flat:
+    """A policy on the flattened observation, driven from a Dict env (the drive logs need the raw LiDAR)."""
+
+    def __init__(self, policy: Any, env: Any):
+        from priorlib.envs.wrappers import FlattenObs
+
+        self.policy, self.flat = policy, FlattenObs(env, keys=env.unwrapped.cfg.obs_keys, scale=True)
+
+    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        action, _ = self.policy.predict(self.flat.observation(obs), deterministic=True)
+        return action
+
+
+def drive_logs(policy: Any, pairs: list[dict[str, Any]], map_name: str = TASK, backend: str = "2d"
+               ) -> list[dict[str, Any]]:
+    """Greedy episodes of ``policy`` from each pair, one robot: outcome, steps and the per-step true pose, odometry
+    pose and raw LiDAR ranges (row 0 the start; the drive log :func:`priorlib.slam.evaluation.replay` reads)."""
+    env = single_env(map_name, backend, dict_obs=True)
+    pol = _Flat(policy, env)
+    base = env.unwrapped
+    logs = []
+    for p in pairs:
+        obs, _ = env.reset(options=p)
+        true, odom, scans = [base.pose.copy()], [base.task.odom_pose[0].copy()], [obs["lidar"].copy()]
+        done, info = False, {}
+        while not done:
+            obs, _, term, trunc, info = env.step(pol.act(obs))
+            true.append(base.pose.copy())
+            odom.append(base.task.odom_pose[0].copy())
+            scans.append(obs["lidar"].copy())
+            done = term or trunc
+        logs.append({"outcome": info.get("outcome", "timeout"), "steps": len(true) - 1, "true": np.asarray(true),
+                     "odom": np.asarray(odom), "scans": np.asarray(scans)})
+    env.close()
+    return logs
+
+
+def map_reward_replay(logs: list[dict[str, Any]], seed: int = 0, window: int = 10) -> dict[str, Any]:
+    """E8.5: the entropy agent's map term r3_int along the same drives, from the true pose at the RBPF cadence (what
+    ``default`` trains on) and from the RBPF (the thesis's gmapping); per step and summed over ``window`` steps:
+    the Pearson correlation and the mean |difference| of the two, and each mode's mean."""
+    from priorlib.slam.mapper import Mapper, SlamConfig
+
+    env = single_env(TASK, dict_obs=True)
+    spec, lidar = env.unwrapped.task.spec, env.unwrapped.task.lidar_cfg
+    env.close()
+    series: dict[str, list[np.ndarray]] = {"known_pose": [], "rbpf": []}
+    updates = {"known_pose": 0, "rbpf": 0}
+    for k, log in enumerate(logs):
+        for mode in series:
+            slam = SlamConfig.from_kwargs(**slam_config("entropy_rbpf" if mode == "rbpf" else "entropy"))
+            mapper = Mapper(slam, spec, lidar.angles, lidar.max_range, seed + k)
+            mapper.reset(log["true"][0], log["scans"][0], odom_pose=log["odom"][0])
+            r = np.empty(len(log["true"]) - 1)
+            for t in range(1, len(log["true"])):
+                updates[mode] += bool(mapper.step(log["odom"][t], log["scans"][t], true_pose=log["true"][t]))
+                r[t - 1] = mapper.entropy_8_13_interior
+            series[mode].append(r)
+    a, b = (np.concatenate(series[m]) for m in ("known_pose", "rbpf"))
+
+    def windows(parts: list[np.ndarray]) -> np.ndarray:
+        return np.concatenate([p[:len(p) // window * window].reshape(-1, window).sum(axis=1) for p in parts])
+
+    wa, wb = windows(series["known_pose"]), windows(series["rbpf"])
+
+    def corr(x: np.ndarray, y: np.ndarray) -> float:
+        return float(np.corrcoef(x, y)[0, 1]) if len(x) > 1 and x.std() > 0 and y.std() > 0 else float("nan")
+
+    return {"episodes": len(logs), "steps": int(len(a)), "window": window,
+            "per_step": {"correlation": corr(a, b), "mean_abs_diff": float(np.mean(np.abs(a - b))),
+                         "known_pose_mean": float(a.mean()), "rbpf_mean": float(b.mean())},
+            "per_window": {"correlation": corr(wa, wb), "mean_abs_diff": float(np.mean(np.abs(wa - wb))),
+                           "windows": int(len(wa))},
+            "map_updates": updates, "series": {m: np.concatenate(v) for m, v in series.items()}}
+
+
+def transfer_runs(policy: Any, prof: Ch08Profile) -> dict[str, list[dict[str, Any]]]:
+    """The policy on ``prof.transfer_episodes`` fixed Env-1 pairs in the 2-D world and, unchanged, in the pybullet
+    twin: outcome, steps and true path of each."""
+    pairs = test_pairs(replace(prof, test_pairs=prof.transfer_episodes), TASK)
+    out = {}
+    for backend in ("2d", "pybullet"):
+        env = single_env(TASK, backend)
+        base = env.unwrapped
+        runs = []
+        for p in pairs:
+            obs, _ = env.reset(options=p)
+            path, done, info = [base.pose[:2].copy()], False, {}
+            while not done:
+                action, _ = policy.predict(obs, deterministic=True)
+                obs, _, term, trunc, info = env.step(action)
+                path.append(base.pose[:2].copy())
+                done = term or trunc
+            runs.append({"outcome": info.get("outcome", "timeout"), "steps": len(path) - 1, "path": np.asarray(path)})
+        env.close()
+        out[backend] = runs
+    return out
+
+
+def trajectory_gap(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Mean and max distance (m) between two paths compared step by step over the shorter one's length."""
+    n = min(len(a), len(b))
+    d = np.hypot(*(np.asarray(a[:n]) - np.asarray(b[:n])).T)
+    return float(d.mean()), float(d.max())
+
+
+def sequence_record(policy: Any | None) -> Any:
+    """Fig. 8.8: the policy (None: move_base, A* + DWA on the known map) through :data:`SEQUENCE` in Env-1."""
+    from priorlib.planning.sequence import run_dwa_sequence, run_policy_sequence
+
+    env = single_env(TASK)
+    try:
+        if policy is None:
+            return run_dwa_sequence(env, SEQUENCE_START, SEQUENCE, max_leg_steps=MAX_LEG_STEPS, seed=0)
+        return run_policy_sequence(env, policy, SEQUENCE_START, SEQUENCE, max_leg_steps=MAX_LEG_STEPS, seed=0)
+    finally:
+        env.close()
+
+
+class MapPenaltyLogger:
+    """The entropy agents' map term per training step (mean of r3_int over the robots' non-terminal steps): the
+    per-step penalty the TD and OA+TD agents do not get (the spec's confound)."""
+
+    def __new__(cls):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class _Logger(BaseCallback):
+            def __init__(self):
+                super().__init__()
+                self.total, self.count = 0.0, 0
+
+            def _on_step(self) -> bool:
+                for info, done in zip(self.locals["infos"], self.locals["dones"]):
+                    if not done and "slam" in info:
+                        self.total += float(info["slam"]["entropy_8_13_interior"])
+                        self.count += 1
+                return True
+
+            @property
+            def mean(self) -> float:
+                return self.total / self.count if self.count else float("nan")
+
+        return _Logger()
+
+
+@dataclass(frozen=True)
+class RLUnit(Unit):
+    """One agent (reward or entropy variant) trained on one seed."""
+
+    agent: str
+    seed: int
+    prof: Ch08Profile
+    condition_fields = ("agent",)
+
+
+def is_showcase(spec: RLUnit) -> bool:
+    """The entropy agent of the first seed: the one Fig. 8.8, the replay check and the transfer use."""
+    return spec.agent == "entropy" and spec.seed == spec.prof.seeds[0]
+
+
+def steps_of(prof: Ch08Profile, agent: str) -> int:
+    """Env steps of ``agent``: the variants' own budget where the profile sets one."""
+    return prof.variant_steps if agent in VARIANTS and prof.variant_steps else prof.steps
+
+
+def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Train one agent in Env-1, then test it greedily on every test room's fixed pairs (and, for the showcase
+    entropy agent, drive Fig. 8.8's sequence, replay its drives through both mappers and run it in the twin)."""
+    import time
+
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from priorlib.agents.deep import flushed_denormals, make_agent
+    from priorlib.agents.training import OUTCOME_CODES, EpisodeLogger, padded_paths
+
+    prof = spec.prof
+    th.set_num_threads(1)
+    th.manual_seed(spec.seed)
+    env = train_env(spec.agent, spec.seed, prof.n_envs)
+    log, pen = EpisodeLogger(), MapPenaltyLogger()
+    budget = max(prof.n_envs, steps_of(prof, spec.agent) // prof.n_envs * prof.n_envs)
+    with flushed_denormals():
+        model = make_agent(agent_config(prof), env, seed=spec.seed)
+        t0 = time.perf_counter()
+        model.learn(budget, callback=CallbackList([log, pen]))
+        train_s = time.perf_counter() - t0
+    env.close()
+    arr = log.arrays()
+    metrics: dict[str, Any] = {"agent": spec.agent, "seed": spec.seed, "env_steps": int(model.num_timesteps),
+                               "episodes": int(len(arr["outcomes"])), "train_s": round(train_s, 1),
+                               "steps_per_s": round(model.num_timesteps / train_s, 1),
+                               "map_term_mean": pen.mean * map_weight(spec.agent) if map_weight(spec.agent) else 0.0,
+                               "test": {}}
+    curves = {"episode_outcome": arr["outcomes"], "episode_length": arr["lengths"],
+              "episode_return": arr["returns"], "episode_end_step": arr["end_steps"]}
+    for m in prof.test_maps:
+        res = test_on_pairs(model, test_pairs(prof, m), m)
+        metrics["test"][m] = episode_summary(res)
+        curves[f"test_{m}_outcome"] = np.array([OUTCOME_CODES[o] for o in res["outcomes"]], dtype=np.int8)
+        curves[f"test_{m}_steps"] = np.asarray(res["lengths"], dtype=np.int32)
+        curves[f"test_{m}_path"] = np.asarray(res["path_lengths"], dtype=np.float32)
+    if is_showcase(spec):
+        if prof.sequence:
+            seq = sequence_record(model).as_dict()
+            curves["sequence_trajectory"] = seq.pop("trajectory")
+            metrics["sequence"] = seq
+        if prof.replay_episodes:
+            logs = drive_logs(model, test_pairs(replace(prof, test_pairs=prof.replay_episodes), TASK))
+            rep = map_reward_replay(logs, seed=spec.seed)
+            for mode, series in rep.pop("series").items():
+                curves[f"replay_{mode}"] = series.astype(np.float32)
+            metrics["replay"] = rep
+        if prof.transfer_episodes:
+            runs = transfer_runs(model, prof)
+            metrics["transfer"] = {b: {"outcomes": [r["outcome"] for r in rs], "steps": [r["steps"] for r in rs]}
+                                   for b, rs in runs.items()}
+            gaps = [trajectory_gap(a["path"], b["path"]) for a, b in zip(runs["2d"], runs["pybullet"])]
+            metrics["transfer"]["gap_mean_m"] = [g[0] for g in gaps]
+            metrics["transfer"]["gap_max_m"] = [g[1] for g in gaps]
+            for b, rs in runs.items():
+                curves[f"transfer_{b}_paths"] = padded_paths(rs)
+    return metrics, curves
+
+
+def rl_units(prof: Ch08Profile) -> list[RLUnit]:
+    """Every agent on every seed, then the variants on the first seed; the costliest (the RBPF, the showcase) first."""
+    units = [RLUnit(a, s, prof) for a in prof.rewards for s in prof.seeds] + \
+        [RLUnit(v, prof.seeds[0], prof) for v in prof.variants]
+    cost = {"entropy_rbpf": 3.0}
+    return sorted(units, key=lambda u: -(cost.get(u.agent, 1.0) * steps_of(prof, u.agent) + 0.5 * is_showcase(u)))
+
+
+def _rl_params(prof: Ch08Profile) -> dict[str, Any]:
+    from priorlib.agents.nav_tasks import TEST_SEED, task_kwargs
+
+    task = {k: v for k, v in task_kwargs(TASK).items() if k != "reward"}
+    return {"task": task, "agent": agent_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.steps,
+            "variant_steps": prof.variant_steps,
+            "rewards": {a: {"lambda_td": LAMBDA_TD, "lambda_oa": 0.0 if a == "td" else LAMBDA_OA,
+                            "oa_threshold": OA_THRESHOLD, "map_weight": map_weight(a),
+                            "slam": slam_config(a) if map_weight(a) else None, "r_reached": R_REACHED,
+                            "r_crashed": R_CRASHED, "r_timeout": R_CRASHED}
+                        for a in tuple(prof.rewards) + tuple(prof.variants)},
+            "test": {"pairs": prof.test_pairs, "seed": TEST_SEED, "maps": list(prof.test_maps)},
+            "sequence": {"start": SEQUENCE_START, "targets": SEQUENCE, "max_leg_steps": MAX_LEG_STEPS}
+            if prof.sequence else None,
+            "replay_episodes": prof.replay_episodes, "transfer_episodes": prof.transfer_episodes}
+
+
+def run_rl(store: ResultStore, prof: Ch08Profile) -> ExperimentRecord:
+    """E8.1 + E8.2 (+ E8.3's learned drive, E8.4, E8.5): every agent on every seed."""
+    rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
+    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    rec.finish({a: {m: {k: rec.mean_over_seeds(a, k) for k in ("episodes",)} for m in ("train",)}
+                for a in prof.rewards})
+    return rec
+
+
+@dataclass(frozen=True)
+class BaselineUnit(Unit):
+    """A policy that learns nothing on one test room's pairs (``random``), or move_base on Fig. 8.8's sequence."""
+
+    baseline: str
+    map: str
+    seed: int
+    prof: Ch08Profile
+    condition_fields = ("baseline", "map")
+
+
+def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from priorlib.agents.training import RandomPolicy
+
+    if spec.baseline == "move_base":
+        seq = sequence_record(None).as_dict()
+        traj = seq.pop("trajectory")
+        return {"baseline": "move_base", "map": spec.map, "seed": spec.seed, "sequence": seq}, \
+            {"sequence_trajectory": traj}
+    pairs = test_pairs(spec.prof, spec.map)
+    env = single_env(spec.map)
+    policy = RandomPolicy(env.action_space, spec.seed, n=len(pairs))
+    env.close()
+    res = test_on_pairs(policy, pairs, spec.map)
+    return {"baseline": "random", "map": spec.map, "seed": spec.seed, "test": episode_summary(res)}, {}
+
+
+def run_baselines(store: ResultStore, prof: Ch08Profile) -> ExperimentRecord:
+    """The random policy on every test room's pairs (each seed) and move_base on Fig. 8.8's sequence."""
+    from priorlib.agents.nav_tasks import TEST_SEED
+
+    rec = store.experiment("baselines", {"test": {"pairs": prof.test_pairs, "seed": TEST_SEED,
+                                                  "maps": list(prof.test_maps)},
+                                         "sequence": {"start": SEQUENCE_START, "targets": SEQUENCE,
+                                                      "max_leg_steps": MAX_LEG_STEPS} if prof.sequence else None},
+                           seeds=list(prof.seeds))
+    units = [BaselineUnit("random", m, s, prof) for m in prof.test_maps for s in prof.seeds]
+    if prof.sequence:
+        units.append(BaselineUnit("move_base", TASK, 0, prof))
+    store.run_units(rec, units, baseline_run)
+    rec.finish({m: {"success": float(np.mean([rec.metrics(UnitKey(f"random/{m}", s))["test"]["reached_ratio"]
+                                              for s in prof.seeds]))} for m in prof.test_maps})
+    return rec
+
+
+# ---- claims: rules written before the first default run ---------------------------------------------------
+LEARN_MARGIN = 0.2      # an agent "learned" a room when its greedy test success beats the random policy's by this
+COLLISION_BAR = 0.2     # Fig. 8.6: the entropy agent's collision ratio stays below this
+WINDOW = 100            # Fig. 8.6: episodes per window of the collision ratio
+LAST_FRACTION = 0.2     # Fig. 8.6 (a): the last fifth of training
+
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("8.setup", "setup", "skid-steer robot, 10 Hz velocity control, LiDAR 360° 100 beams (3 m); state [100 "
+              "LiDAR, previous action, target]; DDPG (Table 8.1); RBPF 5 cm, 0.65; rewards 8.11–8.14; train in Env-1 "
+              "(4.5 m × 4 m), test on 100 targets in Env-1, 2, 3", "as listed (§8.4, Tables 8.1–8.2)",
+              "config equality: observation 104-D (100 beams over 360° at 3 m, previous action, target); 10 Hz; the "
+              "Fig. 8.2 convolutions give 88 + 4 features; SLAM 5 cm / 0.65; each reward term on a hand-made case "
+              "(Eq. 8.11, 8.12's 0.6 m gate, r3_int's sign and normalisation); Env-1 4.5 × 4 m; 100 test pairs per "
+              "room; Table 8.1's DDPG (the learner actually trained is stated as a deviation)"),
+    ClaimRule("8.fig8.6", "result", "collision ratio over training: Entropy+OA+TD falls below 0.2 within 3000 "
+              "episodes; TD and TD+OA struggle", "< 0.2 within 3000 episodes (Fig. 8.6)",
+              f"(a) the entropy agent's {WINDOW}-episode collision ratio (mean over seeds) stays < {COLLISION_BAR} "
+              f"over the last {LAST_FRACTION:.0%} of its training episodes; (b) its collision ratio over that last "
+              f"{LAST_FRACTION:.0%} is below both TD's and OA+TD's (mean over seeds). 'Within 3000 episodes' is "
+              "judged only where the run trains ≥ 3000 episodes; else the episode at which it first stays below "
+              "0.2 is reported",
+              precondition=f"the entropy agent learned Env-1 (greedy test success beats the random policy's by "
+                           f"{LEARN_MARGIN})"),
+    ClaimRule("8.table8.3", "result", "success and steps per room: Entropy+OA+TD > OA+TD > TD in success, fewer "
+              "steps", "Table 8.3 (Env-1 96 / 76 / 64 %, Env-2 89 / 68 / 58 %, Env-3 84 / 62 / 51 %)",
+              "per room (Env-1, 2, 3): success Entropy > OA+TD and OA+TD > TD (2 checks), steps over successful "
+              "episodes Entropy < OA+TD and OA+TD < TD (2 checks); each check on the means over seeds (95 % CIs and "
+              "P(improvement) reported); a steps check is untested when an agent has no success in that room",
+              precondition=f"in each room at least one agent learned (greedy success beats the random policy's by "
+                           f"{LEARN_MARGIN})"),
+    ClaimRule("8.fig8.7", "result", "crashes / timeouts: OA+TD crashes less and times out more than TD; the entropy "
+              "agent has the fewest failures", "Env-1 TD crash 32 % timeout 4 %, OA+TD 3 % / 21 %; Entropy lowest "
+              "crash + timeout in every room (Fig. 8.7)",
+              "Env-1: crash(OA+TD) < crash(TD) and timeout(OA+TD) > timeout(TD); every room: crash + timeout of the "
+              "entropy agent is the lowest of the three (means over seeds)",
+              precondition=f"in each room at least one agent learned (greedy success beats random by {LEARN_MARGIN})"),
+    ClaimRule("8.fig8.8", "result", "sequence of targets in Env-1: the learned planner 14.7 m vs move_base 16.3 m, "
+              "the learned path smoother", "14.7 m vs 16.3 m, both reach every target",
+              "the first seed's entropy policy and move_base (A* + DWA on the known map) drive the same 5 targets "
+              "with the same arrival tolerance: (a) both reach every target; (b) length(learned) <= length(move_base); "
+              "smoothness (mean |Δω|, total turn) reported, not judged",
+              precondition=f"that entropy agent learned Env-1 (greedy success beats random by {LEARN_MARGIN})"),
+)}
+
+
+def _test(rec: Any, agent: str, seed: int, map_name: str) -> dict[str, Any]:
+    return rec.metrics(UnitKey(agent, seed))["test"][map_name]
+
+
+def per_seed(rec: Any, agent: str, prof: Ch08Profile, map_name: str, key: str) -> np.ndarray:
+    """One test number of ``agent`` in ``map_name``, one entry per seed."""
+    return np.array([_test(rec, agent, s, map_name)[key] for s in prof.seeds], dtype=float)
+
+
+def random_success(base: Any, prof: Ch08Profile, map_name: str) -> float:
+    return float(np.mean([base.metrics(UnitKey(f"random/{map_name}", s))["test"]["reached_ratio"]
+                          for s in prof.seeds]))
+
+
+def learned(rl: Any, base: Any, prof: Ch08Profile, agent: str, map_name: str) -> tuple[bool, str]:
+    """Whether ``agent`` learned ``map_name``: greedy success (mean over seeds) ≥ random + :data:`LEARN_MARGIN`."""
+    ours = float(per_seed(rl, agent, prof, map_name, "reached_ratio").mean())
+    bar = random_success(base, prof, map_name)
+    return ours >= bar + LEARN_MARGIN, f"{agent} in {MAP_LABELS[map_name]}: success {ours:.2f} vs random {bar:.2f} " \
+        f"+ {LEARN_MARGIN}"
+
+
+def collision_windows(outcomes: np.ndarray, window: int = WINDOW) -> np.ndarray:
+    """The collision ratio over each run of ``window`` consecutive episodes (entry i: episodes i … i + window − 1)."""
+    crashed = (np.asarray(outcomes) == 1).astype(np.int64)
+    if len(crashed) < window:
+        return np.array([])
+    return np.convolve(crashed, np.ones(window, np.int64), mode="valid") / window     # exact counts, then the ratio
+
+
+def first_below(curve: np.ndarray, bar: float, window: int = WINDOW) -> int | None:
+    """The episode (1-based, the window's last) from which the windowed curve stays below ``bar``; None if never."""
+    above = np.flatnonzero(np.asarray(curve) >= bar)
+    start = 0 if not len(above) else above[-1] + 1
+    return None if start >= len(curve) else int(start + window)
+
+
+def _ordering(rec: Any, prof: Ch08Profile, a: str, b: str, m: str, key: str, higher: bool) -> tuple[bool, dict]:
+    from priorlib.stats import compare
+
+    x, y = per_seed(rec, a, prof, m, key), per_seed(rec, b, prof, m, key)
+    c = compare(x, y, "mean", higher_is_better=higher)
+    return c["ordered"], {"a": a, "b": b, "mean_a": float(x.mean()), "mean_b": float(y.mean()),
+                          "ci_a": [c["x"]["low"], c["x"]["high"]], "ci_b": [c["y"]["low"], c["y"]["high"]],
+                          "separated": c["separated"], "p_a_better": c["probability_of_improvement"]["point"]}
+
+
+def claim_fig8_6(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["8.fig8.6"]
+    ok, why = learned(rl, base, prof, "entropy", TASK)
+    pre = {why: ok}
+    ends, firsts, curves = {}, {}, {}
+    for a in prof.rewards:
+        per = []
+        for s in prof.seeds:
+            out = rl.curve(UnitKey(a, s), "episode_outcome")
+            per.append(float(np.mean(out[-max(1, int(LAST_FRACTION * len(out))):] == 1)))
+        ends[a] = float(np.mean(per))
+        n = min(len(rl.curve(UnitKey(a, s), "episode_outcome")) for s in prof.seeds)
+        curves[a] = np.mean([collision_windows(rl.curve(UnitKey(a, s), "episode_outcome")[:n]) for s in prof.seeds],
+                            axis=0) if n >= WINDOW else np.array([])
+        firsts[a] = first_below(curves[a], COLLISION_BAR) if len(curves[a]) else None
+    ent = curves.get("entropy", np.array([]))
+    checks = {}
+    if len(ent):
+        tail = ent[-max(1, int(LAST_FRACTION * len(ent))):]
+        checks[f"(a) entropy agent's {WINDOW}-episode collision ratio over the last {LAST_FRACTION:.0%} stays < "
+               f"{COLLISION_BAR} (max {tail.max():.3f})"] = bool(tail.max() < COLLISION_BAR)
+    else:
+        pre[f"the entropy agent trained >= {WINDOW} episodes on every seed"] = False
+    others = [a for a in ("td", "oa_td") if a in prof.rewards]
+    if others:
+        checks["(b) entropy's collision ratio over the last fifth " + f"{ends['entropy']:.3f} < " +
+               ", ".join(f"{a} {ends[a]:.3f}" for a in others)] = all(ends["entropy"] < ends[a] for a in others)
+    episodes = {a: int(np.mean([rl.metrics(UnitKey(a, s))["episodes"] for s in prof.seeds])) for a in prof.rewards}
+    untested = [] if episodes["entropy"] >= 3000 else \
+        [f"'within 3000 episodes': this profile trains {episodes['entropy']} episodes (the thesis ~3000)"]
+    ours = {"collision ratio, last fifth (mean over seeds)": ends, "first episode staying below 0.2": firsts,
+            "training episodes (mean over seeds)": episodes}
+    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, untested=untested)
+
+
+def _rooms_learned(rl: Any, base: Any, prof: Ch08Profile) -> dict[str, bool]:
+    pre = {}
+    for m in prof.test_maps:
+        res = [learned(rl, base, prof, a, m) for a in prof.rewards]
+        pre[" or ".join(w for _, w in res)] = any(o for o, _ in res)
+    return pre
+
+
+def claim_table8_3(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["8.table8.3"]
+    pre = _rooms_learned(rl, base, prof)
+    checks, detail, untested = {}, {}, []
+    pairs = [(a, b) for a, b in (("entropy", "oa_td"), ("oa_td", "td")) if a in prof.rewards and b in prof.rewards]
+    for m in prof.test_maps:
+        for a, b in pairs:
+            ok, d = _ordering(rl, prof, a, b, m, "reached_ratio", True)
+            checks[f"{MAP_LABELS[m]}: success {a} {d['mean_a']:.2f} > {b} {d['mean_b']:.2f}"] = ok
+            detail[f"{m} success {a}>{b}"] = d
+            sa, sb = per_seed(rl, a, prof, m, "steps_success_mean"), per_seed(rl, b, prof, m, "steps_success_mean")
+            if np.isnan(sa).any() or np.isnan(sb).any():
+                untested.append(f"{MAP_LABELS[m]}: steps {a} vs {b} (a seed without a success)")
+                continue
+            ok, d = _ordering(rl, prof, a, b, m, "steps_success_mean", False)
+            checks[f"{MAP_LABELS[m]}: steps (successes) {a} {d['mean_a']:.1f} < {b} {d['mean_b']:.1f}"] = ok
+            detail[f"{m} steps {a}<{b}"] = d
+    untested += [f"{MAP_LABELS[m]}: not run at this profile" for m in TEST_MAPS if m not in prof.test_maps]
+    return rule.judge({"orderings": detail, "table": table_numbers(rl, prof)}, checks, evidence, prof.name,
+                      prof.seeds, preconditions=pre, untested=untested)
+
+
+def claim_fig8_7(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["8.fig8.7"]
+    pre = _rooms_learned(rl, base, prof)
+    mean = {m: {a: {k: float(per_seed(rl, a, prof, m, f"{k}_ratio").mean()) for k in OUTCOMES} for a in prof.rewards}
+            for m in prof.test_maps}
+    checks = {}
+    if {"td", "oa_td"} <= set(prof.rewards):
+        e1 = mean[TASK]
+        checks[f"Env-1: crash OA+TD {e1['oa_td']['crashed']:.2f} < TD {e1['td']['crashed']:.2f}"] = \
+            e1["oa_td"]["crashed"] < e1["td"]["crashed"]
+        checks[f"Env-1: timeout OA+TD {e1['oa_td']['timeout']:.2f} > TD {e1['td']['timeout']:.2f}"] = \
+            e1["oa_td"]["timeout"] > e1["td"]["timeout"]
+    for m in prof.test_maps:
+        fail = {a: mean[m][a]["crashed"] + mean[m][a]["timeout"] for a in prof.rewards}
+        others = [a for a in prof.rewards if a != "entropy"]
+        checks[f"{MAP_LABELS[m]}: crash + timeout entropy {fail['entropy']:.2f} lowest (" +
+               ", ".join(f"{a} {fail[a]:.2f}" for a in others) + ")"] = all(fail["entropy"] < fail[a] for a in others)
+    return rule.judge({"outcome shares (mean over seeds)": mean}, checks, evidence, prof.name, prof.seeds,
+                      preconditions=pre)
+
+
+def claim_fig8_8(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["8.fig8.8"]
+    seed = prof.seeds[0]
+    if not prof.sequence:
+        return rule.judge("not run", {}, evidence, prof.name, [], preconditions={"the sequence ran": False})
+    ok = _test(rl, "entropy", seed, TASK)["reached_ratio"] >= random_success(base, prof, TASK) + LEARN_MARGIN
+    pre = {f"entropy seed {seed} in Env-1: success {_test(rl, 'entropy', seed, TASK)['reached_ratio']:.2f} vs random "
+           f"{random_success(base, prof, TASK):.2f} + {LEARN_MARGIN}": ok}
+    learned_seq = rl.metrics(UnitKey("entropy", seed))["sequence"]
+    dwa = base.metrics(UnitKey(f"move_base/{TASK}", 0))["sequence"]
+    both = learned_seq["all_reached"] and dwa["all_reached"]
+    checks = {f"(a) both reach every target (learned {learned_seq['n_reached']}/{learned_seq['n_targets']}, "
+              f"move_base {dwa['n_reached']}/{dwa['n_targets']})": both}
+    if both:
+        checks[f"(b) learned {learned_seq['total_length']:.2f} m <= move_base {dwa['total_length']:.2f} m"] = \
+            learned_seq["total_length"] <= dwa["total_length"]
+    ours = {p: {k: s[k] for k in ("n_reached", "n_targets", "total_length", "total_steps", "mean_abs_dw",
+                                  "total_turn")} | {"legs": [leg["outcome"] for leg in s["legs"]]}
+            for p, s in (("learned", learned_seq), ("move_base", dwa))}
+    untested = [] if both else ["(b) path lengths: compared only when both reach every target"]
+    return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre, untested=untested)
+
+
+def setup_checks(prof: Ch08Profile) -> dict[str, bool]:
+    """The 8.setup row: the task's sensors and observation, the reward terms on hand-made cases, the networks, SLAM."""
+    import gymnasium as gym
+
+    from priorlib.agents.nav_tasks import task_kwargs
+    from priorlib.agents.extractors import LidarConvExtractor
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.robots import CONTROL_DT
+    from priorlib.envs.task import NavConfig
+    from priorlib.rewards.navigation import RewardInputs
+    from priorlib.slam.grid import FREE, OCCUPIED, OUTSIDE, OccupancyGrid, entropy_eq_8_13_interior
+    from priorlib.slam.mapper import SlamConfig
+    from priorlib.agents.nav_presets import TABLE_8_1
+
+    cfg = NavConfig.from_kwargs(**task_kwargs(TASK))
+    env = single_env(TASK)
+    obs_dim = int(np.prod(env.observation_space.shape))
+    env.close()
+    ext = LidarConvExtractor(gym.spaces.Box(-1, 1, (obs_dim,), np.float32), lidar_beams=LIDAR_BEAMS)
+    f = np.array([False, False])
+    inp = RewardInputs(d=np.array([1.9, 1.9]), d_prev=np.array([2.0, 2.0]), heading=np.zeros(2),
+                       min_range=np.array([0.5, 0.7]), reached=f, crashed=f, timeout=f)
+    r_td, r_oa = reward("td").shaping(inp), reward("oa_td").shaping(inp)
+    grid = OccupancyGrid((0.0, 0.0), 0.05, (1, 5))  # cells: unknown, unknown, occupied 0.9, free 0.1, outside
+    grid.visits[0, 0, 2:4], grid.hits[0, 0, 2:4] = 10, (9, 1)
+    truth = np.array([[FREE, FREE, OCCUPIED, FREE, OUTSIDE]], dtype=np.int8)
+    h = float(entropy_eq_8_13_interior(grid, truth))
+    expect = (2 * 0.5 * np.log(0.5) + 0.1 * np.log(0.1) + 0.1 * np.log(0.1)) / 4   # occupied: (1 − p) ln(1 − p)
+    slam = SlamConfig()
+    spec = load_map("ch8_env1")
+    return {
+        "observation 104-D: 100 beams over 360° at 3 m + target + previous action": obs_dim == 104
+        and (cfg.lidar_beams, cfg.lidar_fov_deg, cfg.lidar_max_range) == (100, 360.0, 3.0),
+        "10 Hz control": bool(np.isclose(CONTROL_DT, 0.1)),
+        "Fig. 8.2 convolutions: 100 → 48 → 23 → 11 positions × 8 filters + 4 = 92 features":
+            ext.conv_lengths == (100, 48, 23, 11) and ext.features_dim == 92,
+        "TD (8.11) = 10 × (d_{t−1} − d_t) = 1.0": bool(np.allclose(r_td, [1.0, 1.0])),
+        "OA (8.12) = −0.05 / d² only within 0.6 m": bool(np.allclose(r_oa, [1.0 - 0.05 / 0.25, 1.0])),
+        "r3_int (8.13, interior mean) on 2 unknown, 1 occupied (0.9), 1 free (0.1) cells, ≤ 0; λ_H = +1 (penalty)":
+            bool(np.isclose(h, expect)) and h <= 0 and map_weight("entropy") == 1.0
+            and map_weight("entropy_literal") == -1.0,
+        "SLAM 5 cm cells, occupancy threshold 0.65": (slam.resolution, slam.occupancy_threshold) == (0.05, 0.65),
+        "Env-1 4.5 m × 4 m": tuple(spec.size) == (4.5, 4.0),
+        f"{prof.test_pairs} fixed test pairs per room (the thesis: 100)": prof.test_pairs == 100,
+        "Table 8.1 DDPG: actor 1e-3, critic 1e-4, L2 1e-2, γ 0.99, τ 1e-3, OU σ 0.2 θ 0.15, batch 64":
+            (TABLE_8_1["learning_rate"], TABLE_8_1["critic_learning_rate"], TABLE_8_1["critic_l2"],
+             TABLE_8_1["gamma"], TABLE_8_1["tau"], TABLE_8_1["noise_sigma"], TABLE_8_1["noise_theta"],
+             TABLE_8_1["batch_size"]) == (1e-3, 1e-4, 1e-2, 0.99, 1e-3, 0.2, 0.15, 64),
+    }
+
+
+def claim_setup(prof: Ch08Profile) -> Any:
+    from priorlib.agents.nav_presets import preset
+
+    checks = setup_checks(prof)
+    deviations = []
+    if prof.algo == "td3":
+        deviations.append("the agents train the ch8_env1/td3 learning preset, not Table 8.1's DDPG (which did not "
+                          "learn Env-1 greedily in 192k steps): " + "; ".join(preset("ch8_env1/td3").deviations))
+    if not prof.conv:
+        deviations.append("an MLP on the flat observation instead of Fig. 8.2's convolutions")
+    deviations.append("the Husarion's stock limits (ω ≤ 3 rad/s); the episode cap 400 steps (not given)")
+    if "entropy_rbpf" not in prof.variants:
+        deviations.append("the entropy agent's map from the true pose at the RBPF cadence, not the RBPF (E8.5 "
+                          "measures the difference on replayed drives)")
+    return CLAIM_RULES["8.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch08.py (setup_checks)",
+                                        prof.name, prof.seeds, untested=deviations)
+
+
+def evaluate_claims(store: Any, prof: Ch08Profile, rl: Any, base: Any, evidence: dict[str, str]) -> list:
+    """The chapter's five claims, into ``claims.json``."""
+    claims = [claim_setup(prof), claim_fig8_6(rl, base, prof, evidence["fig8.6"]),
+              claim_table8_3(rl, base, prof, evidence["table8.3"]), claim_fig8_7(rl, base, prof, evidence["fig8.7"]),
+              claim_fig8_8(rl, base, prof, evidence["fig8.8"])]
+    store.write_claims(claims)
+    return claims
+
+
+def table_numbers(rl: Any, prof: Ch08Profile) -> dict[str, dict[str, dict[str, float]]]:
+    """Table 8.3 / Fig. 8.7 per room and agent: means over seeds of success, crash, timeout and the step
+    statistics."""
+    keys = ("reached_ratio", "crashed_ratio", "timeout_ratio", "steps_success_mean", "steps_success_std",
+            "steps_all_mean", "steps_all_std", "path_success_mean")
+    return {m: {a: {k: float(np.nanmean(per_seed(rl, a, prof, m, k))) if not np.isnan(per_seed(rl, a, prof, m, k)).all()
+                    else float("nan") for k in keys} for a in prof.rewards} for m in prof.test_maps}
+
+
+FIGURE_NAMES = {"fig8.6": "fig8.6_collision_ratio.png", "fig8.7": "fig8.7_test_outcomes.png",
+                "fig8.8": "fig8.8_learned_vs_move_base.png", "fig8.9": "fig8.9_twin_transfer.png",
+                "replay": "fig8.replay_known_pose_vs_rbpf.png"}
+FIGURE_SOURCES = {"fig8.6": ("rl",), "fig8.7": ("rl", "baselines"), "fig8.8": ("rl", "baselines"),
+                  "fig8.9": ("rl",), "replay": ("rl",)}
+
+
+def table_8_3_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
+    """Table 8.3 and Fig. 8.7: per room and agent, the thesis's success, steps (mean ± std), crash and timeout
+    beside ours (mean over seeds; success with its 95 % CI over seeds)."""
+    from priorlib.report.text import text_table
+    from priorlib.stats import aggregate
+
+    nums = table_numbers(rl, prof)
+    rows = []
+    for m in prof.test_maps:
+        for a in list(prof.rewards) + ["random"]:
+            if a == "random":
+                rows.append((MAP_LABELS[m], LABELS[a], "—", f"{random_success(base, prof, m):.2f}", "—", "—", "—",
+                             "—", "—", "—"))
+                continue
+            th_ = THESIS_TABLE_8_3[m][a]
+            ok = per_seed(rl, a, prof, m, "reached_ratio")
+            n = nums[m][a]
+            rows.append((MAP_LABELS[m], LABELS[a], f"{th_[0]} %",
+                         str(aggregate(ok, "mean")) if len(ok) > 1 else f"{ok[0]:.2f}",
+                         f"{th_[1]:.1f} ± {th_[2]:.1f}",
+                         f"{n['steps_success_mean']:.1f} ± {n['steps_success_std']:.1f}",
+                         f"{n['steps_all_mean']:.1f} ± {n['steps_all_std']:.1f}",
+                         "—" if th_[3] is None else f"{th_[3]} / {th_[4]} %",
+                         f"{n['crashed_ratio']:.2f} / {n['timeout_ratio']:.2f}",
+                         f"{n['path_success_mean']:.2f}"))
+    return text_table(("room", "agent", "success thesis", "success ours", "steps thesis", "steps ours (successes)",
+                       "steps ours (all)", "crash / timeout thesis", "crash / timeout ours", "path m (successes)"),
+                      rows) + \
+        f"\nours: {prof.test_pairs} fixed pairs per room, greedy, mean over {len(prof.seeds)} seeds (success: mean " \
+        "[95 % Student-t CI]); steps mean ± std over the pooled episodes' per-seed values, averaged over seeds; the " \
+        "thesis's Env-1 entropy agent has crash + timeout 4 % together"
+
+
+def extras_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
+    """Training cost and length per agent, the entropy agents' mean map penalty, Fig. 8.8's lengths, the replay
+    check and the transfer, in plain lines."""
+    lines = []
+    for a in list(prof.rewards) + list(prof.variants):
+        seeds = prof.seeds if a in prof.rewards else prof.seeds[:1]
+        ms = [rl.metrics(UnitKey(a, s)) for s in seeds]
+        lines.append(f"{LABELS[a]}: {len(ms)} seed(s), {np.mean([x['env_steps'] for x in ms]):.0f} env steps, "
+                     f"{np.mean([x['episodes'] for x in ms]):.0f} episodes, {np.mean([x['steps_per_s'] for x in ms]):.0f}"
+                     f" env steps/s" + (f", mean map term per step {np.mean([x['map_term_mean'] for x in ms]):+.4f}"
+                                        if map_weight(a) else ""))
+        if a in prof.variants:
+            t = ms[0]["test"][TASK]
+            lines.append(f"    Env-1 test: success {t['reached_ratio']:.2f}, crash {t['crashed_ratio']:.2f}, "
+                         f"timeout {t['timeout_ratio']:.2f}")
+    show = rl.metrics(UnitKey("entropy", prof.seeds[0])) if "entropy" in prof.rewards else {}
+    if "sequence" in show:
+        dwa = base.metrics(UnitKey(f"move_base/{TASK}", 0))["sequence"]
+        for name, s in (("learned", show["sequence"]), ("move_base", dwa)):
+            lines.append(f"Fig. 8.8 {name}: {s['n_reached']}/{s['n_targets']} targets, {s['total_length']:.2f} m in "
+                         f"{s['total_steps']} steps, mean |Δω| {s['mean_abs_dw']:.3f} rad/s, total turn "
+                         f"{s['total_turn']:.1f} rad; legs " + ", ".join(leg["outcome"] for leg in s["legs"]))
+    if "replay" in show:
+        r = show["replay"]
+        lines.append(f"E8.5 replay ({r['episodes']} episodes, {r['steps']} steps): per step r = "
+                     f"{r['per_step']['correlation']:.3f}, mean |Δ| {r['per_step']['mean_abs_diff']:.4f} (means: true "
+                     f"pose {r['per_step']['known_pose_mean']:.4f}, RBPF {r['per_step']['rbpf_mean']:.4f}); per "
+                     f"{r['window']} steps r = {r['per_window']['correlation']:.3f}, mean |Δ| "
+                     f"{r['per_window']['mean_abs_diff']:.4f}; map updates {r['map_updates']}")
+    if "transfer" in show:
+        t = show["transfer"]
+        lines.append("transfer: " + "; ".join(f"{b} " + ", ".join(f"{o} {t[b]['outcomes'].count(o)}" for o in OUTCOMES)
+                                             for b in ("2d", "pybullet")) +
+                     f"; path gap 2-D vs twin mean {np.mean(t['gap_mean_m']):.2f} m, max {np.max(t['gap_max_m']):.2f} m")
+    return "\n".join(lines)
+
+
+def settings_text(prof: Ch08Profile) -> str:
+    """The run's settings in a few lines: agents, budget, learner, rewards, tests."""
+    cfg = agent_config(prof)
+    return "\n".join([
+        f"profile {prof.name}: agents {', '.join(prof.rewards)} on seeds {list(prof.seeds)}"
+        + (f"; variants {', '.join(prof.variants)} on seed {prof.seeds[0]}" if prof.variants else ""),
+        f"training: Env-1, {prof.steps} env steps per agent over {prof.n_envs} robots"
+        + (f" (variants {prof.variant_steps})" if prof.variants and prof.variant_steps else ""),
+        f"learner: {cfg.algo.upper()}, heads {'-'.join(map(str, cfg.net_arch))}, "
+        f"{'Fig. 8.2 LiDAR convolutions' if prof.conv else 'MLP on the flat observation'}, batch {cfg.batch_size}, "
+        f"replay ratio {cfg.replay_ratio}, τ {cfg.tau}, {cfg.action_noise} noise σ {cfg.noise_sigma}",
+        f"rewards: λ_TD {LAMBDA_TD}, λ_OA {LAMBDA_OA} within {OA_THRESHOLD} m, λ_H {LAMBDA_H} on r3_int (entropy "
+        f"agents: a penalty on the entropy left; literal sign: −{LAMBDA_H}), r_reached {R_REACHED:+.0f}, r_crashed = "
+        f"r_timeout {R_CRASHED:+.0f}",
+        f"tests: {prof.test_pairs} fixed pairs in each of {', '.join(MAP_LABELS[m] for m in prof.test_maps)}; "
+        f"Fig. 8.8 {'on' if prof.sequence else 'off'}; replay {prof.replay_episodes} episodes; transfer "
+        f"{prof.transfer_episodes} pairs"])

@@ -1,0 +1,255 @@
+"""Chapter 8: profiles, the reward terms, the test records, the replay check, a smoke unit and the claim rules on
+synthetic records."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from priorlib.experiments import ch08
+from priorlib.report.store import UnitKey
+
+SMOKE = ch08.PROFILES["smoke"]
+
+
+def test_profiles_check_their_fields():
+    with pytest.raises(ValueError, match="unknown chapter-8 reward"):
+        replace(SMOKE, rewards=("td", "curiosity"))
+    with pytest.raises(ValueError, match="unknown chapter-8 reward.*variant"):
+        replace(SMOKE, variants=("entropy_fast",))
+    with pytest.raises(ValueError, match="must include entropy"):
+        replace(SMOKE, rewards=("td",), variants=("entropy_rbpf",))
+    with pytest.raises(ValueError, match="ch8_env1"):
+        replace(SMOKE, test_maps=("ch8_env2",))
+    with pytest.raises(ValueError, match="unknown chapter-8 algo"):
+        replace(SMOKE, algo="sac")
+    with pytest.raises(ValueError, match="replay_episodes"):
+        replace(SMOKE, replay_episodes=-1)
+    full, default = ch08.PROFILES["full"], ch08.PROFILES["default"]
+    assert len(full.seeds) >= 5 and set(full.variants) == set(ch08.VARIANTS) and full.steps >= 300_000
+    assert len(default.seeds) >= 3 and default.rewards == ch08.REWARDS and default.test_pairs == 100
+    assert ch08.make_profile("default", seeds=[4]).seeds == (4,)
+
+
+def test_every_setup_check_holds_at_default():
+    checks = ch08.setup_checks(ch08.PROFILES["default"])
+    assert all(checks.values()), [k for k, v in checks.items() if not v]
+    assert not ch08.setup_checks(SMOKE)[f"{SMOKE.test_pairs} fixed test pairs per room (the thesis: 100)"]
+
+
+def test_the_agents_differ_only_in_their_reward():
+    from priorlib.rewards.navigation import RewardInputs
+
+    f = np.array([False, False, False])
+    inp = RewardInputs(d=np.full(3, 1.0), d_prev=np.full(3, 1.05), heading=np.zeros(3),
+                       min_range=np.array([0.2, 0.6, 0.61]), reached=f, crashed=f, timeout=f)
+    td, oa = ch08.reward("td").shaping(inp), ch08.reward("oa_td").shaping(inp)
+    assert np.allclose(td, 0.5)
+    assert np.allclose(oa, [0.5 - 0.05 / 0.04, 0.5 - 0.05 / 0.36, 0.5])       # 1/d² only within 0.6 m
+    assert np.allclose(ch08.reward("entropy").shaping(inp), oa)
+    r = ch08.reward("td")
+    assert (r.r_reached, r.r_crashed, r.r_timeout) == (100.0, -100.0, -100.0)
+    assert [ch08.map_weight(a) for a in ch08.AGENTS] == [0.0, 0.0, 1.0, 1.0, -1.0]
+    assert ch08.slam_config("entropy") == {"mode": "known_pose", "rbpf_cadence": True}
+    assert ch08.slam_config("entropy_rbpf")["mode"] == "rbpf"
+    with pytest.raises(ValueError, match="unknown chapter-8 agent 'curious'"):
+        ch08.reward("curious")
+
+
+def test_the_learner_uses_the_fig_8_2_convolutions():
+    from priorlib.agents.deep import make_agent
+    from priorlib.agents.extractors import LidarConvExtractor
+
+    cfg = ch08.agent_config(SMOKE)
+    assert cfg.algo == "td3" and cfg.features_extractor == "lidar_conv"
+    env = ch08.train_env("td", 0, 2)
+    model = make_agent(cfg, env, seed=0)
+    ext = model.policy.actor.features_extractor
+    assert isinstance(ext, LidarConvExtractor) and ext.features_dim == 92 and ext.conv_lengths == (100, 48, 23, 11)
+    assert model.policy.critic.features_extractor is not ext            # each its own copy
+    env.close()
+    assert ch08.agent_config(replace(SMOKE, conv=False)).features_extractor is None
+    assert ch08.agent_config(replace(SMOKE, algo="ddpg")).algo == "ddpg"
+
+
+def test_the_entropy_agent_trains_on_a_mapper_per_robot():
+    from priorlib.slam.vec import SlamVecEnv
+
+    env = ch08.train_env("entropy", 0, 2)
+    inner = env.venv
+    assert isinstance(inner, SlamVecEnv) and inner.map_weight == 1.0 and not inner.map_reward_on_truncation
+    env.reset()
+    _, _, _, infos = env.step(np.zeros((2, 2), np.float32))
+    assert all(-0.5 * np.log(2) - 1e-9 <= i["slam"]["entropy_8_13_interior"] <= 0 for i in infos)
+    env.close()
+    assert not hasattr(ch08.train_env("td", 0, 2), "venv") or not isinstance(ch08.train_env("td", 0, 2).venv,
+                                                                             SlamVecEnv)
+
+
+class Forward:
+    """A scripted policy: full speed straight ahead for every robot."""
+
+    def predict(self, obs, deterministic=True):
+        n = len(obs)
+        return np.tile(np.array([1.0, 0.0], np.float32), (n, 1)), None
+
+
+def test_the_test_records_give_outcomes_steps_and_true_path_lengths():
+    pairs = [{"start": (0.5, 0.35, 0.0), "target": (2.0, 0.35)}, {"start": (0.5, 3.5, np.pi), "target": (2.0, 3.5)}]
+    res = ch08.test_on_pairs(Forward(), pairs, "ch8_env1")
+    assert res["outcomes"][0] == "reached"          # straight on to the target, 1.5 m away, d_min 0.3
+    assert res["outcomes"][1] == "crashed"          # straight into the left wall
+    v = 1.0 * 0.1                                   # the Husarion's v_max × 10 Hz
+    assert res["path_lengths"][0] == pytest.approx(res["lengths"][0] * v, rel=0.05)
+    assert 1.2 - v <= res["path_lengths"][0] <= 1.2 + v
+    s = ch08.episode_summary(res)
+    assert (s["reached_ratio"], s["crashed_ratio"], s["timeout_ratio"], s["successes"]) == (0.5, 0.5, 0.0, 1)
+    assert s["steps_success_mean"] == res["lengths"][0] and s["steps_success_std"] == 0.0
+    assert s["steps_all_mean"] == pytest.approx(np.mean(res["lengths"]))
+    none = ch08.episode_summary({"outcomes": ["crashed"], "lengths": [3], "path_lengths": [0.3]})
+    assert np.isnan(none["steps_success_mean"]) and none["steps_all_mean"] == 3
+
+
+def test_the_test_pairs_are_fixed_and_shared():
+    a, b = ch08.test_pairs(SMOKE, "ch8_env2"), ch08.test_pairs(SMOKE, "ch8_env2")
+    assert a == b and len(a) == SMOKE.test_pairs
+    assert a != ch08.test_pairs(SMOKE, "ch8_env3")
+
+
+def test_the_replay_compares_the_two_mappers_on_the_same_drive():
+    logs = ch08.drive_logs(Forward1(), [{"start": (0.5, 0.35, 0.0), "target": (3.8, 0.35)}])
+    assert logs[0]["outcome"] == "reached" and logs[0]["true"].shape == (logs[0]["steps"] + 1, 3)
+    assert logs[0]["scans"].shape == (logs[0]["steps"] + 1, 100)
+    rep = ch08.map_reward_replay(logs, window=5)
+    a, b = rep["series"]["known_pose"], rep["series"]["rbpf"]
+    assert len(a) == len(b) == logs[0]["steps"] and rep["steps"] == len(a)
+    assert np.all(a <= 0) and np.all(a >= -0.5 * np.log(2)) and np.all(b <= 0)
+    assert a[-1] > a[0] - 1e-12                     # driving uncovers the room: less entropy left
+    assert rep["map_updates"]["known_pose"] >= 1 and rep["map_updates"]["rbpf"] >= 1
+    assert rep["per_step"]["mean_abs_diff"] == pytest.approx(np.mean(np.abs(a - b)))
+    assert rep["per_window"]["windows"] == len(a) // 5
+
+
+class Forward1(Forward):
+    """The scripted policy for one robot (a single env's flat observation)."""
+
+    def predict(self, obs, deterministic=True):
+        return np.array([1.0, 0.0], np.float32), None
+
+
+def test_collision_windows_and_the_first_episode_below_the_bar():
+    out = np.array([1] * 10 + [0] * 20)
+    w = ch08.collision_windows(out, window=10)
+    assert len(w) == 21 and w[0] == 1.0 and w[-1] == 0.0
+    assert ch08.first_below(w, 0.2, window=10) == 10 + 9     # windows ending at episode 19 onward hold < 2 crashes
+    assert ch08.first_below(np.array([0.5, 0.1, 0.3]), 0.2, window=1) is None
+    assert len(ch08.collision_windows(out[:5], window=10)) == 0
+
+
+# ---- the claim rules on synthetic records ------------------------------------------------------------
+class FakeRecord:
+    """metrics / curve of a results record, from dicts."""
+
+    def __init__(self, metrics, curves=None):
+        self._m, self._c = metrics, curves or {}
+
+    def metrics(self, key):
+        return self._m[(key.condition, key.seed)]
+
+    def curve(self, key, name):
+        return self._c[(key.condition, key.seed)][name]
+
+
+def _test_block(success, crash, steps):
+    return {"reached_ratio": success, "crashed_ratio": crash, "timeout_ratio": round(1 - success - crash, 6),
+            "steps_success_mean": steps, "steps_success_std": 10.0, "steps_all_mean": steps + 20,
+            "steps_all_std": 30.0, "path_success_mean": steps / 10}
+
+
+def fake_records(prof, success, crash, steps, seq_lengths=(14.0, 16.0), outcomes=None):
+    """success / crash / steps: agent -> value in every room and seed."""
+    m, c = {}, {}
+    for a in prof.rewards:
+        for s in prof.seeds:
+            m[(a, s)] = {"episodes": 600, "test": {r: _test_block(success[a], crash[a], steps[a])
+                                                   for r in prof.test_maps}}
+            out = outcomes[a] if outcomes else np.zeros(600, int)
+            c[(a, s)] = {"episode_outcome": out}
+    seq = {"n_reached": 5, "n_targets": 5, "all_reached": True, "total_steps": 150, "mean_abs_dw": 0.1,
+           "total_turn": 6.0, "legs": [{"outcome": "reached"}] * 5}
+    m[("entropy", prof.seeds[0])]["sequence"] = dict(seq, total_length=seq_lengths[0])
+    base = {(f"random/{r}", s): {"test": _test_block(0.05, 0.9, 30.0)} for r in prof.test_maps for s in prof.seeds}
+    base[(f"move_base/{ch08.TASK}", 0)] = {"sequence": dict(seq, total_length=seq_lengths[1])}
+    return FakeRecord(m, c), FakeRecord(base)
+
+
+PROF = replace(ch08.PROFILES["default"], seeds=(0, 1))
+
+
+def test_table_8_3_and_fig_8_7_reproduce_on_the_thesis_ordering():
+    rl, base = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1, "entropy": 0.05},
+                            {"td": 110.0, "oa_td": 85.0, "entropy": 60.0})
+    t = ch08.claim_table8_3(rl, base, PROF, "x")
+    assert t.verdict == "reproduced", t.reason
+    f = ch08.claim_fig8_7(rl, base, PROF, "x")        # timeouts: td 0.1, oa_td 0.2, entropy 0.05
+    assert f.verdict == "reproduced", f.reason
+
+
+def test_table_8_3_is_partial_or_not_reproduced_when_the_order_breaks():
+    rl, base = fake_records(PROF, {"td": 0.7, "oa_td": 0.5, "entropy": 0.9}, {"td": 0.1, "oa_td": 0.1, "entropy": 0.05},
+                            {"td": 60.0, "oa_td": 85.0, "entropy": 110.0})
+    assert ch08.claim_table8_3(rl, base, PROF, "x").verdict == "partial"   # only entropy > oa_td in success holds
+    rl, base = fake_records(PROF, {"td": 0.9, "oa_td": 0.7, "entropy": 0.5}, {"td": 0.0, "oa_td": 0.1, "entropy": 0.2},
+                            {"td": 60.0, "oa_td": 85.0, "entropy": 110.0})
+    assert ch08.claim_table8_3(rl, base, PROF, "x").verdict == "not_reproduced"
+    assert ch08.claim_fig8_7(rl, base, PROF, "x").verdict in ("partial", "not_reproduced")
+
+
+def test_the_claims_are_inconclusive_when_no_agent_learned():
+    rl, base = fake_records(PROF, {"td": 0.1, "oa_td": 0.1, "entropy": 0.2}, {"td": 0.9, "oa_td": 0.8, "entropy": 0.7},
+                            {"td": 60.0, "oa_td": 85.0, "entropy": 110.0})
+    for judge in (ch08.claim_table8_3, ch08.claim_fig8_7, ch08.claim_fig8_6, ch08.claim_fig8_8):
+        assert judge(rl, base, PROF, "x").verdict == "inconclusive"
+
+
+def test_fig_8_6_judges_the_last_fifth_and_fig_8_8_the_lengths():
+    good = np.array([1] * 200 + [0] * 400)           # crashes early, none in the last fifth
+    bad = np.array([1, 0] * 300)
+    rl, base = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1, "entropy": 0.05},
+                            {"td": 110.0, "oa_td": 85.0, "entropy": 60.0},
+                            outcomes={"td": bad, "oa_td": bad, "entropy": good})
+    c = ch08.claim_fig8_6(rl, base, PROF, "x")
+    assert c.verdict == "partial" and "3000 episodes" in c.reason      # 600 episodes: 'within 3000' untested
+    assert c.ours["first episode staying below 0.2"]["entropy"] == 200 + 100 - 19
+    rl2, base2 = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1,
+                                                                               "entropy": 0.05},
+                              {"td": 110.0, "oa_td": 85.0, "entropy": 60.0}, outcomes={"td": good, "oa_td": bad,
+                                                                                      "entropy": good})
+    assert not any(v for k, v in _checks(ch08.claim_fig8_6(rl2, base2, PROF, "x")) if k.startswith("(b)"))
+    assert ch08.claim_fig8_8(rl, base, PROF, "x").verdict == "reproduced"
+    rl3, base3 = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1,
+                                                                               "entropy": 0.05},
+                              {"td": 110.0, "oa_td": 85.0, "entropy": 60.0}, seq_lengths=(17.0, 16.0))
+    assert ch08.claim_fig8_8(rl3, base3, PROF, "x").verdict == "partial"
+
+
+def _checks(claim):
+    """(check text, held) pairs recovered from a claim's reason."""
+    return [(k, "False" not in k) for k in claim.reason.split("; ")]
+
+
+def test_a_smoke_showcase_unit_runs_every_part(tmp_path):
+    spec = ch08.RLUnit("entropy", 0, SMOKE)
+    met, curves = ch08.rl_run(spec)
+    assert met["env_steps"] == SMOKE.steps and met["map_term_mean"] <= 0
+    for m in SMOKE.test_maps:
+        assert len(curves[f"test_{m}_outcome"]) == SMOKE.test_pairs
+        assert met["test"][m]["episodes"] == SMOKE.test_pairs
+    assert met["sequence"]["n_targets"] == len(ch08.SEQUENCE) and curves["sequence_trajectory"].shape[1] == 3
+    assert met["replay"]["episodes"] == SMOKE.replay_episodes
+    assert len(curves["replay_known_pose"]) == met["replay"]["steps"]
+    assert set(met["transfer"]) >= {"2d", "pybullet"} and len(met["transfer"]["gap_mean_m"]) == 1
+    units = ch08.rl_units(SMOKE)
+    assert units[0].agent == "entropy_rbpf" and len(units) == len(SMOKE.rewards) * len(SMOKE.seeds) + 2
