@@ -22,6 +22,12 @@ env + encoder share of a learned-state DQN step ≤ 25 %.
 critic's second layer) on its task (Env-1, continuous commands): on a frozen State-Net's state (camera + LiDAR
 encoded inside the timed VecEnv) at 64-64, 256-256 and the thesis's 3 × 512, 1 robot at replay ratio 1 and 4 robots
 at 0.25; and on the true pose. It is what chapter 5's default networks and budgets are sized from.
+
+``--part ch08`` (or ``all``) measures chapter 8's learners (``priorlib.experiments.ch08``: TD3 and Table 8.1's DDPG
+behind the Fig. 8.2 LiDAR convolutions, 8 robots) on Env-1 bare (the TD agent), with a known-pose mapper per robot at
+the RBPF's update cadence (the entropy agent) and with the RBPF in the loop; ``mapping_share_of_a_step`` is
+1 − (mapped rate / bare rate): the share of a mapped training step's time that the mapping adds. Goal: ≤ 10 % for
+known-pose mapping.
 """
 
 from __future__ import annotations
@@ -121,13 +127,46 @@ def ch05_part() -> dict:
     return out
 
 
+def measure_ch08(agent: str, algo: str, steps: int = 3000) -> dict:
+    """Chapter 8's learner (the Fig. 8.2 convolutions) on Env-1, 8 robots: env share (the SLAM mappers inside the timed
+    VecEnv for the entropy agents) and training steps/s."""
+    from dataclasses import replace
+
+    from priorlib.experiments import ch08
+
+    prof = replace(ch08.PROFILES["default"], algo=algo)
+    env = ch08.train_env(agent, 0, prof.n_envs)
+    model = make_agent(ch08.agent_config(prof), env, seed=0)
+    model.learn(2500)
+    split = time_split(model, steps)
+    env.close()
+    return {"steps_per_s": round(split["env_steps_per_s"], 1), "env_share": round(split["env_share"], 4),
+            "update_share": round(split["update_share"], 4), "algo": algo, "n_envs": prof.n_envs}
+
+
+def ch08_part() -> dict:
+    """TD3 (the chapter's learner) and Table 8.1's DDPG, bare (TD), with known-pose mapping at the RBPF cadence and
+    with the RBPF in the loop; the mapping's share is the entropy agent's env share minus the bare one's."""
+    th.set_num_threads(1)
+    out = {f"{algo}_{agent}": measure_ch08(agent, algo, steps=1000 if agent == "entropy_rbpf" else 3000)
+           for algo in ("td3", "ddpg") for agent in ("td", "entropy", "entropy_rbpf")}
+    for algo in ("td3", "ddpg"):
+        bare = 1 / out[f"{algo}_td"]["steps_per_s"]
+        for agent in ("entropy", "entropy_rbpf"):
+            out[f"{algo}_{agent}"]["mapping_share_of_a_step"] = round(1 - bare * out[f"{algo}_{agent}"]["steps_per_s"],
+                                                                      4)
+    out["goal_known_pose_mapping_share_max"] = 0.10
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", choices=("all", "nav", "ch04", "ch05"), default="all")
+    ap.add_argument("--part", choices=("all", "nav", "ch04", "ch05", "ch08"), default="all")
     part = ap.parse_args().part
-    if part in ("ch04", "ch05"):
+    parts = {"ch04": ch04_part, "ch05": ch05_part, "ch08": ch08_part}
+    if part in parts:
         print(json.dumps({"benchmark": "agents", "baseline": "the same model's training loop (model.learn wall time)",
-                          part: ch04_part() if part == "ch04" else ch05_part()}))
+                          part: parts[part]()}))
         return
     th.set_num_threads(1)
     dqn = measure("priorlib/NavDiscrete-v0", AgentConfig("dqn", net_arch=(64, 64), learning_starts=1000, train_freq=1))
@@ -143,6 +182,7 @@ def main() -> None:
     if part == "all":
         out["ch04"] = ch04_part()
         out["ch05"] = ch05_part()
+        out["ch08"] = ch08_part()
     print(json.dumps(out))
 
 

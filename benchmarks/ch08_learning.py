@@ -27,6 +27,11 @@ Measured on an AMD EPYC (2 cores, two probes at once), seed 0, 192 000 env steps
   ~3 %); reach per tenth 0.09, 0.14, 0.38, 0.43, 0.58, 0.75, 0.76, 0.82, 0.87, 0.88 (crash 0.68 → 0.10); **greedy
   0.24, 0.48, 0.70, 0.64**. One seed each: the ordering entropy > TD is Table 8.3's, but the entropy term is also a
   per-step penalty TD does not get (the spec's confound), and one seed says nothing about the spread.
+* With the Fig. 8.2 LiDAR convolutions (``--extractor lidar_conv``; the chapter's learner), TD3, 96 000 steps, two
+  probes at once: ``entropy`` 474 episodes, 232 env steps/s, reach per tenth 0.01 → 0.69, crash 0.87 → 0.10, **greedy
+  0.10, 0.20, 0.62, 0.60** at 24k / 48k / 72k / 96k; ``td`` 597 episodes, 235 steps/s, reach 0.00 → 0.74, crash 0.84 →
+  0.21, greedy 0.06, 0.24, 0.48, 0.46. The convolutions learn faster than the MLP (entropy 0.24 / 0.48 at 48k / 96k)
+  at the same speed; chapter 8's default trains 72k steps.
 """
 
 from __future__ import annotations

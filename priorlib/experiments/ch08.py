@@ -103,8 +103,13 @@ def agent_config(prof: Ch08Profile):
     """The learner: the ``ch8_env1/td3`` preset (or Table 8.1's DDPG), with the Fig. 8.2 convolutions if asked."""
     from priorlib.agents.nav_presets import preset
 
+    from priorlib.agents.nav_tasks import task_kwargs
+
     cfg = preset("ch8_env1/td3" if prof.algo == "td3" else "ch8_env1/ddpg-thesis").agent
     if prof.conv:
+        if task_kwargs(TASK)["obs_keys"][0] != "lidar":     # the flat observation must start with the beams
+            raise ValueError(f"the Fig. 8.2 convolutions read the LiDAR first; {TASK} observes "
+                             f"{task_kwargs(TASK)['obs_keys']}")
         cfg = replace(cfg, features_extractor="lidar_conv", features_kwargs={"lidar_beams": LIDAR_BEAMS})
     return cfg
 
@@ -210,43 +215,61 @@ def drive_logs(policy: Any, pairs: list[dict[str, Any]], map_name: str = TASK, b
     return logs
 
 
+def _corr(x: np.ndarray, y: np.ndarray) -> float:
+    """Pearson's r, NaN when either series is constant or shorter than 2."""
+    return float(np.corrcoef(x, y)[0, 1]) if len(x) > 1 and x.std() > 0 and y.std() > 0 else float("nan")
+
+
+def _agreement(a: list[np.ndarray], b: list[np.ndarray], window: int) -> dict[str, Any]:
+    """Per step and summed over ``window`` steps of each episode: Pearson's r and the mean |difference|."""
+    x, y = np.concatenate(a), np.concatenate(b)
+
+    def windows(parts: list[np.ndarray]) -> np.ndarray:
+        cut = [p[:len(p) // window * window].reshape(-1, window).sum(axis=1) for p in parts]
+        return np.concatenate(cut) if cut else np.array([])
+
+    wx, wy = windows(a), windows(b)
+    return {"per_step": {"correlation": _corr(x, y), "mean_abs_diff": float(np.mean(np.abs(x - y))),
+                         "known_pose_mean": float(x.mean()), "rbpf_mean": float(y.mean())},
+            "per_window": {"correlation": _corr(wx, wy),
+                           "mean_abs_diff": float(np.mean(np.abs(wx - wy))) if len(wx) else float("nan"),
+                           "windows": int(len(wx))}}
+
+
 def map_reward_replay(logs: list[dict[str, Any]], seed: int = 0, window: int = 10) -> dict[str, Any]:
-    """E8.5: the entropy agent's map term r3_int along the same drives, from the true pose at the RBPF cadence (what
-    ``default`` trains on) and from the RBPF (the thesis's gmapping); per step and summed over ``window`` steps:
-    the Pearson correlation and the mean |difference| of the two, and each mode's mean."""
+    """E8.5: along the same drives, the entropy agent's map term from the true pose at the RBPF cadence (what
+    ``default`` trains on) and from the RBPF (the thesis's gmapping). For r3_int (the level the reward pays), its
+    per-step change Δr3 (the entropy removed by the step; within each episode, the first from the reset scan) and ζ
+    (the share of the interior mapped): per step and summed over ``window`` steps, Pearson's r and the mean |difference|
+    of the two modes (``per_step`` / ``per_window`` at the top are r3_int's), each episode's steps and the series."""
     from priorlib.slam.mapper import Mapper, SlamConfig
 
     env = single_env(TASK, dict_obs=True)
     spec, lidar = env.unwrapped.task.spec, env.unwrapped.task.lidar_cfg
     env.close()
-    series: dict[str, list[np.ndarray]] = {"known_pose": [], "rbpf": []}
-    updates = {"known_pose": 0, "rbpf": 0}
+    modes = ("known_pose", "rbpf")
+    series: dict[str, dict[str, list[np.ndarray]]] = {q: {m: [] for m in modes} for q in ("r3_int", "delta_r3", "zeta")}
+    updates = {m: 0 for m in modes}
     for k, log in enumerate(logs):
-        for mode in series:
+        for mode in modes:
             slam = SlamConfig.from_kwargs(**slam_config("entropy_rbpf" if mode == "rbpf" else "entropy"))
             mapper = Mapper(slam, spec, lidar.angles, lidar.max_range, seed + k)
             mapper.reset(log["true"][0], log["scans"][0], odom_pose=log["odom"][0])
-            r = np.empty(len(log["true"]) - 1)
-            for t in range(1, len(log["true"])):
+            n = len(log["true"]) - 1
+            r, z = np.empty(n), np.empty(n)
+            before = mapper.entropy_8_13_interior
+            for t in range(1, n + 1):
                 updates[mode] += bool(mapper.step(log["odom"][t], log["scans"][t], true_pose=log["true"][t]))
-                r[t - 1] = mapper.entropy_8_13_interior
-            series[mode].append(r)
-    a, b = (np.concatenate(series[m]) for m in ("known_pose", "rbpf"))
-
-    def windows(parts: list[np.ndarray]) -> np.ndarray:
-        return np.concatenate([p[:len(p) // window * window].reshape(-1, window).sum(axis=1) for p in parts])
-
-    wa, wb = windows(series["known_pose"]), windows(series["rbpf"])
-
-    def corr(x: np.ndarray, y: np.ndarray) -> float:
-        return float(np.corrcoef(x, y)[0, 1]) if len(x) > 1 and x.std() > 0 and y.std() > 0 else float("nan")
-
-    return {"episodes": len(logs), "steps": int(len(a)), "window": window,
-            "per_step": {"correlation": corr(a, b), "mean_abs_diff": float(np.mean(np.abs(a - b))),
-                         "known_pose_mean": float(a.mean()), "rbpf_mean": float(b.mean())},
-            "per_window": {"correlation": corr(wa, wb), "mean_abs_diff": float(np.mean(np.abs(wa - wb))),
-                           "windows": int(len(wa))},
-            "map_updates": updates, "series": {m: np.concatenate(v) for m, v in series.items()}}
+                r[t - 1], z[t - 1] = mapper.entropy_8_13_interior, mapper.completeness
+            series["r3_int"][mode].append(r)
+            series["delta_r3"][mode].append(np.diff(np.concatenate([[before], r])))
+            series["zeta"][mode].append(z)
+    quantities = {q: _agreement(v["known_pose"], v["rbpf"], window) for q, v in series.items()}
+    return {"episodes": len(logs), "steps": int(sum(len(r) for r in series["r3_int"]["known_pose"])),
+            "window": window, **quantities["r3_int"], "quantities": quantities, "map_updates": updates,
+            "episode_steps": [int(len(r)) for r in series["r3_int"]["known_pose"]],
+            "series": {f"{q}_{m}" if q != "r3_int" else m: np.concatenate(v[m]) for q, v in series.items()
+                       for m in modes}}
 
 
 def transfer_runs(policy: Any, prof: Ch08Profile) -> dict[str, list[dict[str, Any]]]:
@@ -397,10 +420,15 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     return metrics, curves
 
 
+def variant_seeds(prof: Ch08Profile) -> int:
+    """How many of the first seeds the entropy variants train on."""
+    return prof.variant_seeds
+
+
 def rl_units(prof: Ch08Profile) -> list[RLUnit]:
     """Every agent on every seed, then the variants on the first seed; the costliest (the RBPF, the showcase) first."""
     units = [RLUnit(a, s, prof) for a in prof.rewards for s in prof.seeds] + \
-        [RLUnit(v, prof.seeds[0], prof) for v in prof.variants]
+        [RLUnit(v, s, prof) for v in prof.variants for s in prof.seeds[:variant_seeds(prof)]]
     cost = {"entropy_rbpf": 3.0}
     return sorted(units, key=lambda u: -(cost.get(u.agent, 1.0) * steps_of(prof, u.agent) + 0.5 * is_showcase(u)))
 
@@ -426,8 +454,11 @@ def run_rl(store: ResultStore, prof: Ch08Profile) -> ExperimentRecord:
     """E8.1 + E8.2 (+ E8.3's learned drive, E8.4, E8.5): every agent on every seed."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
     store.run_units_parallel(rec, rl_units(prof), rl_run)
-    rec.finish({a: {m: {k: rec.mean_over_seeds(a, k) for k in ("episodes",)} for m in ("train",)}
-                for a in prof.rewards})
+    rec.finish({"agents": {a: {"episodes": rec.mean_over_seeds(a, "episodes"),
+                               "test_success": {m: float(np.mean([_test(rec, a, s, m)["reached_ratio"]
+                                                                  for s in prof.seeds])) for m in prof.test_maps}}
+                           for a in prof.rewards},
+                "test_pairs": {m: test_pairs(prof, m) for m in prof.test_maps}})
     return rec
 
 
@@ -502,8 +533,9 @@ CLAIM_RULES = {r.id: r for r in (
     ClaimRule("8.table8.3", "result", "success and steps per room: Entropy+OA+TD > OA+TD > TD in success, fewer "
               "steps", "Table 8.3 (Env-1 96 / 76 / 64 %, Env-2 89 / 68 / 58 %, Env-3 84 / 62 / 51 %)",
               "per room (Env-1, 2, 3): success Entropy > OA+TD and OA+TD > TD (2 checks), steps over successful "
-              "episodes Entropy < OA+TD and OA+TD < TD (2 checks); each check on the means over seeds (95 % CIs and "
-              "P(improvement) reported); a steps check is untested when an agent has no success in that room",
+              "episodes Entropy < OA+TD and OA+TD < TD (2 checks); each check on the means over seeds (success: 95 % "
+              "CIs and P(improvement) reported; steps: over the seeds with a success); a steps check is untested "
+              "when an agent has no success in that room",
               precondition=f"in each room at least one agent learned (greedy success beats the random policy's by "
                            f"{LEARN_MARGIN})"),
     ClaimRule("8.fig8.7", "result", "crashes / timeouts: OA+TD crashes less and times out more than TD; the entropy "
@@ -568,27 +600,34 @@ def _ordering(rec: Any, prof: Ch08Profile, a: str, b: str, m: str, key: str, hig
                           "separated": c["separated"], "p_a_better": c["probability_of_improvement"]["point"]}
 
 
+def end_aligned_tail(curves: list[np.ndarray], outcomes_lengths: list[int], fraction: float = LAST_FRACTION
+                     ) -> np.ndarray:
+    """The mean over seeds of each seed's windowed curve over the windows that end in its last ``fraction`` of
+    training episodes, aligned at the end (as many windows as the seed with the fewest there)."""
+    tails = [c[-max(1, min(len(c), int(round(fraction * n)))):] for c, n in zip(curves, outcomes_lengths)]
+    k = min(len(t) for t in tails)
+    return np.mean([t[-k:] for t in tails], axis=0)
+
+
 def claim_fig8_6(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["8.fig8.6"]
     ok, why = learned(rl, base, prof, "entropy", TASK)
     pre = {why: ok}
-    ends, firsts, curves = {}, {}, {}
+    ends, firsts, tails = {}, {}, {}
     for a in prof.rewards:
-        per = []
-        for s in prof.seeds:
-            out = rl.curve(UnitKey(a, s), "episode_outcome")
-            per.append(float(np.mean(out[-max(1, int(LAST_FRACTION * len(out))):] == 1)))
-        ends[a] = float(np.mean(per))
-        n = min(len(rl.curve(UnitKey(a, s), "episode_outcome")) for s in prof.seeds)
-        curves[a] = np.mean([collision_windows(rl.curve(UnitKey(a, s), "episode_outcome")[:n]) for s in prof.seeds],
-                            axis=0) if n >= WINDOW else np.array([])
-        firsts[a] = first_below(curves[a], COLLISION_BAR) if len(curves[a]) else None
-    ent = curves.get("entropy", np.array([]))
+        outs = [rl.curve(UnitKey(a, s), "episode_outcome") for s in prof.seeds]
+        ends[a] = float(np.mean([np.mean(o[-max(1, int(LAST_FRACTION * len(o))):] == 1) for o in outs]))
+        n = min(len(o) for o in outs)
+        if n >= WINDOW:
+            firsts[a] = first_below(np.mean([collision_windows(o[:n]) for o in outs], axis=0), COLLISION_BAR)
+            tails[a] = end_aligned_tail([collision_windows(o) for o in outs], [len(o) for o in outs])
+        else:
+            firsts[a] = None
     checks = {}
-    if len(ent):
-        tail = ent[-max(1, int(LAST_FRACTION * len(ent))):]
-        checks[f"(a) entropy agent's {WINDOW}-episode collision ratio over the last {LAST_FRACTION:.0%} stays < "
-               f"{COLLISION_BAR} (max {tail.max():.3f})"] = bool(tail.max() < COLLISION_BAR)
+    if "entropy" in tails:
+        tail = tails["entropy"]
+        checks[f"(a) entropy agent's {WINDOW}-episode collision ratio over the last {LAST_FRACTION:.0%} of training "
+               f"stays < {COLLISION_BAR} (max {tail.max():.3f})"] = bool(tail.max() < COLLISION_BAR)
     else:
         pre[f"the entropy agent trained >= {WINDOW} episodes on every seed"] = False
     others = [a for a in ("td", "oa_td") if a in prof.rewards]
@@ -596,10 +635,17 @@ def claim_fig8_6(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
         checks["(b) entropy's collision ratio over the last fifth " + f"{ends['entropy']:.3f} < " +
                ", ".join(f"{a} {ends[a]:.3f}" for a in others)] = all(ends["entropy"] < ends[a] for a in others)
     episodes = {a: int(np.mean([rl.metrics(UnitKey(a, s))["episodes"] for s in prof.seeds])) for a in prof.rewards}
-    untested = [] if episodes["entropy"] >= 3000 else \
-        [f"'within 3000 episodes': this profile trains {episodes['entropy']} episodes (the thesis ~3000)"]
+    fewest = min(len(rl.curve(UnitKey("entropy", s), "episode_outcome")) for s in prof.seeds)
+    untested = []
+    if fewest >= 3000:
+        first = firsts.get("entropy")
+        checks[f"(c) below {COLLISION_BAR} to stay within 3000 episodes (from episode {first})"] = \
+            first is not None and first <= 3000
+    else:
+        untested.append(f"'within 3000 episodes': this profile trains {episodes['entropy']} episodes (the thesis "
+                        f"~3000)")
     ours = {"collision ratio, last fifth (mean over seeds)": ends, "first episode staying below 0.2": firsts,
-            "training episodes (mean over seeds)": episodes}
+            "training episodes (mean over seeds)": episodes, "checks": checks}
     return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, untested=untested)
 
 
@@ -622,12 +668,14 @@ def claim_table8_3(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
             checks[f"{MAP_LABELS[m]}: success {a} {d['mean_a']:.2f} > {b} {d['mean_b']:.2f}"] = ok
             detail[f"{m} success {a}>{b}"] = d
             sa, sb = per_seed(rl, a, prof, m, "steps_success_mean"), per_seed(rl, b, prof, m, "steps_success_mean")
-            if np.isnan(sa).any() or np.isnan(sb).any():
-                untested.append(f"{MAP_LABELS[m]}: steps {a} vs {b} (a seed without a success)")
+            sa, sb = sa[~np.isnan(sa)], sb[~np.isnan(sb)]
+            if not len(sa) or not len(sb):
+                untested.append(f"{MAP_LABELS[m]}: steps {a} vs {b} (an agent without a success in the room)")
                 continue
-            ok, d = _ordering(rl, prof, a, b, m, "steps_success_mean", False)
-            checks[f"{MAP_LABELS[m]}: steps (successes) {a} {d['mean_a']:.1f} < {b} {d['mean_b']:.1f}"] = ok
-            detail[f"{m} steps {a}<{b}"] = d
+            checks[f"{MAP_LABELS[m]}: steps (successes) {a} {sa.mean():.1f} < {b} {sb.mean():.1f}"] = \
+                bool(sa.mean() < sb.mean())
+            detail[f"{m} steps {a}<{b}"] = {"a": a, "b": b, "mean_a": float(sa.mean()), "mean_b": float(sb.mean()),
+                                             "seeds_with_a_success": [int(len(sa)), int(len(sb))]}
     untested += [f"{MAP_LABELS[m]}: not run at this profile" for m in TEST_MAPS if m not in prof.test_maps]
     return rule.judge({"orderings": detail, "table": table_numbers(rl, prof)}, checks, evidence, prof.name,
                       prof.seeds, preconditions=pre, untested=untested)
@@ -705,7 +753,9 @@ def setup_checks(prof: Ch08Profile) -> dict[str, bool]:
     truth = np.array([[FREE, FREE, OCCUPIED, FREE, OUTSIDE]], dtype=np.int8)
     h = float(entropy_eq_8_13_interior(grid, truth))
     expect = (2 * 0.5 * np.log(0.5) + 0.1 * np.log(0.1) + 0.1 * np.log(0.1)) / 4   # occupied: (1 − p) ln(1 − p)
-    slam = SlamConfig()
+    slam = SlamConfig.from_kwargs(**slam_config("entropy"))
+    rbpf = SlamConfig.from_kwargs(**slam_config("entropy_rbpf"))
+    ddpg = agent_config(replace(prof, algo="ddpg"))
     spec = load_map("ch8_env1")
     return {
         "observation 104-D: 100 beams over 360° at 3 m + target + previous action": obs_dim == 104
@@ -718,13 +768,17 @@ def setup_checks(prof: Ch08Profile) -> dict[str, bool]:
         "r3_int (8.13, interior mean) on 2 unknown, 1 occupied (0.9), 1 free (0.1) cells, ≤ 0; λ_H = +1 (penalty)":
             bool(np.isclose(h, expect)) and h <= 0 and map_weight("entropy") == 1.0
             and map_weight("entropy_literal") == -1.0,
-        "SLAM 5 cm cells, occupancy threshold 0.65": (slam.resolution, slam.occupancy_threshold) == (0.05, 0.65),
+        "SLAM 5 cm cells, occupancy threshold 0.65 (both mapping modes); the RBPF variant maps with the RBPF":
+            all((c.resolution, c.occupancy_threshold) == (0.05, 0.65) for c in (slam, rbpf))
+            and (slam.mode, rbpf.mode) == ("known_pose", "rbpf"),
         "Env-1 4.5 m × 4 m": tuple(spec.size) == (4.5, 4.0),
         f"{prof.test_pairs} fixed test pairs per room (the thesis: 100)": prof.test_pairs == 100,
-        "Table 8.1 DDPG: actor 1e-3, critic 1e-4, L2 1e-2, γ 0.99, τ 1e-3, OU σ 0.2 θ 0.15, batch 64":
-            (TABLE_8_1["learning_rate"], TABLE_8_1["critic_learning_rate"], TABLE_8_1["critic_l2"],
-             TABLE_8_1["gamma"], TABLE_8_1["tau"], TABLE_8_1["noise_sigma"], TABLE_8_1["noise_theta"],
-             TABLE_8_1["batch_size"]) == (1e-3, 1e-4, 1e-2, 0.99, 1e-3, 0.2, 0.15, 64),
+        "algo='ddpg' trains Table 8.1's DDPG: actor 1e-3, critic 1e-4, L2 1e-2, γ 0.99, τ 1e-3, OU σ 0.2 θ 0.15, "
+        "batch 64, actor / critic 256-128":
+            (ddpg.algo, ddpg.learning_rate, ddpg.critic_learning_rate, ddpg.critic_l2, ddpg.gamma, ddpg.tau,
+             ddpg.action_noise, ddpg.noise_sigma, ddpg.noise_theta, ddpg.batch_size, tuple(ddpg.net_arch))
+            == ("ddpg", 1e-3, 1e-4, 1e-2, 0.99, 1e-3, "ou", 0.2, 0.15, 64, (256, 128))
+            and TABLE_8_1["noise_dt"] == 1.0,
     }
 
 
@@ -739,9 +793,10 @@ def claim_setup(prof: Ch08Profile) -> Any:
     if not prof.conv:
         deviations.append("an MLP on the flat observation instead of Fig. 8.2's convolutions")
     deviations.append("the Husarion's stock limits (ω ≤ 3 rad/s); the episode cap 400 steps (not given)")
-    if "entropy_rbpf" not in prof.variants:
-        deviations.append("the entropy agent's map from the true pose at the RBPF cadence, not the RBPF (E8.5 "
-                          "measures the difference on replayed drives)")
+    deviations.append("the entropy agent's map from the true pose at the RBPF cadence, not the RBPF (E8.5 measures "
+                      "the difference on replayed drives)" + (
+                          f"; the RBPF in the loop trains beside it on {variant_seeds(prof)} seed(s)"
+                          if "entropy_rbpf" in prof.variants else "; no RBPF-in-the-loop run at this profile"))
     return CLAIM_RULES["8.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch08.py (setup_checks)",
                                         prof.name, prof.seeds, untested=deviations)
 
@@ -804,19 +859,28 @@ def table_8_3_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
         "thesis's Env-1 entropy agent has crash + timeout 4 % together"
 
 
+def fmt(value: Any, spec: str = ".3f") -> str:
+    """``value`` formatted, or 'n/a' where the store kept None (a NaN: e.g. a correlation of a constant series)."""
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return "n/a"
+    return format(value, spec)
+
+
 def extras_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
     """Training cost and length per agent, the entropy agents' mean map penalty, Fig. 8.8's lengths, the replay
     check and the transfer, in plain lines."""
     lines = []
     for a in list(prof.rewards) + list(prof.variants):
-        seeds = prof.seeds if a in prof.rewards else prof.seeds[:1]
+        seeds = prof.seeds if a in prof.rewards else prof.seeds[:variant_seeds(prof)]
         ms = [rl.metrics(UnitKey(a, s)) for s in seeds]
         lines.append(f"{LABELS[a]}: {len(ms)} seed(s), {np.mean([x['env_steps'] for x in ms]):.0f} env steps, "
                      f"{np.mean([x['episodes'] for x in ms]):.0f} episodes, {np.mean([x['steps_per_s'] for x in ms]):.0f}"
-                     f" env steps/s" + (f", mean map term per step {np.mean([x['map_term_mean'] for x in ms]):+.4f}"
+                     f" env steps/s" + (f", mean map term per step "
+                                        f"{fmt(np.mean([np.nan if x['map_term_mean'] is None else x['map_term_mean'] for x in ms]), '+.4f')}"
                                         if map_weight(a) else ""))
         if a in prof.variants:
-            t = ms[0]["test"][TASK]
+            t = {k: np.mean([x["test"][TASK][k] for x in ms]) for k in ("reached_ratio", "crashed_ratio",
+                                                                        "timeout_ratio")}
             lines.append(f"    Env-1 test: success {t['reached_ratio']:.2f}, crash {t['crashed_ratio']:.2f}, "
                          f"timeout {t['timeout_ratio']:.2f}")
     show = rl.metrics(UnitKey("entropy", prof.seeds[0])) if "entropy" in prof.rewards else {}
@@ -828,11 +892,13 @@ def extras_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
                          f"{s['total_turn']:.1f} rad; legs " + ", ".join(leg["outcome"] for leg in s["legs"]))
     if "replay" in show:
         r = show["replay"]
-        lines.append(f"E8.5 replay ({r['episodes']} episodes, {r['steps']} steps): per step r = "
-                     f"{r['per_step']['correlation']:.3f}, mean |Δ| {r['per_step']['mean_abs_diff']:.4f} (means: true "
-                     f"pose {r['per_step']['known_pose_mean']:.4f}, RBPF {r['per_step']['rbpf_mean']:.4f}); per "
-                     f"{r['window']} steps r = {r['per_window']['correlation']:.3f}, mean |Δ| "
-                     f"{r['per_window']['mean_abs_diff']:.4f}; map updates {r['map_updates']}")
+        lines.append(f"E8.5 replay ({r['episodes']} episodes, {r['steps']} steps; map updates {r['map_updates']}), "
+                     "true pose at the RBPF cadence vs RBPF:")
+        for q, qv in r.get("quantities", {"r3_int": r}).items():
+            ps, pw = qv["per_step"], qv["per_window"]
+            lines.append(f"    {q}: per step r = {fmt(ps['correlation'])}, mean |Δ| {fmt(ps['mean_abs_diff'], '.4f')} "
+                         f"(means {fmt(ps['known_pose_mean'], '.4f')} vs {fmt(ps['rbpf_mean'], '.4f')}); per "
+                         f"{r['window']} steps r = {fmt(pw['correlation'])}, mean |Δ| {fmt(pw['mean_abs_diff'], '.4f')}")
     if "transfer" in show:
         t = show["transfer"]
         lines.append("transfer: " + "; ".join(f"{b} " + ", ".join(f"{o} {t[b]['outcomes'].count(o)}" for o in OUTCOMES)
@@ -846,7 +912,8 @@ def settings_text(prof: Ch08Profile) -> str:
     cfg = agent_config(prof)
     return "\n".join([
         f"profile {prof.name}: agents {', '.join(prof.rewards)} on seeds {list(prof.seeds)}"
-        + (f"; variants {', '.join(prof.variants)} on seed {prof.seeds[0]}" if prof.variants else ""),
+        + (f"; variants {', '.join(prof.variants)} on seeds {list(prof.seeds[:variant_seeds(prof)])}"
+           if prof.variants else ""),
         f"training: Env-1, {prof.steps} env steps per agent over {prof.n_envs} robots"
         + (f" (variants {prof.variant_steps})" if prof.variants and prof.variant_steps else ""),
         f"learner: {cfg.algo.upper()}, heads {'-'.join(map(str, cfg.net_arch))}, "

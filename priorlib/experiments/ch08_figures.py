@@ -161,10 +161,10 @@ def fig8_9(path: Path, rl: Any, prof: Any) -> plt.Figure:
 
 
 def fig_replay(path: Path, rl: Any, prof: Any) -> plt.Figure:
-    """E8.5: the map term r3_int along the first seed's entropy-policy drives, from the true pose at the RBPF cadence
-    and from the RBPF, per step (left: the series; right: one against the other)."""
+    """E8.5: the map term along the first seed's entropy-policy drives, from the true pose at the RBPF cadence and from
+    the RBPF: r3_int per step (left), and one mode against the other for r3_int and for its per-step change Δr3."""
     use_house_style()
-    fig, axes = plt.subplots(1, 2, figsize=(10.5, 3.8), layout="constrained", width_ratios=(2, 1))
+    fig, axes = plt.subplots(1, 3, figsize=(13.5, 3.9), layout="constrained", width_ratios=(2, 1, 1))
     key = UnitKey("entropy", prof.seeds[0])
     if not prof.replay_episodes:
         for ax in axes:
@@ -173,19 +173,29 @@ def fig_replay(path: Path, rl: Any, prof: Any) -> plt.Figure:
         savefig(fig, path)
         return fig
     rep = rl.metrics(key)["replay"]
+    quantities = rep.get("quantities", {"r3_int": rep})
+    names = rl.curve_names(key)
     a, b = rl.curve(key, "replay_known_pose"), rl.curve(key, "replay_rbpf")
     axes[0].plot(a, color=PALETTE[0], lw=1, label="true pose at the RBPF cadence (default's training)")
     axes[0].plot(b, color=PALETTE[1], lw=1, ls="--", label="RBPF, 30 particles (the thesis's gmapping)")
     axes[0].set(xlabel=f"step (the {rep['episodes']} replayed episodes one after another)",
                 ylabel="r3_int (nats per interior cell)", title="map term along the same drives")
     axes[0].legend(fontsize=8, loc="lower right")
-    axes[1].scatter(a, b, s=4, color=PALETTE[3], label="one step")
-    lo, hi = float(min(a.min(), b.min())), float(max(a.max(), b.max()))
-    axes[1].plot([lo, hi], [lo, hi], color="black", lw=0.8, ls=":", label="equal")
-    axes[1].set(xlabel="r3_int, true pose", ylabel="r3_int, RBPF",
-                title=f"per step: r = {rep['per_step']['correlation']:.3f}, mean |Δ| "
-                      f"{rep['per_step']['mean_abs_diff']:.4f}")
-    axes[1].legend(fontsize=8, loc="upper left")
+    panels = [("r3_int", a, b, "r3_int")]
+    if "replay_delta_r3_known_pose" in names:
+        panels.append(("delta_r3", rl.curve(key, "replay_delta_r3_known_pose"), rl.curve(key, "replay_delta_r3_rbpf"),
+                       "Δr3 per step"))
+    for ax, (q, x, y, label) in zip(axes[1:], panels):
+        ax.scatter(x, y, s=4, color=PALETTE[3], label="one step")
+        lo, hi = float(min(x.min(), y.min())), float(max(x.max(), y.max()))
+        ax.plot([lo, hi], [lo, hi], color="black", lw=0.8, ls=":", label="equal")
+        ps = quantities[q]["per_step"]
+        ax.set(xlabel=f"{label}, true pose", ylabel=f"{label}, RBPF",
+               title=f"{label}: r = {ch08.fmt(ps['correlation'])}, mean |Δ| {ch08.fmt(ps['mean_abs_diff'], '.4f')}")
+        ax.legend(fontsize=8, loc="upper left")
+    for ax in axes[len(panels) + 1:]:
+        ax.set_axis_off()
+        ax.text(0.5, 0.5, "Δr3 not stored by this run", ha="center", va="center", transform=ax.transAxes)
     fig.suptitle(f"E8.5: the entropy reward from the true pose vs the RBPF on {rep['steps']} replayed steps "
                  f"(entropy agent, seed {prof.seeds[0]})", fontsize=10)
     savefig(fig, path)

@@ -31,8 +31,8 @@ class Ch08Profile:
     """Budgets of one chapter-8 run.
 
     seeds: seeds of every agent; rewards: the agents trained on every seed (names in :data:`REWARDS`); variants:
-    entropy-agent variants (:data:`VARIANTS`) trained on the first seed, each ``variant_steps`` env steps (0: the
-    agents' steps); algo: ``td3`` (the ``ch8_env1/td3`` preset's settings) or ``ddpg`` (Table 8.1's); steps: env
+    entropy-agent variants (:data:`VARIANTS`) trained on the first ``variant_seeds`` seeds, each ``variant_steps`` env
+    steps (0: the agents' steps); algo: ``td3`` (the ``ch8_env1/td3`` preset's settings) or ``ddpg`` (Table 8.1's); steps: env
     steps of each agent, over ``n_envs`` robots stepped together; conv: the Fig. 8.2 LiDAR convolutions (else SB3's
     MLP on the flat observation); test_pairs: fixed (start, target) pairs per test map (the thesis: 100);
     sequence: Fig. 8.8's learned-vs-move_base drive; replay_episodes: trained-policy episodes replayed through both
@@ -45,6 +45,7 @@ class Ch08Profile:
     rewards: tuple[str, ...] = REWARDS
     variants: tuple[str, ...] = ()
     variant_steps: int = 0
+    variant_seeds: int = 1
     algo: str = "td3"
     steps: int = 72_000
     n_envs: int = 8
@@ -69,6 +70,9 @@ class Ch08Profile:
             raise ValueError("test_maps must include ch8_env1 (the training room)")
         if self.algo not in ALGOS:
             raise ValueError(f"unknown chapter-8 algo {self.algo!r}; available: {', '.join(ALGOS)}")
+        if not 1 <= self.variant_seeds <= len(self.seeds):
+            raise ValueError(f"variant_seeds must lie in 1..{len(self.seeds)} (the number of seeds), got "
+                             f"{self.variant_seeds}")
         for name in ("variant_steps", "replay_episodes", "transfer_episodes"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
@@ -81,9 +85,9 @@ PROFILES = {
                          test_pairs=4, replay_episodes=1, transfer_episodes=1),
     "default": Ch08Profile("default", seeds=(0, 1, 2)),
     # full: thesis-scale budgets (~3000 episodes of 100-odd steps), 5 seeds, the RBPF in the loop and the literal
-    # sign beside the primary agent
-    "full": Ch08Profile("full", seeds=(0, 1, 2, 3, 4), variants=VARIANTS, steps=300_000, replay_episodes=50,
-                        transfer_episodes=30),
+    # sign beside the primary agent on every seed
+    "full": Ch08Profile("full", seeds=(0, 1, 2, 3, 4), variants=VARIANTS, variant_seeds=5, steps=300_000,
+                        replay_episodes=50, transfer_episodes=30),
 }
 
 

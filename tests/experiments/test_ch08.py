@@ -27,6 +27,8 @@ def test_profiles_check_their_fields():
         replace(SMOKE, algo="sac")
     with pytest.raises(ValueError, match="replay_episodes"):
         replace(SMOKE, replay_episodes=-1)
+    with pytest.raises(ValueError, match="variant_seeds"):
+        replace(SMOKE, variant_seeds=2)
     full, default = ch08.PROFILES["full"], ch08.PROFILES["default"]
     assert len(full.seeds) >= 5 and set(full.variants) == set(ch08.VARIANTS) and full.steps >= 300_000
     assert len(default.seeds) >= 3 and default.rewards == ch08.REWARDS and default.test_pairs == 100
@@ -84,8 +86,9 @@ def test_the_entropy_agent_trains_on_a_mapper_per_robot():
     _, _, _, infos = env.step(np.zeros((2, 2), np.float32))
     assert all(-0.5 * np.log(2) - 1e-9 <= i["slam"]["entropy_8_13_interior"] <= 0 for i in infos)
     env.close()
-    assert not hasattr(ch08.train_env("td", 0, 2), "venv") or not isinstance(ch08.train_env("td", 0, 2).venv,
-                                                                             SlamVecEnv)
+    plain = ch08.train_env("td", 0, 2)
+    assert not isinstance(plain.venv, SlamVecEnv)
+    plain.close()
 
 
 class Forward:
@@ -104,6 +107,10 @@ def test_the_test_records_give_outcomes_steps_and_true_path_lengths():
     v = 1.0 * 0.1                                   # the Husarion's v_max × 10 Hz
     assert res["path_lengths"][0] == pytest.approx(res["lengths"][0] * v, rel=0.05)
     assert 1.2 - v <= res["path_lengths"][0] <= 1.2 + v
+    # the crashing robot is reset and drives on until the other ends: none of that counts
+    assert res["lengths"][1] < res["lengths"][0]
+    assert (res["lengths"][1] - 1) * v - 1e-9 <= res["path_lengths"][1] <= res["lengths"][1] * v + 1e-9
+    assert res["path_lengths"][1] == pytest.approx(0.5 - 0.16 - 0.04, abs=v)      # x = 0.5 to the wall at r = 0.16
     s = ch08.episode_summary(res)
     assert (s["reached_ratio"], s["crashed_ratio"], s["timeout_ratio"], s["successes"]) == (0.5, 0.5, 0.0, 1)
     assert s["steps_success_mean"] == res["lengths"][0] and s["steps_success_std"] == 0.0
@@ -122,14 +129,22 @@ def test_the_replay_compares_the_two_mappers_on_the_same_drive():
     logs = ch08.drive_logs(Forward1(), [{"start": (0.5, 0.35, 0.0), "target": (3.8, 0.35)}])
     assert logs[0]["outcome"] == "reached" and logs[0]["true"].shape == (logs[0]["steps"] + 1, 3)
     assert logs[0]["scans"].shape == (logs[0]["steps"] + 1, 100)
-    rep = ch08.map_reward_replay(logs, window=5)
+    rep = ch08.map_reward_replay(logs + logs, window=5)
+    n = logs[0]["steps"]
     a, b = rep["series"]["known_pose"], rep["series"]["rbpf"]
-    assert len(a) == len(b) == logs[0]["steps"] and rep["steps"] == len(a)
+    assert len(a) == len(b) == 2 * n and rep["steps"] == len(a) and rep["episode_steps"] == [n, n]
     assert np.all(a <= 0) and np.all(a >= -0.5 * np.log(2)) and np.all(b <= 0)
-    assert a[-1] > a[0] - 1e-12                     # driving uncovers the room: less entropy left
-    assert rep["map_updates"]["known_pose"] >= 1 and rep["map_updates"]["rbpf"] >= 1
+    assert a[n - 1] > a[0] - 1e-12                  # driving uncovers the room: less entropy left
+    assert np.allclose(a[:n], a[n:])                # the known-pose map of the same drive is the same
+    assert rep["map_updates"]["known_pose"] >= 2 and rep["map_updates"]["rbpf"] >= 2
     assert rep["per_step"]["mean_abs_diff"] == pytest.approx(np.mean(np.abs(a - b)))
-    assert rep["per_window"]["windows"] == len(a) // 5
+    assert rep["per_window"]["windows"] == 2 * (n // 5)
+    d = rep["series"]["delta_r3_known_pose"]
+    assert np.allclose(d[1:n], np.diff(a[:n])) and d[n] != pytest.approx(a[n] - a[n - 1])   # no jump over the reset
+    z = rep["series"]["zeta_known_pose"]
+    assert np.all((0 <= z) & (z <= 1)) and z[n - 1] >= z[0]
+    assert set(rep["quantities"]) == {"r3_int", "delta_r3", "zeta"}
+    assert rep["quantities"]["r3_int"]["per_step"] == rep["per_step"]
 
 
 class Forward1(Forward):
@@ -150,10 +165,12 @@ def test_collision_windows_and_the_first_episode_below_the_bar():
 
 # ---- the claim rules on synthetic records ------------------------------------------------------------
 class FakeRecord:
-    """metrics / curve of a results record, from dicts."""
+    """metrics / curve of a results record, from dicts (the metrics as the store keeps them: NaN as None)."""
 
     def __init__(self, metrics, curves=None):
-        self._m, self._c = metrics, curves or {}
+        from priorlib.report.store import _jsonable
+
+        self._m, self._c = {k: _jsonable(v) for k, v in metrics.items()}, curves or {}
 
     def metrics(self, key):
         return self._m[(key.condition, key.seed)]
@@ -173,9 +190,9 @@ def fake_records(prof, success, crash, steps, seq_lengths=(14.0, 16.0), outcomes
     m, c = {}, {}
     for a in prof.rewards:
         for s in prof.seeds:
-            m[(a, s)] = {"episodes": 600, "test": {r: _test_block(success[a], crash[a], steps[a])
-                                                   for r in prof.test_maps}}
             out = outcomes[a] if outcomes else np.zeros(600, int)
+            m[(a, s)] = {"episodes": len(out), "test": {r: _test_block(success[a], crash[a], steps[a])
+                                                        for r in prof.test_maps}}
             c[(a, s)] = {"episode_outcome": out}
     seq = {"n_reached": 5, "n_targets": 5, "all_reached": True, "total_steps": 150, "mean_abs_dw": 0.1,
            "total_turn": 6.0, "legs": [{"outcome": "reached"}] * 5}
@@ -214,30 +231,56 @@ def test_the_claims_are_inconclusive_when_no_agent_learned():
         assert judge(rl, base, PROF, "x").verdict == "inconclusive"
 
 
-def test_fig_8_6_judges_the_last_fifth_and_fig_8_8_the_lengths():
+RATES = {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1, "entropy": 0.05}, \
+    {"td": 110.0, "oa_td": 85.0, "entropy": 60.0}
+
+
+def _held(claim, prefix):
+    return [v for k, v in claim.ours["checks"].items() if k.startswith(prefix)]
+
+
+def test_fig_8_6_judges_the_last_fifth():
     good = np.array([1] * 200 + [0] * 400)           # crashes early, none in the last fifth
     bad = np.array([1, 0] * 300)
-    rl, base = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1, "entropy": 0.05},
-                            {"td": 110.0, "oa_td": 85.0, "entropy": 60.0},
-                            outcomes={"td": bad, "oa_td": bad, "entropy": good})
+    rl, base = fake_records(PROF, *RATES, outcomes={"td": bad, "oa_td": bad, "entropy": good})
     c = ch08.claim_fig8_6(rl, base, PROF, "x")
+    assert _held(c, "(a)") == [True] and _held(c, "(b)") == [True] and not _held(c, "(c)")
     assert c.verdict == "partial" and "3000 episodes" in c.reason      # 600 episodes: 'within 3000' untested
     assert c.ours["first episode staying below 0.2"]["entropy"] == 200 + 100 - 19
-    rl2, base2 = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1,
-                                                                               "entropy": 0.05},
-                              {"td": 110.0, "oa_td": 85.0, "entropy": 60.0}, outcomes={"td": good, "oa_td": bad,
-                                                                                      "entropy": good})
-    assert not any(v for k, v in _checks(ch08.claim_fig8_6(rl2, base2, PROF, "x")) if k.startswith("(b)"))
+    rl, base = fake_records(PROF, *RATES, outcomes={"td": good, "oa_td": bad, "entropy": good})
+    c = ch08.claim_fig8_6(rl, base, PROF, "x")
+    assert _held(c, "(b)") == [False] and "failed: (b)" in c.reason    # TD crashes no more than entropy at the end
+    late = np.array([0] * 500 + [1, 0, 0] * 33 + [1])                   # 34 crashes in the last 100 of 600
+    rl, base = fake_records(PROF, *RATES, outcomes={"td": bad, "oa_td": bad, "entropy": late})
+    assert _held(ch08.claim_fig8_6(rl, base, PROF, "x"), "(a)") == [False]
+
+
+def test_fig_8_6_judges_within_3000_episodes_when_the_run_is_that_long():
+    fast = np.array([1] * 500 + [0] * 2600)
+    slow = np.array([1] * 2950 + [0] * 150)
+    for entropy, held in ((fast, True), (slow, False)):
+        rl, base = fake_records(PROF, *RATES, outcomes={"td": np.ones(3100, int), "oa_td": np.ones(3100, int),
+                                                        "entropy": entropy})
+        c = ch08.claim_fig8_6(rl, base, PROF, "x")
+        assert _held(c, "(c)") == [held] and "this profile trains" not in c.reason
+
+
+def test_fig_8_8_compares_the_lengths_only_when_both_reach_every_target():
+    rl, base = fake_records(PROF, *RATES)
     assert ch08.claim_fig8_8(rl, base, PROF, "x").verdict == "reproduced"
-    rl3, base3 = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1,
-                                                                               "entropy": 0.05},
-                              {"td": 110.0, "oa_td": 85.0, "entropy": 60.0}, seq_lengths=(17.0, 16.0))
-    assert ch08.claim_fig8_8(rl3, base3, PROF, "x").verdict == "partial"
+    rl, base = fake_records(PROF, *RATES, seq_lengths=(17.0, 16.0))
+    assert ch08.claim_fig8_8(rl, base, PROF, "x").verdict == "partial"
 
 
-def _checks(claim):
-    """(check text, held) pairs recovered from a claim's reason."""
-    return [(k, "False" not in k) for k in claim.reason.split("; ")]
+def test_table_8_3_drops_seeds_without_a_success_from_the_steps():
+    rl, base = fake_records(PROF, *RATES)
+    rl._m[("td", 1)]["test"]["ch8_env2"]["steps_success_mean"] = None          # seed 1 never reached in Env-2
+    c = ch08.claim_table8_3(rl, base, PROF, "x")
+    assert c.ours["orderings"]["ch8_env2 steps oa_td<td"]["seeds_with_a_success"] == [2, 1]
+    for s in PROF.seeds:
+        rl._m[("td", s)]["test"]["ch8_env3"]["steps_success_mean"] = None
+    c = ch08.claim_table8_3(rl, base, PROF, "x")
+    assert "Env-3: steps oa_td vs td" in c.reason and c.verdict == "partial"
 
 
 def test_a_smoke_showcase_unit_runs_every_part(tmp_path):
@@ -253,3 +296,5 @@ def test_a_smoke_showcase_unit_runs_every_part(tmp_path):
     assert set(met["transfer"]) >= {"2d", "pybullet"} and len(met["transfer"]["gap_mean_m"]) == 1
     units = ch08.rl_units(SMOKE)
     assert units[0].agent == "entropy_rbpf" and len(units) == len(SMOKE.rewards) * len(SMOKE.seeds) + 2
+    full = ch08.rl_units(ch08.PROFILES["full"])
+    assert sum(u.agent == "entropy_rbpf" for u in full) == 5 and sum(u.agent == "entropy" for u in full) == 5
