@@ -79,7 +79,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
     "ch08": ChapterSpec("ch08", "Map-less navigation with a SLAM-entropy-shaped reward: TD, OA+TD, Entropy+OA+TD",
                         "notebooks/ch08_slam_shaped_navigation.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(17 / 60, 0.4), "default": Cost(30, 3, measured=False),
-                         "full": Cost(400, 25, measured=False)}),
+                         "full": Cost(360, 25, measured=False)}),
 }
 
 

@@ -191,16 +191,17 @@ class _Flat:
         return action
 
 
-def drive_logs(policy: Any, pairs: list[dict[str, Any]], map_name: str = TASK, backend: str = "2d"
+def drive_logs(policy: Any, pairs: list[dict[str, Any]], map_name: str = TASK, backend: str = "2d", seed: int = 0
                ) -> list[dict[str, Any]]:
-    """Greedy episodes of ``policy`` from each pair, one robot: outcome, steps and the per-step true pose, odometry
-    pose and raw LiDAR ranges (row 0 the start; the drive log :func:`priorlib.slam.evaluation.replay` reads)."""
+    """Greedy episodes of ``policy`` from each pair, one robot (its sensor and odometry noise seeded by ``seed``):
+    outcome, steps and the per-step true pose, odometry pose and raw LiDAR ranges (row 0 the start; the drive log
+    :func:`priorlib.slam.evaluation.replay` reads)."""
     env = single_env(map_name, backend, dict_obs=True)
     pol = _Flat(policy, env)
     base = env.unwrapped
     logs = []
-    for p in pairs:
-        obs, _ = env.reset(options=p)
+    for i, p in enumerate(pairs):
+        obs, _ = env.reset(seed=seed, options=p) if i == 0 else env.reset(options=p)
         true, odom, scans = [base.pose.copy()], [base.task.odom_pose[0].copy()], [obs["lidar"].copy()]
         done, info = False, {}
         while not done:
@@ -272,17 +273,17 @@ def map_reward_replay(logs: list[dict[str, Any]], seed: int = 0, window: int = 1
                        for m in modes}}
 
 
-def transfer_runs(policy: Any, prof: Ch08Profile) -> dict[str, list[dict[str, Any]]]:
+def transfer_runs(policy: Any, prof: Ch08Profile, seed: int = 0) -> dict[str, list[dict[str, Any]]]:
     """The policy on ``prof.transfer_episodes`` fixed Env-1 pairs in the 2-D world and, unchanged, in the pybullet
-    twin: outcome, steps and true path of each."""
+    twin (each env's noise seeded by ``seed``): outcome, steps and true path of each."""
     pairs = test_pairs(replace(prof, test_pairs=prof.transfer_episodes), TASK)
     out = {}
     for backend in ("2d", "pybullet"):
         env = single_env(TASK, backend)
         base = env.unwrapped
         runs = []
-        for p in pairs:
-            obs, _ = env.reset(options=p)
+        for i, p in enumerate(pairs):
+            obs, _ = env.reset(seed=seed, options=p) if i == 0 else env.reset(options=p)
             path, done, info = [base.pose[:2].copy()], False, {}
             while not done:
                 action, _ = policy.predict(obs, deterministic=True)

@@ -11,9 +11,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch08
-from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
+from priorlib.plotting import PALETTE, savefig, use_house_style
 from priorlib.report.store import UnitKey
-from priorlib.stats import band_label
+from priorlib.stats import band_label, curve_band
 
 COLOURS = {"td": PALETTE[1], "oa_td": PALETTE[4], "entropy": PALETTE[0], "random": "grey"}
 MIN_BAND_SEEDS = 3
@@ -35,17 +35,19 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
         x = np.arange(ch08.WINDOW, n + 1)
         label = f"{ch08.LABELS[a]} ({n_seeds} seed{'s' if n_seeds > 1 else ''})"
         if n_seeds >= MIN_BAND_SEEDS:
-            plot_band(ax, x, arr, label, COLOURS[a])
+            mean, lo, hi = curve_band(arr)
+            ax.plot(x, mean, color=COLOURS[a], lw=1.5, label=label)
+            ax.fill_between(x, np.clip(lo, 0, 1), np.clip(hi, 0, 1), color=COLOURS[a], alpha=0.18, lw=0)
         else:
             ax.plot(x, arr.mean(axis=0), color=COLOURS[a], lw=1.5, label=label)
             for row in arr if n_seeds > 1 else []:
                 ax.plot(x, row, color=COLOURS[a], lw=0.6, alpha=0.45)
     ax.axhline(ch08.COLLISION_BAR, color="black", ls=":", lw=1, label=f"claim's bar ({ch08.COLLISION_BAR})")
-    what = band_label(n_seeds) if n_seeds >= MIN_BAND_SEEDS else "mean (thin: each seed)"
-    ax.set(xlabel="training episode (all robots)", ylabel=f"collision ratio ({ch08.WINDOW}-episode window)",
-           ylim=(-0.02, 1.02), title=f"Fig. 8.6: collision ratio over training in Env-1 ({what}; curves end at the "
-                                     f"fewest episodes of any seed)")
-    ax.legend(fontsize=8, loc="upper right")
+    what = band_label(n_seeds) + ", clipped to [0, 1]" if n_seeds >= MIN_BAND_SEEDS else "mean (thin: each seed)"
+    ax.set(xlabel="training episode (all robots; each curve ends at its agent's fewest episodes over the seeds)",
+           ylabel=f"collision ratio ({ch08.WINDOW}-episode window)", ylim=(-0.02, 1.02),
+           title="Fig. 8.6: collision ratio over training in Env-1")
+    ax.legend(fontsize=8, loc="upper right", title=what, title_fontsize=8)
     savefig(fig, path)
     return fig
 
@@ -72,7 +74,7 @@ def fig8_7(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
                 ax.bar(i, share, bottom=bottom, color=shades[o], edgecolor="black", lw=0.5,
                        label=o if (i == 0 and m == maps[0]) else None)
                 if share >= 0.06:
-                    ax.text(i, bottom + share / 2, f"{share:.2f}", ha="center", va="center", fontsize=7)
+                    ax.text(i - 0.2, bottom + share / 2, f"{share:.2f}", ha="center", va="center", fontsize=7)
                 bottom += share
             if len(vals) > 1:
                 ci = aggregate([v["reached_ratio"] for v in vals], "mean")
@@ -153,9 +155,9 @@ def fig8_9(path: Path, rl: Any, prof: Any) -> plt.Figure:
         counts = ", ".join(f"{o} {outs.count(o)}" for o in ch08.OUTCOMES)
         name = "2-D world (training simulator)" if backend == "2d" else "pybullet twin (the 'real robot')"
         ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal", title=f"{name}\n{len(outs)} pairs: {counts}")
-    fig.suptitle(f"Transfer: Entropy+OA+TD (seed {seed}) trained in the 2-D Env-1, run unchanged in its pybullet twin "
-                 f"(square: start, x: target, one colour per pair; mean 2-D–twin path gap "
-                 f"{np.mean(tr['gap_mean_m']):.2f} m)", fontsize=9)
+    fig.suptitle(f"Transfer: Entropy+OA+TD (seed {seed}) trained in the 2-D Env-1, run unchanged in its pybullet twin\n"
+                 f"square: start, x: target, one colour per pair; mean 2-D–twin path gap "
+                 f"{np.mean(tr['gap_mean_m']):.2f} m", fontsize=9)
     savefig(fig, path)
     return fig
 

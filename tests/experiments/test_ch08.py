@@ -145,6 +145,9 @@ def test_the_replay_compares_the_two_mappers_on_the_same_drive():
     assert np.all((0 <= z) & (z <= 1)) and z[n - 1] >= z[0]
     assert set(rep["quantities"]) == {"r3_int", "delta_r3", "zeta"}
     assert rep["quantities"]["r3_int"]["per_step"] == rep["per_step"]
+    again = ch08.drive_logs(Forward1(), [{"start": (0.5, 0.35, 0.0), "target": (3.8, 0.35)}])
+    assert np.array_equal(again[0]["odom"], logs[0]["odom"])          # the noise is seeded: the same drive again
+    assert ch08.map_reward_replay(again, window=5)["per_step"] == ch08.map_reward_replay(logs, window=5)["per_step"]
 
 
 class Forward1(Forward):
