@@ -78,7 +78,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                         {"smoke": Cost(46 / 60, 0.3), "default": Cost(38, 0.5), "full": Cost(1350, 2, measured=False)}),
     "ch08": ChapterSpec("ch08", "Map-less navigation with a SLAM-entropy-shaped reward: TD, OA+TD, Entropy+OA+TD",
                         "notebooks/ch08_slam_shaped_navigation.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(17 / 60, 0.4), "default": Cost(30, 3, measured=False),
+                        {"smoke": Cost(17 / 60, 0.4), "default": Cost(27, 0.8),
                          "full": Cost(360, 25, measured=False)}),
 }
 
