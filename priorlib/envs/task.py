@@ -63,6 +63,8 @@ class NavConfig:
     max_steps: int = 400
     d_min: float = 0.3
     target_terminates: bool = True          # False: reaching the target neither pays nor ends (exploration)
+    crash_range: float | None = None        # a LiDAR reading at or below this (m) is a crash too (ch. 9's z_min);
+    #                                         None: footprint contact only
     min_target_distance: float = 1.0
     max_target_distance: float | None = None  # targets at most this far from the start (None: anywhere)
     start_clearance: float = 0.1            # extra clearance beyond the footprint radius when sampling starts
@@ -127,6 +129,8 @@ class NavConfig:
             if not self.moving_obstacle or self.backend != "pybullet":
                 raise ValueError("obstacle_on_path_at needs moving_obstacle=True and the pybullet backend "
                                  "(the 2-D world has no moving obstacles)")
+        if self.crash_range is not None and not self.crash_range > 0:
+            raise ValueError(f"crash_range must be > 0 (m) or None, got {self.crash_range}")
         if not self.wheel_friction > 0:
             raise ValueError(f"wheel_friction must be > 0, got {self.wheel_friction}")
         if min(self.actuation_noise) < 0:
@@ -228,7 +232,8 @@ class NavTask:
         self.distractor_ab = np.zeros((n, cfg.distractors, 4))
         self.distractor_phase = np.zeros((n, cfg.distractors))
         self._target_rgb = np.asarray(hex_rgb(cfg.target_colour), dtype=float)
-        self._need_lidar = "lidar" in cfg.obs_keys or isinstance(self.reward_fn, (ObstacleAwareness, WeightedSum))
+        self._need_lidar = "lidar" in cfg.obs_keys or isinstance(self.reward_fn, (ObstacleAwareness, WeightedSum)) \
+            or cfg.crash_range is not None
         self.last_scan: np.ndarray | None = None
 
     # ---- episodes -------------------------------------------------------------------------------
@@ -345,12 +350,14 @@ class NavTask:
         self.prev_action = cmd
         if self.cfg.obstacle_on_path_at is not None and self.steps[0] == self.cfg.obstacle_on_path_at:
             self.world.place_moving_across(after[0, :2], self.target[0])
+        self.last_scan = self.world.scan(self.lidar_cfg, rng) if self._need_lidar else None
+        min_range = self.last_scan.min(axis=1) if self.last_scan is not None else np.full(self.n, np.inf)
+        if self.cfg.crash_range is not None:
+            crashed = crashed | (min_range <= self.cfg.crash_range)
         d, heading = np.empty(self.n), np.empty(self.n)
         motion.target_geometry(after, self.target, d, heading)
         reached = (d <= self.cfg.d_min) & ~crashed & self.cfg.target_terminates
         timeout = (self.steps >= self.cfg.max_steps) & ~reached & ~crashed
-        self.last_scan = self.world.scan(self.lidar_cfg, rng) if self._need_lidar else None
-        min_range = self.last_scan.min(axis=1) if self.last_scan is not None else np.full(self.n, np.inf)
         inp = RewardInputs(d=d, d_prev=self.d_prev, heading=heading, min_range=min_range,
                            reached=reached, crashed=crashed, timeout=timeout)
         reward = self.reward_fn(inp)
