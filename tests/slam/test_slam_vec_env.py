@@ -190,3 +190,86 @@ def test_ddpg_learns_on_batched_slam_robots():
     assert model.num_timesteps >= 500 and log.episodes > 0
     assert all(-0.5 * LN2 <= m.entropy_8_13_interior < 0 for m in env.venv.mappers)
     env.close()
+
+
+# ---- chapter 9: SLAM observation keys and the completion stop ----------------------------------------
+@pytest.mark.parametrize("complete_at", [0.8, 0.9])
+def test_one_robot_observes_and_completes_as_slam_wrapper_does(complete_at):
+    """slam_pose / map_left / steps_left and the stop at ζ >= complete_at (paying r_complete alone): the same
+    observations, rewards and ends as SlamWrapper's, including the terminal observations of finished episodes."""
+    kw = room(lidar_noise=0.01, max_steps=40)
+    keys = ("slam_pose", "map_left", "steps_left")
+    wkw = dict(map_reward="completeness_gain", map_weight=100.0, seed=3, obs_keys=keys, complete_at=complete_at,
+               r_complete=50.0)
+    single = SlamWrapper(NavigationEnv(**kw), {"mode": "known_pose"}, **wkw)
+    vec = SlamVecEnv(BatchedNavVecEnv(1, **kw), {"mode": "known_pose"}, **wkw)
+    vec.seed(7)
+    obs = vec.reset()
+    obs1, _ = single.reset(seed=7)
+    for k in keys:
+        np.testing.assert_array_equal(obs[k][0], obs1[k])
+    ends = []
+    for a in random_actions(1, 400, seed=1)[:, 0]:
+        obs, r, done, infos = vec.step(a[None])
+        obs1, r1, term, trunc, info1 = single.step(a)
+        assert bool(done[0]) == (term or trunc) and r[0] == pytest.approx(r1, rel=1e-6, abs=1e-6)
+        if term or trunc:
+            ends.append(info1["outcome"])
+            assert infos[0]["outcome"] == info1["outcome"]
+            for k in keys:
+                np.testing.assert_array_equal(infos[0]["terminal_observation"][k], obs1[k])
+            if info1["outcome"] == "map_completed":
+                assert r[0] == 50.0 and not infos[0]["TimeLimit.truncated"]
+            obs1, _ = single.reset()
+        for k in keys:
+            np.testing.assert_array_equal(obs[k][0], obs1[k])
+    assert "map_completed" in ends and len(set(ends)) >= 2
+
+
+def test_the_curiosity_reward_is_paid_on_the_estimated_pose():
+    """CuriosityVecEnv adds, per robot, exactly what a CuriosityReward fed the same estimates and scans pays, and
+    nothing on a crash; its buffer restarts from the new episode's start."""
+    from priorlib.rewards.curiosity import CuriosityConfig, CuriosityReward
+    from priorlib.slam.vec import CuriosityVecEnv
+
+    kw = room(max_steps=60, target_terminates=False)
+    cfg = CuriosityConfig(k=0.4, wall_distance=0.2)
+    plain = SlamVecEnv(BatchedNavVecEnv(2, seed=0, **kw))
+    cur = CuriosityVecEnv(SlamVecEnv(BatchedNavVecEnv(2, seed=0, **kw)), cfg)
+    plain.reset()
+    cur.reset()
+    mirror = [CuriosityReward(cfg, i) for i in range(2)]
+    for i, m in enumerate(mirror):
+        m.start(plain.slam_info(i)["pose"][:2])
+    paid, crashes = 0.0, 0
+    for a in random_actions(2, 150, seed=2):
+        obs, r0, done, info0 = plain.step(a)
+        _, r, done1, infos = cur.step(a)
+        assert np.array_equal(done, done1)
+        for i in range(2):
+            if done[i] and infos[i]["outcome"] == "crashed":
+                expect, crashes = 0.0, crashes + 1
+            else:
+                scan = infos[i]["terminal_observation"]["lidar"] if done[i] else obs["lidar"][i]
+                expect, _ = mirror[i].step(np.asarray(info0[i]["slam"]["pose"][:2]), float(np.min(scan)))
+            assert r[i] - r0[i] == pytest.approx(expect, abs=1e-5)
+            paid += expect
+            if done[i]:
+                mirror[i].start(plain.slam_info(i)["pose"][:2])
+    assert paid > 0 and crashes >= 1
+
+
+def test_make_slam_train_env_flattens_the_slam_keys_and_adds_curiosity():
+    from priorlib.slam.vec import CuriosityVecEnv
+
+    env = make_slam_train_env("small_room", 2, seed=0, map_reward="none", slam_obs_keys=("slam_pose", "map_left",
+                                                                                        "steps_left"),
+                              complete_at=0.93, curiosity=True)
+    assert isinstance(env.venv, CuriosityVecEnv)
+    base = task_kwargs("small_room")
+    assert env.observation_space.shape == (base["lidar_beams"] + 2 + 2 + 3 + 1 + 1,)
+    obs = env.reset()
+    assert obs.shape == (2, env.observation_space.shape[0]) and np.all(np.abs(obs) <= 1.0 + 1e-6)
+    env.close()
+    with pytest.raises(ValueError, match="unknown SLAM obs_keys"):
+        make_slam_train_env("small_room", 1, seed=0, slam_obs_keys=("map",))
