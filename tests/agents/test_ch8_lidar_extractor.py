@@ -79,8 +79,14 @@ def test_lidar_is_divided_by_its_max_range_and_the_rest_passes_unscaled():
 
 
 def test_bad_inputs_name_the_problem():
-    with pytest.raises(ValueError, match="Dict observations, got Box"):
+    with pytest.raises(ValueError, match="Dict observations or a flat Box"):
+        LidarConvExtractor(gym.spaces.Discrete(3))
+    with pytest.raises(ValueError, match=r"flat Box \(104,\) needs lidar_beams"):
         LidarConvExtractor(gym.spaces.Box(0, 1, (104,)))
+    with pytest.raises(ValueError, match="needs lidar_beams"):
+        LidarConvExtractor(gym.spaces.Box(0, 1, (104,)), lidar_beams=104)
+    with pytest.raises(ValueError, match="16 beams are too few"):
+        LidarConvExtractor(gym.spaces.Box(0, 1, (20,)), lidar_beams=16)
     with pytest.raises(ValueError, match=r"missing \['target_rel'\]"):
         LidarConvExtractor(_space(keys=("lidar", "prev_action")))
     with pytest.raises(ValueError, match="16 beams, too few for kernels .5, 3, 3. with stride 2.*at least 17"):
@@ -124,3 +130,15 @@ def test_ch8_ddpg_builds_actor_and_critic_on_the_extractor_and_learns(critic_act
     obs, _ = _env().reset(seed=1)
     action, _ = model.predict(obs, deterministic=True)
     assert action.shape == (2,) and 0.0 <= action[0] <= 1.0 and -1.0 <= action[1] <= 1.0
+
+
+def test_on_a_flat_observation_the_first_beams_go_through_the_convolutions():
+    """FlattenVecObs's layout: the LiDAR (already scaled) first, then the other keys, passed through unchanged."""
+    ext = LidarConvExtractor(gym.spaces.Box(-1, 1, (104,), np.float32), lidar_beams=100)
+    assert ext.features_dim == 92 and ext.conv_lengths == (100, 48, 23, 11)
+    obs = th.rand(3, 104) * 2 - 1
+    with th.no_grad():
+        out = ext(obs)
+        expect = th.cat([ext.cnn(obs[:, :100].unsqueeze(1)), obs[:, 100:]], dim=1)
+    th.testing.assert_close(out, expect)
+    th.testing.assert_close(out[:, 88:], obs[:, 100:])
