@@ -69,6 +69,8 @@ class NavConfig:
     max_target_distance: float | None = None  # targets at most this far from the start (None: anywhere)
     start_clearance: float = 0.1            # extra clearance beyond the footprint radius when sampling starts
     map_starts: bool = False                # sample starts / targets from the map's fixed sets when it has them
+    fixed_start: tuple[float, float, float] | None = None   # every episode starts here (x, y, θ) unless a reset
+    #                                                           option gives a start (ch. 9's fixed-start training)
     map_targets: bool = False
     map_target_ids: tuple[int, ...] = ()    # draw targets only among these of the map's targets (sets map_targets)
     actuation_noise: tuple[float, float] = (0.0, 0.0)   # std of executed (v, ω) as fractions of the command
@@ -85,6 +87,8 @@ class NavConfig:
         for name in ("obs_keys", "map_target_ids"):
             if name in kwargs:
                 kwargs[name] = tuple(kwargs[name])
+        if kwargs.get("fixed_start") is not None:
+            kwargs["fixed_start"] = tuple(float(v) for v in kwargs["fixed_start"])
         if "light_schedule" in kwargs:
             kwargs["light_schedule"] = tuple(tuple(item) for item in kwargs["light_schedule"])
         if isinstance(kwargs.get("odometry_noise"), (tuple, list)):
@@ -235,6 +239,8 @@ class NavTask:
         self._need_lidar = "lidar" in cfg.obs_keys or isinstance(self.reward_fn, (ObstacleAwareness, WeightedSum)) \
             or cfg.crash_range is not None
         self.last_scan: np.ndarray | None = None
+        if cfg.fixed_start is not None:
+            self.check_start(cfg.fixed_start)      # ValueError names a fixed start off the floor or in a wall
 
     # ---- episodes -------------------------------------------------------------------------------
     def check_start(self, start: Any) -> np.ndarray:
@@ -264,6 +270,8 @@ class NavTask:
                        target: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """A (start pose, target) pair for one robot: the ones given, the rest drawn (a target at least
         ``min_target_distance`` from the start where the map allows)."""
+        if start is None and self.cfg.fixed_start is not None:
+            start = np.asarray(self.cfg.fixed_start, dtype=float)
         if start is None and self.cfg.map_starts and self.spec.starts:
             start = np.asarray(self.spec.starts[int(rng.integers(len(self.spec.starts)))], dtype=float)
         elif start is None:

@@ -39,3 +39,20 @@ def test_crash_range_must_be_positive():
 
     with pytest.raises(ValueError, match="crash_range"):
         NavConfig.from_kwargs(**KW, crash_range=0.0)
+
+
+def test_a_fixed_start_begins_every_episode_unless_a_reset_option_gives_one():
+    from priorlib.envs.vec import BatchedNavVecEnv
+
+    env = BatchedNavVecEnv(3, seed=0, **{**KW, "fixed_start": (2.0, 1.0, 0.5), "max_steps": 3})
+    env.reset()
+    np.testing.assert_allclose(env.task.world.pose, [[2.0, 1.0, 0.5]] * 3)
+    for _ in range(3):                                  # the timeout's auto-reset starts there again
+        env.step(np.zeros((3, 2), np.float32))
+    np.testing.assert_allclose(env.task.world.pose, [[2.0, 1.0, 0.5]] * 3)
+    env.set_options([{"start": (3.8, 1.0, 0.0)}, {}, {}])
+    env.reset()
+    np.testing.assert_allclose(env.task.world.pose[0], [3.8, 1.0, 0.0])
+    np.testing.assert_allclose(env.task.world.pose[1], [2.0, 1.0, 0.5])
+    with pytest.raises(ValueError, match="start pose"):
+        BatchedNavVecEnv(1, **{**KW, "fixed_start": (3.0, 2.0, 0.0)})      # on Env-1's internal wall
