@@ -64,6 +64,20 @@ class EpisodeLogger(BaseCallback):
                 "end_steps": np.asarray(self.end_steps)}
 
 
+class EpisodeMapLogger(BaseCallback):
+    """The map completeness ζ (``info["slam"]["completeness"]``, a SLAM env's) at the end of every training episode,
+    in the order the episodes end (as :class:`EpisodeLogger` lists them)."""
+
+    def __init__(self):
+        super().__init__()
+        self.completeness: list[float] = []
+
+    def _on_step(self) -> bool:
+        for i in np.flatnonzero(self.locals["dones"]):
+            self.completeness.append(float(self.locals["infos"][i]["slam"]["completeness"]))
+        return True
+
+
 class StopAfterEpisodes(BaseCallback):
     """Stop training once ``episodes`` training episodes (over all sub-envs) have finished: a budget in episodes,
     as the thesis counts it, for ``model.learn(<a step cap>, callback=...)``."""

@@ -273,3 +273,22 @@ def test_make_slam_train_env_flattens_the_slam_keys_and_adds_curiosity():
     env.close()
     with pytest.raises(ValueError, match="unknown SLAM obs_keys"):
         make_slam_train_env("small_room", 1, seed=0, slam_obs_keys=("map",))
+
+
+def test_the_map_logger_records_each_training_episodes_final_completeness():
+    from priorlib.agents.config import AgentConfig
+    from priorlib.agents.deep import make_agent
+    from priorlib.agents.training import EpisodeLogger, EpisodeMapLogger
+    from stable_baselines3.common.callbacks import CallbackList
+
+    env = make_slam_train_env("small_room", 2, seed=0, map_reward="completeness_gain", map_weight=100.0,
+                              slam_obs_keys=("map_left",), complete_at=0.9)
+    model = make_agent(AgentConfig("td3", net_arch=(16, 16), learning_starts=50, batch_size=16), env, seed=0)
+    log, maps = EpisodeLogger(), EpisodeMapLogger()
+    model.learn(300, callback=CallbackList([log, maps]))
+    out = log.arrays()["outcomes"]
+    assert len(maps.completeness) == len(out) > 2
+    z = np.asarray(maps.completeness)
+    assert np.all((0 <= z) & (z <= 1))
+    assert np.all(z[out == 5] >= 0.9)                # map_completed episodes ended at ζ >= complete_at
+    assert np.all(z[out != 5] < 0.9)

@@ -1,0 +1,107 @@
+"""Chapter 9's learning probe: an off-policy agent that steers the robot so that its map of the Env-1 apartment is
+completed (Eqs 9.2–9.6), with one of the chapter's rewards, printing one JSON line: env steps/s, episodes, and per
+tenth of the budget the episodes' final map completeness ζ, completion share (ζ >= 0.93), crash share and length.
+
+This is how chapter 9's default budget is to be chosen (measure before fixing it):
+
+    python benchmarks/ch09_learning.py curiosity 60000 [--start random|fixed] [--algo td3|ddpg] [--seed 0]
+
+The task (reproduction spec ``ch08_ch09.md`` §2, its decisions): Env-1 (65 m²), the Husarion, 80 LiDAR beams over
+360° at 0.2–10 m, observation [LiDAR, previous action, SLAM pose estimate, map left 1 − ζ, steps left] (Eq. 9.1, 87
+values), 500 steps, a crash at a reading ≤ 0.25 m (−100), +100 and the end at ζ ≥ 0.93, no timeout penalty (the
+timeout is terminal for the learner: the steps left are in the state); the map from the true pose at the RBPF's
+update cadence (known_pose). Rewards: ``sparse`` nothing else; ``oracle`` 100 · Δζ; ``infogain`` 100 · (H_{t−1} −
+H_t) / (ln 2 · N_interior); ``curiosity`` Eq. 9.3 (k 1.8 m, E 50, α 1 / m, no reward within 0.5 m of a wall, the
+buffer reset every episode). Starts: ``random`` one of the map's 4, ``fixed`` the middle of the bottom-left room
+(2.7, 2.2). The learner: TD3 (or DDPG) 3 × 256 with the action at the critic's second layer, the ch8 learning preset's
+settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise σ 0.2, learning rate 1e-3).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import priorlib  # noqa: F401  (pins the numerical path before numpy and torch load)
+import numpy as np
+
+def task() -> dict:
+    from priorlib.rewards.navigation import WeightedSum
+
+    return dict(map="ch9_env1", robot="husarion", actions="continuous", lidar_beams=80, lidar_min_range=0.2,
+                lidar_max_range=10.0, max_steps=500, target_terminates=False, crash_range=0.25,
+                obs_keys=("lidar", "prev_action"),
+                reward=WeightedSum(terms=(), r_reached=0.0, r_crashed=-100.0, r_timeout=None))
+
+
+OBS_KEYS = ("lidar", "prev_action")
+SLAM_KEYS = ("slam_pose", "map_left", "steps_left")
+FIXED_START = (2.7, 2.2, 0.0)
+
+
+def make_env(reward: str, start: str, n_envs: int, seed: int):
+    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
+    from priorlib.slam.grid import LN2, ground_truth
+    from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
+
+    kw = dict(task(), **({"map_starts": True} if start == "random" else {"fixed_start": FIXED_START}))
+    base = BatchedNavVecEnv(n_envs, seed=seed, **kw)
+    map_reward, weight = {"sparse": ("none", 0.0), "oracle": ("completeness_gain", 100.0),
+                          "infogain": ("entropy_reduction", 1.0), "curiosity": ("none", 0.0)}[reward]
+    slam = SlamVecEnv(base, {"mode": "known_pose", "rbpf_cadence": True, "occupancy_threshold": 0.6},
+                      map_reward=map_reward, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS, complete_at=0.93,
+                      r_complete=100.0)
+    if reward == "infogain":
+        m = slam.mappers[0]
+        interior = int((ground_truth(base.task.spec, m.grid) >= 0).sum())
+        slam.map_weight = 100.0 / (LN2 * interior)
+    env = CuriosityVecEnv(slam, seed=seed) if reward == "curiosity" else slam
+    flat = FlattenVecObs(env, keys=OBS_KEYS + SLAM_KEYS)
+    flat.timeouts_terminal = True
+    return flat
+
+
+def main() -> None:
+    from priorlib.agents.config import AgentConfig
+    from priorlib.agents.deep import flushed_denormals, make_agent
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from priorlib.agents.training import EpisodeLogger, EpisodeMapLogger
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("reward", choices=("sparse", "oracle", "infogain", "curiosity"))
+    ap.add_argument("steps", type=int)
+    ap.add_argument("--start", default="random", choices=("random", "fixed"))
+    ap.add_argument("--algo", default="td3", choices=("td3", "ddpg"))
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--n-envs", type=int, default=8)
+    args = ap.parse_args()
+    cfg = AgentConfig(args.algo, net_arch=(256, 256, 256), critic_action_layer=1, learning_rate=1e-3,
+                      batch_size=128, tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal",
+                      noise_sigma=0.2, optimizer_foreach=True)
+    env = make_env(args.reward, args.start, args.n_envs, args.seed)
+    log, maps = EpisodeLogger(), EpisodeMapLogger()
+    with flushed_denormals():
+        model = make_agent(cfg, env, seed=args.seed)
+        t0 = time.perf_counter()
+        model.learn(args.steps, callback=CallbackList([log, maps]))
+        wall = time.perf_counter() - t0
+    arr = log.arrays()
+    end, out, zeta, length = arr["end_steps"], arr["outcomes"], np.asarray(maps.completeness), arr["lengths"]
+    tenth = args.steps / 10
+    bins = [(end > k * tenth) & (end <= (k + 1) * tenth) for k in range(10)]
+
+    def per(values, fn):
+        return [round(float(fn(values[b])), 3) if b.any() else None for b in bins]
+
+    print(json.dumps({"benchmark": "ch09_learning", "reward": args.reward, "start": args.start, "algo": args.algo,
+                      "seed": args.seed, "n_envs": args.n_envs, "env_steps": int(model.num_timesteps),
+                      "wall_s": round(wall, 1), "steps_per_s": round(model.num_timesteps / wall, 1),
+                      "episodes": int(len(out)), "zeta_per_tenth": per(zeta, np.mean),
+                      "completed_per_tenth": per(out == 5, np.mean), "crashed_per_tenth": per(out == 1, np.mean),
+                      "length_per_tenth": per(length, np.mean)}))
+
+
+if __name__ == "__main__":
+    main()
