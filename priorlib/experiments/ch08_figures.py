@@ -20,6 +20,15 @@ MIN_BAND_SEEDS = 3
 SHORT = {"td": "TD", "oa_td": "OA+TD", "entropy": "Entropy\n+OA+TD", "random": "random"}
 
 
+def _not_run(fig: plt.Figure, axes: Any, path: Path, why: str) -> plt.Figure:
+    """A figure whose experiment the profile skips: blank panels saying so."""
+    for ax in np.atleast_1d(axes):
+        ax.set_axis_off()
+    np.atleast_1d(axes)[0].set_title(why)
+    savefig(fig, path)
+    return fig
+
+
 def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 8.6: each agent's collision ratio over a sliding window of 100 training episodes against episodes, mean
     over seeds with a 95 % band (each seed thin below 3 seeds); the 0.2 bar of the claim."""
@@ -137,11 +146,7 @@ def fig8_9(path: Path, rl: Any, prof: Any) -> plt.Figure:
     seed = prof.seeds[0]
     key = UnitKey("entropy", seed)
     if not prof.transfer_episodes:
-        for ax in axes:
-            ax.set_axis_off()
-        axes[0].set_title(f"the transfer is not run at the {prof.name} profile")
-        savefig(fig, path)
-        return fig
+        return _not_run(fig, axes, path, f"the transfer is not run at the {prof.name} profile")
     tr = rl.metrics(key)["transfer"]
     pairs = ch08.test_pairs(replace(prof, test_pairs=prof.transfer_episodes), ch08.TASK)
     for ax, backend in zip(axes, ("2d", "pybullet")):
@@ -169,11 +174,7 @@ def fig_replay(path: Path, rl: Any, prof: Any) -> plt.Figure:
     fig, axes = plt.subplots(1, 3, figsize=(13.5, 3.9), layout="constrained", width_ratios=(2, 1, 1))
     key = UnitKey("entropy", prof.seeds[0])
     if not prof.replay_episodes:
-        for ax in axes:
-            ax.set_axis_off()
-        axes[0].set_title(f"the replay check is not run at the {prof.name} profile")
-        savefig(fig, path)
-        return fig
+        return _not_run(fig, axes, path, f"the replay check is not run at the {prof.name} profile")
     rep = rl.metrics(key)["replay"]
     quantities = rep.get("quantities", {"r3_int": rep})
     names = rl.curve_names(key)

@@ -301,3 +301,14 @@ def test_a_smoke_showcase_unit_runs_every_part(tmp_path):
     assert units[0].agent == "entropy_rbpf" and len(units) == len(SMOKE.rewards) * len(SMOKE.seeds) + 2
     full = ch08.rl_units(ch08.PROFILES["full"])
     assert sum(u.agent == "entropy_rbpf" for u in full) == 5 and sum(u.agent == "entropy" for u in full) == 5
+
+
+def test_figures_of_experiments_the_profile_skips_say_so(tmp_path):
+    from priorlib.experiments import ch08_figures as figs
+
+    prof = replace(SMOKE, transfer_episodes=0, replay_episodes=0, sequence=False)
+    for name, draw in (("fig8.9", figs.fig8_9), ("replay", figs.fig_replay)):
+        fig = draw(tmp_path / f"{name}.png", None, prof)
+        assert (tmp_path / f"{name}.png").exists() and "not run" in fig.axes[0].get_title()
+    fig = figs.fig8_8(tmp_path / "fig8.8.png", None, None, prof)
+    assert "not run" in fig.axes[0].get_title()
