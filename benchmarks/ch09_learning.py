@@ -15,6 +15,20 @@ H_t) / (ln 2 · N_interior); ``curiosity`` Eq. 9.3 (k 1.8 m, E 50, α 1 / m, no 
 buffer reset every episode). Starts: ``random`` one of the map's 4, ``fixed`` the middle of the bottom-left room
 (2.7, 2.2). The learner: TD3 (or DDPG) 3 × 256 with the action at the critic's second layer, the ch8 learning preset's
 settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise σ 0.2, learning rate 1e-3).
+
+First measurements (AMD EPYC, 2 cores, two probes at once, seed 0, TD3, 100 000 env steps, ~300 episodes; the thesis
+trains 400): **nothing learned to explore.**
+
+* ``curiosity``, random start: 200 env steps/s, 325 episodes; final ζ per tenth 0.31 → 0.34 (flat), no completion,
+  crash share 0.84 → 0.13, episodes 100 → 435 steps: it learned not to crash, not to map.
+* ``oracle``, random start: 213 steps/s, 333 episodes; ζ 0.30 → 0.30, no completion, crash 0.87 → 0.31.
+* ``curiosity``, fixed start (2.7, 2.2): 210 steps/s, 294 episodes; ζ 0.36, then 0.45 in every tenth, no crash and
+  every episode 500 steps from the second tenth on: it stays where the first scans leave it (the "circling" the thesis
+  reports for Sparse and Oracle). With −100 for a crash against a few units of curiosity per novel position, not
+  moving is a local optimum this learner does not leave in 100k steps.
+
+Chapter 9's default cannot be sized until a learner maps the apartment; to try next: longer budgets, the thesis's DDPG
+with OU noise (temporally correlated exploration), fewer robots (more updates per episode).
 """
 
 from __future__ import annotations
