@@ -27,6 +27,10 @@ trains 400): **nothing learned to explore.**
   reports for Sparse and Oracle). With −100 for a crash against a few units of curiosity per novel position, not
   moving is a local optimum this learner does not leave in 100k steps.
 
+* ``curiosity``, fixed start, ``--thesis`` (Table 9.1's DDPG with OU noise, τ 1e-3, critic L2 1e-2, batch 64, one
+  update per env step): 166 steps/s, 6534 episodes of ~15 steps: it crashes in 99.7 % of its episodes from start to
+  end and never learns to avoid the walls.
+
 Chapter 9's default cannot be sized until a learner maps the apartment; to try next: longer budgets, the thesis's DDPG
 with OU noise (temporally correlated exploration), fewer robots (more updates per episode).
 """
@@ -90,10 +94,18 @@ def main() -> None:
     ap.add_argument("--algo", default="td3", choices=("td3", "ddpg"))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--n-envs", type=int, default=8)
+    ap.add_argument("--thesis", action="store_true", help="Table 9.1's DDPG with Table 8.1's other settings (OU noise "
+                    "σ 0.2 θ 0.15 dt 1, τ 1e-3, critic lr 1e-4 and L2 1e-2, batch 64, one update per env step)")
     args = ap.parse_args()
-    cfg = AgentConfig(args.algo, net_arch=(256, 256, 256), critic_action_layer=1, learning_rate=1e-3,
-                      batch_size=128, tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal",
-                      noise_sigma=0.2, optimizer_foreach=True)
+    if args.thesis:
+        from priorlib.agents.nav_presets import TABLE_8_1
+
+        cfg = AgentConfig("ddpg", net_arch=(256, 256, 256), critic_action_layer=1, **TABLE_8_1)
+        args.algo = "ddpg-thesis"
+    else:
+        cfg = AgentConfig(args.algo, net_arch=(256, 256, 256), critic_action_layer=1, learning_rate=1e-3,
+                          batch_size=128, tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal",
+                          noise_sigma=0.2, optimizer_foreach=True)
     env = make_env(args.reward, args.start, args.n_envs, args.seed)
     log, maps = EpisodeLogger(), EpisodeMapLogger()
     with flushed_denormals():
