@@ -49,3 +49,42 @@ def replay(log: dict[str, np.ndarray], mapper: Mapper) -> dict[str, Any]:
         "updates": updates,
         "updates_per_s": updates / update_time if update_time > 0 else float("nan"),
     }
+
+
+def exploration_summary(true: np.ndarray, completeness: np.ndarray, complete_at: float = 0.93,
+                        cap: int | None = None) -> dict[str, Any]:
+    """Table 9.2's numbers of one exploration run: the final map completeness ζ and true path length (m), the same at
+    ``cap`` steps (None: the whole run), and the first step (and path length) at which ζ reaches ``complete_at``
+    (None if it never does). ``true``: (T + 1, ≥ 2) true poses, row 0 the start; ``completeness``: ζ after each row
+    (a learned agent's :func:`exploration_run` and :func:`priorlib.planning.frontier.explore`'s log both give them)."""
+    true, zeta = np.asarray(true, dtype=float), np.asarray(completeness, dtype=float)
+    if true.ndim != 2 or len(true) != len(zeta) or len(true) < 1:
+        raise ValueError(f"true poses (T + 1, >= 2) and completeness (T + 1,) must match, got {true.shape} and "
+                         f"{zeta.shape}")
+    travelled = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(true[:, :2], axis=0).T))])
+    steps = len(true) - 1
+    at = steps if cap is None else min(int(cap), steps)
+    hit = np.flatnonzero(zeta >= complete_at)
+    first = int(hit[0]) if hit.size else None
+    return {"steps": steps, "completeness": float(zeta[-1]), "path_length": float(travelled[-1]),
+            "cap": at, "completeness_at_cap": float(zeta[at]), "path_length_at_cap": float(travelled[at]),
+            "steps_to_complete": first, "path_to_complete": None if first is None else float(travelled[first])}
+
+
+def exploration_run(policy: Any, env: Any, start: Any = None, seed: int | None = None) -> dict[str, Any]:
+    """One greedy exploration episode of an SB3 ``policy`` in ``env`` (a :class:`~priorlib.slam.wrapper.SlamWrapper`
+    env, possibly flattened, as the policy was trained to see it) from ``start`` (None: the env's own): the outcome,
+    the true poses and ζ of every step (``info["slam"]``), and :func:`exploration_summary` of them."""
+    base = env.unwrapped
+    obs, info = env.reset(seed=seed, options=None if start is None else {"start": start})
+    true, zeta = [base.pose.copy()], [float(info["slam"]["completeness"])]
+    done, info = False, {}
+    while not done:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, _, term, trunc, info = env.step(action)
+        true.append(base.pose.copy())
+        zeta.append(float(info["slam"]["completeness"]))
+        done = term or trunc
+    true_arr, zeta_arr = np.asarray(true), np.asarray(zeta)
+    return {"outcome": info.get("outcome", "timeout"), "true": true_arr, "completeness_curve": zeta_arr,
+            **exploration_summary(true_arr, zeta_arr)}
