@@ -10,6 +10,9 @@
 2. Frontier exploration (explore_lite semantics, move_base with DWA, RBPF SLAM mapping) in each ch9
    apartment from its 4 fixed starts: map completeness ζ (known share of the true free area), path
    length and steps until no frontier is left.
+
+``--part curiosity`` measures only chapter 9's curiosity reward per step against the known-pose SlamWrapper step it
+rides on (goal ≤ 5 %).
 """
 
 from __future__ import annotations
@@ -78,7 +81,50 @@ def warm_up() -> None:
     replay(log, Mapper(SlamConfig(), base.task.spec, base.task.lidar_cfg.angles, 3.0))
 
 
+def curiosity_cost(steps: int = 3000) -> dict:
+    """Chapter 9's curiosity reward (Eq. 9.3) per step against the known-pose ``SlamWrapper`` step it rides on (the
+    env's step with Table 9.1's 80 beams at 10 m, plus the mapper at the RBPF cadence), in the Env-1 apartment under
+    random commands (a new episode after each crash); both timed per call in the same run. Goal: ≤ 5 %."""
+    from priorlib.rewards.curiosity import CuriosityReward
+    from priorlib.slam import SlamWrapper
+
+    env = SlamWrapper(gym.make("priorlib/NavContinuous-v0", map="ch9_env1", robot="husarion", actions="continuous",
+                               max_steps=500, target_terminates=False, lidar_beams=80, lidar_min_range=0.2,
+                               lidar_max_range=10.0, lidar_noise=0.01, obs_keys=("lidar",), map_starts=True),
+                      {"mode": "known_pose", "rbpf_cadence": True, "occupancy_threshold": 0.6})
+    rng = np.random.default_rng(0)
+    cur = CuriosityReward()
+    obs, info = env.reset(seed=0)
+    cur.start(info["slam"]["pose"][:2])
+    t_env, t_cur, novel = [], [], 0
+    for _ in range(steps):
+        a = np.array([rng.uniform(0.3, 1.0), rng.uniform(-0.5, 0.5)], np.float32)
+        t0 = time.perf_counter()
+        obs, _, term, trunc, info = env.step(a)
+        t1 = time.perf_counter()
+        _, is_new = cur.step(info["slam"]["pose"][:2], float(np.min(obs["lidar"])))
+        t2 = time.perf_counter()
+        t_env.append(t1 - t0)
+        t_cur.append(t2 - t1)
+        novel += is_new
+        if term or trunc:
+            obs, info = env.reset()
+            cur.start(info["slam"]["pose"][:2])
+    env.close()
+    share = float(np.sum(t_cur) / np.sum(t_env))
+    return {"steps": steps, "slam_wrapper_step_us": round(1e6 * float(np.mean(t_env)), 2),
+            "curiosity_step_us": round(1e6 * float(np.mean(t_cur)), 2), "curiosity_share": round(share, 4),
+            "novel_positions": int(novel), "goal_share_max": 0.05, "goal_met": share <= 0.05}
+
+
 def main() -> None:
+    import sys
+
+    if "--part" in sys.argv and sys.argv[sys.argv.index("--part") + 1] == "curiosity":
+        warm_up()
+        print(json.dumps({"benchmark": "slam", "part": "curiosity",
+                          "baseline": "the known-pose SlamWrapper step it rides on, same run", **curiosity_cost()}))
+        return
     warm_up()
     t0 = time.perf_counter()
     drives = {m: drive_figures(m) for m in DRIVE_MAPS}

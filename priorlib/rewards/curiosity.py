@@ -19,7 +19,9 @@ novelty: the rule is a pose-distance rule.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -46,31 +48,38 @@ class CuriosityConfig:
 
 
 class NoveltyBuffer:
-    """The buffer 𝓔 of novel positions: at most ``capacity`` (x, y) points, a random one replaced when full."""
+    """The buffer 𝓔 of novel positions: at most ``capacity`` (x, y) points, a random one replaced when full (a Python
+    list: with tens of points a step costs about a microsecond, several times less than numpy's per-call overhead)."""
 
     def __init__(self, capacity: int, rng: np.random.Generator):
         if capacity < 1:
             raise ValueError(f"capacity must be >= 1, got {capacity}")
         self.capacity, self.rng = int(capacity), rng
-        self.points = np.empty((0, 2))
+        self._xy: list[tuple[float, float]] = []
 
     def __len__(self) -> int:
-        return len(self.points)
+        return len(self._xy)
+
+    @property
+    def points(self) -> np.ndarray:
+        """The stored positions, (M, 2)."""
+        return np.array(self._xy, dtype=float).reshape(-1, 2)
 
     def clear(self) -> None:
-        self.points = np.empty((0, 2))
+        self._xy = []
 
-    def distances(self, xy: np.ndarray) -> np.ndarray:
+    def distances(self, xy: Any) -> list[float]:
         """Euclidean distance of ``xy`` to every element."""
-        return np.hypot(*(self.points - np.asarray(xy, dtype=float)[None, :2]).T) if len(self) else np.empty(0)
+        x, y = float(xy[0]), float(xy[1])
+        return [math.hypot(a - x, b - y) for a, b in self._xy]
 
-    def add(self, xy: np.ndarray) -> None:
+    def add(self, xy: Any) -> None:
         """Store ``xy``; when the buffer is full it replaces a uniformly drawn element."""
-        p = np.asarray(xy, dtype=float)[:2]
-        if len(self) < self.capacity:
-            self.points = np.vstack([self.points, p[None]])
+        p = (float(xy[0]), float(xy[1]))
+        if len(self._xy) < self.capacity:
+            self._xy.append(p)
         else:
-            self.points[self.rng.integers(self.capacity)] = p
+            self._xy[int(self.rng.integers(self.capacity))] = p
 
 
 class CuriosityReward:
@@ -92,8 +101,8 @@ class CuriosityReward:
         if min_range < self.cfg.wall_distance:
             return 0.0, False
         d = self.buffer.distances(xy)
-        if len(d) and d.min() < self.cfg.k:
+        if d and min(d) < self.cfg.k:
             return 0.0, False
-        reward = self.cfg.alpha * float(d.mean()) if len(d) else 0.0
+        reward = self.cfg.alpha * sum(d) / len(d) if d else 0.0
         self.buffer.add(xy)
         return reward, True
