@@ -76,3 +76,20 @@ def test_bad_wrapper_arguments_are_refused():
         make(complete_at=1.5)
     with pytest.raises(ValueError, match="navigation-world env"):
         SlamWrapper(gym.make("CartPole-v1"))
+
+
+def test_information_gain_pays_the_entropy_removed():
+    """Eq. 9.6 with the intended sign: H_{t-1} − H_t, paid while mapping; its sum is the entropy the map lost."""
+    env = make(map_reward="entropy_reduction", map_weight=1.0, target_terminates=False)
+    plain = gym.make("priorlib/NavContinuous-v0", map="ch8_env1", robot="husarion", lidar_max_range=3.0,
+                     max_steps=200, target_terminates=False)
+    _, info = env.reset(seed=1)
+    plain.reset(seed=1)
+    h0, gains = info["slam"]["entropy"], []
+    for _ in range(30):
+        a = np.array([0.0, 1.0], np.float32)           # spin on the spot: every new bearing uncovers cells
+        _, r, term, trunc, info = env.step(a)
+        _, r0, *_ = plain.step(a)
+        gains.append(r - r0)
+    assert sum(gains) == pytest.approx(h0 - info["slam"]["entropy"], rel=1e-6)
+    assert sum(gains) > 0 and gains[0] > 0          # a step can add a little (a cell's hits disagree), the sum cannot
