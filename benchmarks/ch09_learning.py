@@ -31,6 +31,14 @@ trains 400): **nothing learned to explore.**
   update per env step): 166 steps/s, 6534 episodes of ~15 steps: it crashes in 99.7 % of its episodes from start to
   end and never learns to avoid the walls.
 
+* 300 000 steps (~870 episodes, twice the thesis's 400), random start: ``curiosity`` 194 steps/s, 859 episodes, ζ
+  0.31 → 0.32, crash 0.62 → 0.22, no completion; ``infogain`` 195 steps/s, 883 episodes, ζ 0.31 → 0.30, crash 0.63 →
+  0.34, no completion. A longer budget does not help this learner.
+
+The first scans from a start map ~30 % of the apartment (one room). Going further means passing 0.9–1.0 m doors with
+a crash at 0.25 m from any wall (0.4 m of play for the robot's centre); the frontier planner does pass them (the
+published worlds run completes 98.9 % of Env-2).
+
 Chapter 9's default cannot be sized until a learner maps the apartment; to try next: longer budgets, the thesis's DDPG
 with OU noise (temporally correlated exploration), fewer robots (more updates per episode).
 """
