@@ -28,6 +28,10 @@ behind the Fig. 8.2 LiDAR convolutions, 8 robots) on Env-1 bare (the TD agent), 
 the RBPF's update cadence (the entropy agent) and with the RBPF in the loop; ``mapping_share_of_a_step`` is
 1 − (mapped rate / bare rate): the share of a mapped training step's time that the mapping adds. Goal: ≤ 10 % for
 known-pose mapping.
+
+``--part ch09`` (or ``all``) measures chapter 9's DDPG (Table 9.1, 3 × 256 and 3 × 512) on the Env-1 apartment with
+the curiosity reward (``benchmarks/ch09_learning.py``'s task), 8 robots mapping with known_pose at the RBPF cadence or
+with the RBPF.
 """
 
 from __future__ import annotations
@@ -159,11 +163,42 @@ def ch08_part() -> dict:
     return out
 
 
+def measure_ch09(width: int, mode: str, steps: int = 2000) -> dict:
+    """Chapter 9's DDPG (Table 9.1: 3 × ``width``, the action at the critic's second layer, Table 8.1's other settings)
+    on the Env-1 apartment with the curiosity reward, 8 robots, each mapping with ``mode`` (known_pose at the RBPF
+    cadence, or rbpf): env (+ SLAM + curiosity) share and training steps/s."""
+    from ch09_learning import make_env
+
+    from priorlib.agents.nav_presets import TABLE_8_1
+
+    env = make_env("curiosity", "random", 8, 0)
+    if mode == "rbpf":                                 # the same env with the RBPF mapping every robot
+        from priorlib.slam.mapper import Mapper, SlamConfig
+
+        slam = env.venv.venv
+        lid = slam._task.lidar_cfg
+        cfg = SlamConfig(mode="rbpf", occupancy_threshold=0.6)
+        for i, robot in enumerate(slam.robots):
+            robot.mapper = Mapper(cfg, slam._task.spec, lid.angles, lid.max_range, i)
+    model = make_agent(AgentConfig("ddpg", net_arch=(width,) * 3, critic_action_layer=1, **TABLE_8_1), env, seed=0)
+    model.learn(1500)
+    split = time_split(model, steps)
+    env.close()
+    return {"steps_per_s": round(split["env_steps_per_s"], 1), "env_share": round(split["env_share"], 4),
+            "update_share": round(split["update_share"], 4), "width": width, "mapping": mode, "n_envs": 8}
+
+
+def ch09_part() -> dict:
+    th.set_num_threads(1)
+    return {f"ddpg_3x{w}_{m}": measure_ch09(w, m, steps=800 if m == "rbpf" else 2000)
+            for w in (256, 512) for m in ("known_pose", "rbpf")}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", choices=("all", "nav", "ch04", "ch05", "ch08"), default="all")
+    ap.add_argument("--part", choices=("all", "nav", "ch04", "ch05", "ch08", "ch09"), default="all")
     part = ap.parse_args().part
-    parts = {"ch04": ch04_part, "ch05": ch05_part, "ch08": ch08_part}
+    parts = {"ch04": ch04_part, "ch05": ch05_part, "ch08": ch08_part, "ch09": ch09_part}
     if part in parts:
         print(json.dumps({"benchmark": "agents", "baseline": "the same model's training loop (model.learn wall time)",
                           part: parts[part]()}))
@@ -183,6 +218,7 @@ def main() -> None:
         out["ch04"] = ch04_part()
         out["ch05"] = ch05_part()
         out["ch08"] = ch08_part()
+        out["ch09"] = ch09_part()
     print(json.dumps(out))
 
 
