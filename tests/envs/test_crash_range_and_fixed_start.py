@@ -1,4 +1,4 @@
-"""NavConfig.crash_range: a LiDAR reading at or below it ends the episode as a crash (chapter 9's z_min)."""
+"""NavConfig.crash_range (a LiDAR reading at or below it ends the episode as a crash: chapter 9's z_min) and NavConfig.fixed_start."""
 
 from __future__ import annotations
 
