@@ -39,6 +39,14 @@ The first scans from a start map ~30 % of the apartment (one room). Going furthe
 a crash at 0.25 m from any wall (0.4 m of play for the robot's centre); the frontier planner does pass them (the
 published worlds run completes 98.9 % of Env-2).
 
+**Two findings that make these probes a weak test (checked after them; nothing changed yet):**
+
+* the map's second start, (7.0, 1.0), lies 0.206 m from the box beside it, inside the 0.25 m crash range: a quarter
+  of the random-start episodes crash at their first step (part of the crash shares above);
+* with the 0.25 m crash range even the frontier planner (move_base with DWA) crashes: from start 0 after 49 steps at
+  ζ 0.51; without it, it maps 97 % of Env-1 (ζ 0.94 at 500 steps). The spec's z_min = 0.25 m (A9.3) measured from
+  the LiDAR, i.e. 9 cm from the Husarion's body, is tighter than our reconstructed doors and furniture allow.
+
 Chapter 9's default cannot be sized until a learner maps the apartment; to try next: longer budgets, the thesis's DDPG
 with OU noise (temporally correlated exploration), fewer robots (more updates per episode).
 """
