@@ -45,7 +45,9 @@ published worlds run completes 98.9 % of Env-2).
   of the random-start episodes crash at their first step (part of the crash shares above);
 * with the 0.25 m crash range even the frontier planner (move_base with DWA) crashes: from start 0 after 49 steps at
   ζ 0.51; without it, it maps 97 % of Env-1 (ζ 0.94 at 500 steps). The spec's z_min = 0.25 m (A9.3) measured from
-  the LiDAR, i.e. 9 cm from the Husarion's body, is tighter than our reconstructed doors and furniture allow.
+  the LiDAR, i.e. 9 cm from the Husarion's body, is tighter than our reconstructed doors and furniture allow. At
+  0.20 m (Table 9.1's minimum range: a reading at the sensor's clip) the frontier planner runs 1500 steps from starts
+  0, 2 and 3 without a crash (ζ 0.97 / 0.995 / 0.97); at 0.22 m it crashes once (start 2, step 240).
 
 Chapter 9's default cannot be sized until a learner maps the apartment; to try next: longer budgets, the thesis's DDPG
 with OU noise (temporally correlated exploration), fewer robots (more updates per episode).
