@@ -171,15 +171,7 @@ def measure_ch09(width: int, mode: str, steps: int = 2000) -> dict:
 
     from priorlib.agents.nav_presets import TABLE_8_1
 
-    env = make_env("curiosity", "random", 8, 0)
-    if mode == "rbpf":                                 # the same env with the RBPF mapping every robot
-        from priorlib.slam.mapper import Mapper, SlamConfig
-
-        slam = env.venv.venv
-        lid = slam._task.lidar_cfg
-        cfg = SlamConfig(mode="rbpf", occupancy_threshold=0.6)
-        for i, robot in enumerate(slam.robots):
-            robot.mapper = Mapper(cfg, slam._task.spec, lid.angles, lid.max_range, i)
+    env = make_env("curiosity", "random", 8, 0, mapping=mode)
     model = make_agent(AgentConfig("ddpg", net_arch=(width,) * 3, critic_action_layer=1, **TABLE_8_1), env, seed=0)
     model.learn(1500)
     split = time_split(model, steps)

@@ -76,7 +76,7 @@ SLAM_KEYS = ("slam_pose", "map_left", "steps_left")
 FIXED_START = (2.7, 2.2, 0.0)
 
 
-def make_env(reward: str, start: str, n_envs: int, seed: int):
+def make_env(reward: str, start: str, n_envs: int, seed: int, mapping: str = "known_pose"):
     from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
     from priorlib.slam.grid import LN2, ground_truth
     from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
@@ -85,7 +85,8 @@ def make_env(reward: str, start: str, n_envs: int, seed: int):
     base = BatchedNavVecEnv(n_envs, seed=seed, **kw)
     map_reward, weight = {"sparse": ("none", 0.0), "oracle": ("completeness_gain", 100.0),
                           "infogain": ("entropy_reduction", 1.0), "curiosity": ("none", 0.0)}[reward]
-    slam = SlamVecEnv(base, {"mode": "known_pose", "rbpf_cadence": True, "occupancy_threshold": 0.6},
+    cfg = {"mode": "rbpf"} if mapping == "rbpf" else {"mode": "known_pose", "rbpf_cadence": True}
+    slam = SlamVecEnv(base, {**cfg, "occupancy_threshold": 0.6},
                       map_reward=map_reward, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS, complete_at=0.93,
                       r_complete=100.0)
     if reward == "infogain":

@@ -78,6 +78,26 @@ class EpisodeMapLogger(BaseCallback):
         return True
 
 
+class SlamStatMean(BaseCallback):
+    """The mean of one SLAM statistic (``info["slam"][stat]``, e.g. chapter 8's map term ``entropy_8_13_interior``)
+    over every robot's training steps that did not end an episode; NaN before any."""
+
+    def __init__(self, stat: str):
+        super().__init__()
+        self.stat, self.total, self.count = stat, 0.0, 0
+
+    def _on_step(self) -> bool:
+        for info, done in zip(self.locals["infos"], self.locals["dones"]):
+            if not done and "slam" in info:
+                self.total += float(info["slam"][self.stat])
+                self.count += 1
+        return True
+
+    @property
+    def mean(self) -> float:
+        return self.total / self.count if self.count else float("nan")
+
+
 class StopAfterEpisodes(BaseCallback):
     """Stop training once ``episodes`` training episodes (over all sub-envs) have finished: a budget in episodes,
     as the thesis counts it, for ``model.learn(<a step cap>, callback=...)``."""

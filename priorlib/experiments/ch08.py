@@ -275,25 +275,10 @@ def map_reward_replay(logs: list[dict[str, Any]], seed: int = 0, window: int = 1
 
 def transfer_runs(policy: Any, prof: Ch08Profile, seed: int = 0) -> dict[str, list[dict[str, Any]]]:
     """The policy on ``prof.transfer_episodes`` fixed Env-1 pairs in the 2-D world and, unchanged, in the pybullet
-    twin (each env's noise seeded by ``seed``): outcome, steps and true path of each."""
+    twin (each env's noise seeded by ``seed``): outcome, steps and true path of each (:func:`drive_logs`)."""
     pairs = test_pairs(replace(prof, test_pairs=prof.transfer_episodes), TASK)
-    out = {}
-    for backend in ("2d", "pybullet"):
-        env = single_env(TASK, backend)
-        base = env.unwrapped
-        runs = []
-        for i, p in enumerate(pairs):
-            obs, _ = env.reset(seed=seed, options=p) if i == 0 else env.reset(options=p)
-            path, done, info = [base.pose[:2].copy()], False, {}
-            while not done:
-                action, _ = policy.predict(obs, deterministic=True)
-                obs, _, term, trunc, info = env.step(action)
-                path.append(base.pose[:2].copy())
-                done = term or trunc
-            runs.append({"outcome": info.get("outcome", "timeout"), "steps": len(path) - 1, "path": np.asarray(path)})
-        env.close()
-        out[backend] = runs
-    return out
+    return {backend: [{"outcome": log["outcome"], "steps": log["steps"], "path": log["true"][:, :2]}
+                      for log in drive_logs(policy, pairs, TASK, backend, seed)] for backend in ("2d", "pybullet")}
 
 
 def trajectory_gap(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
@@ -314,32 +299,6 @@ def sequence_record(policy: Any | None) -> Any:
         return run_policy_sequence(env, policy, SEQUENCE_START, SEQUENCE, max_leg_steps=MAX_LEG_STEPS, seed=0)
     finally:
         env.close()
-
-
-class MapPenaltyLogger:
-    """The entropy agents' map term per training step (mean of r3_int over the robots' non-terminal steps): the
-    per-step penalty the TD and OA+TD agents do not get (the spec's confound)."""
-
-    def __new__(cls):
-        from stable_baselines3.common.callbacks import BaseCallback
-
-        class _Logger(BaseCallback):
-            def __init__(self):
-                super().__init__()
-                self.total, self.count = 0.0, 0
-
-            def _on_step(self) -> bool:
-                for info, done in zip(self.locals["infos"], self.locals["dones"]):
-                    if not done and "slam" in info:
-                        self.total += float(info["slam"]["entropy_8_13_interior"])
-                        self.count += 1
-                return True
-
-            @property
-            def mean(self) -> float:
-                return self.total / self.count if self.count else float("nan")
-
-        return _Logger()
 
 
 @dataclass(frozen=True)
@@ -370,13 +329,13 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from stable_baselines3.common.callbacks import CallbackList
 
     from priorlib.agents.deep import flushed_denormals, make_agent
-    from priorlib.agents.training import OUTCOME_CODES, EpisodeLogger, padded_paths
+    from priorlib.agents.training import OUTCOME_CODES, EpisodeLogger, SlamStatMean, padded_paths
 
     prof = spec.prof
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     env = train_env(spec.agent, spec.seed, prof.n_envs)
-    log, pen = EpisodeLogger(), MapPenaltyLogger()
+    log, pen = EpisodeLogger(), SlamStatMean("entropy_8_13_interior")   # the map penalty TD / OA+TD do not get
     budget = max(prof.n_envs, steps_of(prof, spec.agent) // prof.n_envs * prof.n_envs)
     with flushed_denormals():
         model = make_agent(agent_config(prof), env, seed=spec.seed)
@@ -421,15 +380,10 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     return metrics, curves
 
 
-def variant_seeds(prof: Ch08Profile) -> int:
-    """How many of the first seeds the entropy variants train on."""
-    return prof.variant_seeds
-
-
 def rl_units(prof: Ch08Profile) -> list[RLUnit]:
     """Every agent on every seed, then the variants on the first seed; the costliest (the RBPF, the showcase) first."""
     units = [RLUnit(a, s, prof) for a in prof.rewards for s in prof.seeds] + \
-        [RLUnit(v, s, prof) for v in prof.variants for s in prof.seeds[:variant_seeds(prof)]]
+        [RLUnit(v, s, prof) for v in prof.variants for s in prof.seeds[:prof.variant_seeds]]
     cost = {"entropy_rbpf": 3.0}
     return sorted(units, key=lambda u: -(cost.get(u.agent, 1.0) * steps_of(prof, u.agent) + 0.5 * is_showcase(u)))
 
@@ -796,7 +750,7 @@ def claim_setup(prof: Ch08Profile) -> Any:
     deviations.append("the Husarion's stock limits (ω ≤ 3 rad/s); the episode cap 400 steps (not given)")
     deviations.append("the entropy agent's map from the true pose at the RBPF cadence, not the RBPF (E8.5 measures "
                       "the difference on replayed drives)" + (
-                          f"; the RBPF in the loop trains beside it on {variant_seeds(prof)} seed(s)"
+                          f"; the RBPF in the loop trains beside it on {prof.variant_seeds} seed(s)"
                           if "entropy_rbpf" in prof.variants else "; no RBPF-in-the-loop run at this profile"))
     return CLAIM_RULES["8.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch08.py (setup_checks)",
                                         prof.name, prof.seeds, untested=deviations)
@@ -872,7 +826,7 @@ def extras_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
     check and the transfer, in plain lines."""
     lines = []
     for a in list(prof.rewards) + list(prof.variants):
-        seeds = prof.seeds if a in prof.rewards else prof.seeds[:variant_seeds(prof)]
+        seeds = prof.seeds if a in prof.rewards else prof.seeds[:prof.variant_seeds]
         ms = [rl.metrics(UnitKey(a, s)) for s in seeds]
         lines.append(f"{LABELS[a]}: {len(ms)} seed(s), {np.mean([x['env_steps'] for x in ms]):.0f} env steps, "
                      f"{np.mean([x['episodes'] for x in ms]):.0f} episodes, {np.mean([x['steps_per_s'] for x in ms]):.0f}"
@@ -913,7 +867,7 @@ def settings_text(prof: Ch08Profile) -> str:
     cfg = agent_config(prof)
     return "\n".join([
         f"profile {prof.name}: agents {', '.join(prof.rewards)} on seeds {list(prof.seeds)}"
-        + (f"; variants {', '.join(prof.variants)} on seeds {list(prof.seeds[:variant_seeds(prof)])}"
+        + (f"; variants {', '.join(prof.variants)} on seeds {list(prof.seeds[:prof.variant_seeds])}"
            if prof.variants else ""),
         f"training: Env-1, {prof.steps} env steps per agent over {prof.n_envs} robots"
         + (f" (variants {prof.variant_steps})" if prof.variants and prof.variant_steps else ""),
