@@ -8,7 +8,8 @@ This is how chapter 9's default budget is to be chosen (measure before fixing it
 
 The task (reproduction spec ``ch08_ch09.md`` §2, its decisions): Env-1 (65 m²), the Husarion, 80 LiDAR beams over
 360° at 0.2–10 m, observation [LiDAR, previous action, SLAM pose estimate, map left 1 − ζ, steps left] (Eq. 9.1, 87
-values), 500 steps, a crash at a reading ≤ 0.25 m (−100), +100 and the end at ζ ≥ 0.93, no timeout penalty (the
+values; the pose estimate relative to the episode's start since the chapter module, before: the world frame), 500
+steps, a crash at a reading ≤ 0.20 m (before the chapter module: 0.25 m) (−100), +100 and the end at ζ ≥ 0.93, no timeout penalty (the
 timeout is terminal for the learner: the steps left are in the state); the map from the true pose at the RBPF's
 update cadence (known_pose). Rewards: ``sparse`` nothing else; ``oracle`` 100 · Δζ; ``infogain`` 100 · (H_{t−1} −
 H_t) / (ln 2 · N_interior); ``curiosity`` Eq. 9.3 (k 1.8 m, E 50, α 1 / m, no reward within 0.5 m of a wall, the
@@ -49,8 +50,17 @@ published worlds run completes 98.9 % of Env-2).
   0.20 m (Table 9.1's minimum range: a reading at the sensor's clip) the frontier planner runs 1500 steps from starts
   0, 2 and 3 without a crash (ζ 0.97 / 0.995 / 0.97); at 0.22 m it crashes once (start 2, step 240).
 
-Chapter 9's default cannot be sized until a learner maps the apartment; to try next: longer budgets, the thesis's DDPG
-with OU noise (temporally correlated exploration), fewer robots (more updates per episode).
+**After the fixes (0.20 m, the start moved; world-frame pose), random start, 100 000 env steps, seed 0, two probes at
+once:** ``curiosity`` 62.8 env steps/s, 235 episodes; ζ per tenth 0.397, 0.405, 0.373, … 0.374 (flat), no completion;
+crash share 0.73 in the first tenth, then 0 with every episode 500 steps long. ``oracle``: the same to the third
+decimal (63.1 steps/s, 235 episodes, crash 0.73 then 0): both learned to stop and wait out the episode, so each
+episode's ζ is what the first scans from its start show (the random starts come in the same order). **No learner maps
+Env-1 at 100k steps**, and at ~63 env steps/s (3 × 256 TD3 at replay ratio 0.5: ~24 ms per gradient step on this CPU;
+the env itself runs 3 900–6 500 steps/s with 8 robots) a budget that might (the thesis's 400 episodes of ≤ 500 steps,
+8 agents) costs ~14 core-hours: ``full``, not ``default``.
+
+The chapter's default (``priorlib/experiments/ch09_profile.py``) was sized from this: its learning claims are
+inconclusive by their precondition.
 """
 
 from __future__ import annotations
@@ -62,46 +72,17 @@ import time
 import priorlib  # noqa: F401  (pins the numerical path before numpy and torch load)
 import numpy as np
 
-def task() -> dict:
-    from priorlib.rewards.navigation import WeightedSum
-
-    return dict(map="ch9_env1", robot="husarion", actions="continuous", lidar_beams=80, lidar_min_range=0.2,
-                lidar_max_range=10.0, max_steps=500, target_terminates=False, crash_range=0.25,
-                obs_keys=("lidar", "prev_action"),
-                reward=WeightedSum(terms=(), r_reached=0.0, r_crashed=-100.0, r_timeout=None))
-
-
-OBS_KEYS = ("lidar", "prev_action")
-SLAM_KEYS = ("slam_pose", "map_left", "steps_left")
-FIXED_START = (2.7, 2.2, 0.0)
-
-
 def make_env(reward: str, start: str, n_envs: int, seed: int, mapping: str = "known_pose"):
-    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
-    from priorlib.slam.grid import LN2, ground_truth
-    from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
+    """The chapter's training env (``priorlib.experiments.ch09.train_env``: the task, the rewards, the start modes)."""
+    from priorlib.experiments import ch09
 
-    kw = dict(task(), **({"map_starts": True} if start == "random" else {"fixed_start": FIXED_START}))
-    base = BatchedNavVecEnv(n_envs, seed=seed, **kw)
-    map_reward, weight = {"sparse": ("none", 0.0), "oracle": ("completeness_gain", 100.0),
-                          "infogain": ("entropy_reduction", 1.0), "curiosity": ("none", 0.0)}[reward]
-    cfg = {"mode": "rbpf"} if mapping == "rbpf" else {"mode": "known_pose", "rbpf_cadence": True}
-    slam = SlamVecEnv(base, {**cfg, "occupancy_threshold": 0.6},
-                      map_reward=map_reward, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS, complete_at=0.93,
-                      r_complete=100.0)
-    if reward == "infogain":
-        m = slam.mappers[0]
-        interior = int((ground_truth(base.task.spec, m.grid) >= 0).sum())
-        slam.map_weight = 100.0 / (LN2 * interior)
-    env = CuriosityVecEnv(slam, seed=seed) if reward == "curiosity" else slam
-    flat = FlattenVecObs(env, keys=OBS_KEYS + SLAM_KEYS)
-    flat.timeouts_terminal = True
-    return flat
+    return ch09.train_env(reward, start, seed, n_envs, mapping)
 
 
 def main() -> None:
     from priorlib.agents.config import AgentConfig
     from priorlib.agents.deep import flushed_denormals, make_agent
+    from priorlib.experiments import ch09
     from stable_baselines3.common.callbacks import CallbackList
 
     from priorlib.agents.training import EpisodeLogger, EpisodeMapLogger
@@ -122,9 +103,11 @@ def main() -> None:
         cfg = AgentConfig("ddpg", net_arch=(256, 256, 256), critic_action_layer=1, **TABLE_8_1)
         args.algo = "ddpg-thesis"
     else:
-        cfg = AgentConfig(args.algo, net_arch=(256, 256, 256), critic_action_layer=1, learning_rate=1e-3,
-                          batch_size=128, tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal",
-                          noise_sigma=0.2, optimizer_foreach=True)
+        cfg = ch09.agent_config(ch09.make_profile("default"))
+        if args.algo != "td3":
+            from dataclasses import replace
+
+            cfg = replace(cfg, algo=args.algo)
     env = make_env(args.reward, args.start, args.n_envs, args.seed)
     log, maps = EpisodeLogger(), EpisodeMapLogger()
     with flushed_denormals():

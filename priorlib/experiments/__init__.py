@@ -80,6 +80,10 @@ CHAPTERS: dict[str, ChapterSpec] = {
                         "notebooks/ch08_slam_shaped_navigation.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(17 / 60, 0.4), "default": Cost(27, 0.8),
                          "full": Cost(360, 25, measured=False)}),
+    "ch09": ChapterSpec("ch09", "A curiosity-driven agent that maps unknown apartments, against frontier exploration",
+                        "notebooks/ch09_curiosity_exploration.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
+                        {"smoke": Cost(50 / 60, 0.7), "default": Cost(30, 2, measured=False),
+                         "full": Cost(1500, 20, measured=False)}),
 }
 
 

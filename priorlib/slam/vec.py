@@ -35,7 +35,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvWrapper
 
 from priorlib.slam.mapper import Mapper, SlamConfig
-from priorlib.slam.wrapper import MAP_REWARDS, SLAM_OBS_KEYS, SlamWrapper
+from priorlib.slam.wrapper import MAP_REWARDS, SLAM_OBS_KEYS, SlamWrapper, relative_pose, slam_obs_spaces
 
 
 class _RobotSlam:
@@ -48,10 +48,12 @@ class _RobotSlam:
     def __init__(self, mapper: Mapper, map_reward: str):
         self.mapper, self.map_reward = mapper, map_reward
         self._prev = (0.0, 0.0)
+        self.origin = np.zeros(3)
 
     def start(self, pose: np.ndarray, ranges: np.ndarray, odom_pose: np.ndarray) -> None:
-        """A fresh map from an episode's first scan."""
+        """A fresh map from an episode's first scan (its pose estimate is the start frame's origin)."""
         self.mapper.reset(pose, ranges, odom_pose=odom_pose)
+        self.origin = np.array(self.mapper.pose, dtype=float)
         self._prev = (self.mapper.entropy, self.mapper.completeness)
 
 
@@ -60,11 +62,13 @@ class SlamVecEnv(VecEnvWrapper):
     known_pose) per robot of a :class:`~priorlib.envs.vec.BatchedNavVecEnv`, with SlamWrapper's map reward.
 
     ``map_weight`` carries the sign (chapter 8: +λ_H on ``entropy_8_13_interior``); robot ``i``'s mapper is
-    seeded ``seed + i`` and, on a seeded reset, ``[env seed of i, seed]`` as SlamWrapper does."""
+    seeded ``seed + i`` and, on a seeded reset, ``[env seed of i, seed]`` as SlamWrapper does; ``pose_frame`` /
+    ``pose_bound`` as SlamWrapper's."""
 
     def __init__(self, venv: VecEnv, slam: SlamConfig | dict[str, Any] | None = None, map_reward: str = "none",
                  map_weight: float = 1.0, seed: int = 0, map_reward_on_truncation: bool = True,
-                 obs_keys: tuple[str, ...] = (), complete_at: float | None = None, r_complete: float = 100.0):
+                 obs_keys: tuple[str, ...] = (), complete_at: float | None = None, r_complete: float = 100.0,
+                 pose_frame: str = "world", pose_bound: float = 15.0):
         task = getattr(venv, "task", None)
         if task is None or not hasattr(task, "lidar_cfg") or not hasattr(task, "odom_pose"):
             raise ValueError(f"SlamVecEnv needs a priorlib.envs.vec.BatchedNavVecEnv (inside FlattenVecObs), "
@@ -82,12 +86,8 @@ class SlamVecEnv(VecEnvWrapper):
             raise ValueError(f"unknown SLAM obs_keys {bad}; available: {', '.join(SLAM_OBS_KEYS)}")
         if complete_at is not None and not 0 < complete_at <= 1:
             raise ValueError(f"complete_at must be in (0, 1], got {complete_at}")
-        w, h = task.spec.size
-        extra = {"slam_pose": spaces.Box(np.array([-w, -h, -np.pi], np.float32), np.array([2 * w, 2 * h, np.pi],
-                                                                                            np.float32),
-                                         dtype=np.float32),
-                 "map_left": spaces.Box(0.0, 1.0, (1,), np.float32),
-                 "steps_left": spaces.Box(0.0, 1.0, (1,), np.float32)}
+        extra = slam_obs_spaces(task.spec.size, pose_frame, pose_bound)
+        self.pose_frame = pose_frame
         super().__init__(venv, observation_space=spaces.Dict({**venv.observation_space.spaces,
                                                               **{k: extra[k] for k in obs_keys}}))
         self.obs_keys, self.complete_at, self.r_complete = tuple(obs_keys), complete_at, float(r_complete)
@@ -129,7 +129,8 @@ class SlamVecEnv(VecEnvWrapper):
         m, out = self.robots[i].mapper, {}
         steps = self._task.steps[i] if steps is None else steps
         if "slam_pose" in self.obs_keys:
-            out["slam_pose"] = m.pose.astype(np.float32)
+            pose = m.pose if self.pose_frame == "world" else relative_pose(m.pose, self.robots[i].origin)
+            out["slam_pose"] = pose.astype(np.float32)
         if "map_left" in self.obs_keys:
             out["map_left"] = np.array([1.0 - m.completeness], np.float32)
         if "steps_left" in self.obs_keys:
@@ -255,12 +256,13 @@ def make_slam_train_env(task: str, n_envs: int, seed: int, slam: SlamConfig | di
                         map_reward: str = "entropy_8_13_interior", map_weight: float = 1.0,
                         map_reward_on_truncation: bool = False, slam_obs_keys: tuple[str, ...] = (),
                         complete_at: float | None = None, r_complete: float = 100.0, curiosity: Any = None,
-                        **overrides: Any) -> VecEnv:
+                        pose_frame: str = "world", **overrides: Any) -> VecEnv:
     """:func:`~priorlib.agents.nav_tasks.make_train_env` with a :class:`SlamVecEnv` under the flattening
     (defaults: chapter 8's entropy agent, known_pose, +1.0 × r3_int, no map term at a timeout); ``slam_obs_keys``
     are appended to the task's observation, ``complete_at`` ends an episode at that map completeness paying
     ``r_complete``, and ``curiosity`` (a :class:`~priorlib.rewards.curiosity.CuriosityConfig`, its keywords, or
-    True for the defaults) adds chapter 9's curiosity reward (:class:`CuriosityVecEnv`)."""
+    True for the defaults) adds chapter 9's curiosity reward (:class:`CuriosityVecEnv`); ``pose_frame`` as
+    :class:`SlamVecEnv`'s."""
     from priorlib.agents.nav_tasks import task_kwargs, timeout_is_terminal
     from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
 
@@ -269,7 +271,7 @@ def make_slam_train_env(task: str, n_envs: int, seed: int, slam: SlamConfig | di
     kw = task_kwargs(task, **overrides)
     inner = SlamVecEnv(BatchedNavVecEnv(n_envs, seed=seed, **kw), slam, map_reward=map_reward, map_weight=map_weight,
                        seed=seed, map_reward_on_truncation=map_reward_on_truncation, obs_keys=tuple(slam_obs_keys),
-                       complete_at=complete_at, r_complete=r_complete)
+                       complete_at=complete_at, r_complete=r_complete, pose_frame=pose_frame)
     if curiosity is not None and curiosity is not False:
         inner = CuriosityVecEnv(inner, None if curiosity is True else curiosity, seed=seed)
     env = FlattenVecObs(inner, keys=tuple(kw["obs_keys"]) + tuple(slam_obs_keys))

@@ -41,6 +41,32 @@ from priorlib.slam.mapper import Mapper, SlamConfig
 
 MAP_REWARDS = ("none", "entropy_reduction", "completeness_gain", "entropy_8_13", "entropy_8_13_interior")
 SLAM_OBS_KEYS = ("slam_pose", "map_left", "steps_left")
+POSE_FRAMES = ("world", "start")
+
+
+def relative_pose(pose: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """``pose`` (x, y, θ) in the frame of ``origin``: gmapping's map frame, which starts at the robot's first pose
+    (x along its first heading), θ wrapped to [−π, π)."""
+    c, s = np.cos(origin[2]), np.sin(origin[2])
+    dx, dy = pose[0] - origin[0], pose[1] - origin[1]
+    return np.array([c * dx + s * dy, -s * dx + c * dy, (pose[2] - origin[2] + np.pi) % (2 * np.pi) - np.pi])
+
+
+def slam_obs_spaces(size: tuple[float, float], pose_frame: str = "world", pose_bound: float = 15.0
+                    ) -> dict[str, spaces.Box]:
+    """The Boxes of the SLAM observation keys: the pose estimate in the world frame (bounded by the map's ``size``
+    around it) or in the start frame (±``pose_bound`` m, the same in every map, so a policy scaled in one apartment
+    sees the same scale in another), the map left and the steps left."""
+    if pose_frame not in POSE_FRAMES:
+        raise ValueError(f"unknown pose_frame {pose_frame!r}; available: {', '.join(POSE_FRAMES)}")
+    if not pose_bound > 0:
+        raise ValueError(f"pose_bound must be > 0 (m), got {pose_bound}")
+    w, h = size
+    lo, hi = ((-w, -h), (2 * w, 2 * h)) if pose_frame == "world" else ((-pose_bound,) * 2, (pose_bound,) * 2)
+    return {"slam_pose": spaces.Box(np.array([*lo, -np.pi], np.float32), np.array([*hi, np.pi], np.float32),
+                                    dtype=np.float32),
+            "map_left": spaces.Box(0.0, 1.0, (1,), np.float32),
+            "steps_left": spaces.Box(0.0, 1.0, (1,), np.float32)}
 
 
 class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
@@ -49,16 +75,18 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     ``map_weight`` multiplies the map reward and carries its sign: on ``entropy_8_13_interior`` use +λ_H
     (primary: a penalty on the entropy left) or −λ_H (Eq. 8.14 as printed: a bonus that grows with the
     uncertainty); see the module docs. ``map_reward_on_truncation=False`` adds no map term on truncated
-    (timeout) steps, as on terminated ones."""
+    (timeout) steps, as on terminated ones. ``pose_frame="start"`` observes the pose estimate relative to the
+    episode's first pose (:func:`relative_pose`, bounded by ±``pose_bound`` m)."""
 
     def __init__(self, env: gym.Env, slam: SlamConfig | dict[str, Any] | None = None,
                  obs_keys: tuple[str, ...] = (), map_reward: str = "none", map_weight: float = 1.0,
                  complete_at: float | None = None, r_complete: float = 100.0, seed: int = 0,
-                 map_reward_on_truncation: bool = True):
+                 map_reward_on_truncation: bool = True, pose_frame: str = "world", pose_bound: float = 15.0):
         gym.utils.RecordConstructorArgs.__init__(self, slam=slam, obs_keys=obs_keys, map_reward=map_reward,
                                                  map_weight=map_weight, complete_at=complete_at,
                                                  r_complete=r_complete, seed=seed,
-                                                 map_reward_on_truncation=map_reward_on_truncation)
+                                                 map_reward_on_truncation=map_reward_on_truncation,
+                                                 pose_frame=pose_frame, pose_bound=pose_bound)
         gym.Wrapper.__init__(self, env)
         base = env.unwrapped
         if not hasattr(base, "task") or not hasattr(base.task, "lidar_cfg"):
@@ -79,13 +107,9 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.seed = int(seed)
         lidar = base.task.lidar_cfg
         self.mapper = Mapper(self.slam_cfg, base.task.spec, lidar.angles, lidar.max_range, seed)
-        w, h = base.task.spec.size
-        extra = {
-            "slam_pose": spaces.Box(np.array([-w, -h, -np.pi], np.float32), np.array([2 * w, 2 * h, np.pi], np.float32),
-                                    dtype=np.float32),
-            "map_left": spaces.Box(0.0, 1.0, (1,), np.float32),
-            "steps_left": spaces.Box(0.0, 1.0, (1,), np.float32),
-        }
+        extra = slam_obs_spaces(base.task.spec.size, pose_frame, pose_bound)
+        self.pose_frame = pose_frame
+        self._origin = np.zeros(3)
         self.observation_space = spaces.Dict({**env.observation_space.spaces, **{k: extra[k] for k in self.obs_keys}})
         self._prev = (0.0, 0.0)
 
@@ -94,7 +118,8 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         out = dict(obs)
         base = self.env.unwrapped
         if "slam_pose" in self.obs_keys:
-            out["slam_pose"] = self.mapper.pose.astype(np.float32)
+            pose = self.mapper.pose if self.pose_frame == "world" else relative_pose(self.mapper.pose, self._origin)
+            out["slam_pose"] = pose.astype(np.float32)
         if "map_left" in self.obs_keys:
             out["map_left"] = np.array([1.0 - self.mapper.completeness], np.float32)
         if "steps_left" in self.obs_keys:
@@ -128,6 +153,7 @@ class SlamWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
             self.mapper.reseed([int(kwargs["seed"]), self.seed])
         base = self.env.unwrapped
         self.mapper.reset(base.pose, base.lidar_ranges(obs), odom_pose=base.task.odom_pose[0])
+        self._origin = np.array(self.mapper.pose, dtype=float)
         self._prev = (self.mapper.entropy, self.mapper.completeness)
         info = dict(info, slam=self.slam_info())
         return self._augment(obs), info

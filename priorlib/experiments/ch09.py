@@ -1,0 +1,861 @@
+"""Chapter 9 experiments: an agent that steers a robot so that SLAM maps an unknown apartment, trained with one of
+four rewards — sparse (Eq. 9.4), oracle completeness gain (Eq. 9.5), information gain (Eq. 9.6) and curiosity (Eqs
+9.2–9.3) — from a fixed or a random start (Fig. 9.4), tested in two unseen apartments against frontier exploration
+(Table 9.2, Figs 9.5 / 9.6), and the cost of one decision of each planner (claim 9.cost).
+
+The chapter's choices the thesis leaves open are fixed here, before any result was seen (reproduction spec
+``ch08_ch09.md`` §2, its recommended values unless said):
+
+* the task (:func:`task_kwargs`): Env-1 (65 m²) for training, Env-2 (68.5 m²) and Env-3 (75 m²) for the tests (our
+  reconstructions, keeping the stated areas); the Husarion (the thesis names no robot, A9.1); 80 LiDAR beams over
+  360° at 0.2–10 m (Table 9.1); 500 steps; the observation of Eq. 9.1 (80 beams, previous action, the SLAM pose
+  estimate, map left 1 − ζ, steps left: 87 values), each scaled to [−1, 1]; the pose estimate **relative to the
+  episode's start** (gmapping's map frame, A9.9), bounded by ±15 m in every apartment;
+* the crash (A9.3): a LiDAR reading ≤ **0.20 m** (−100, terminal). The spec's 0.25 m was measured before any
+  learner ran to be too tight for our reconstructed doors: at 0.25 m even the frontier planner crashes in Env-1
+  (49 steps from start 0); at 0.20 m (the sensor's minimum range) it maps 97–99.5 % of Env-1 from three starts
+  without one (``benchmarks/ch09_learning.py``'s docstring). Env-1's second start was moved 0.4 m off the box that
+  stood 0.206 m from it;
+* the end: ζ ≥ C = 0.93 completes the map (+100, terminal) in training; a timeout pays nothing and is terminal for
+  the learner (the steps left are in the state). At test the completion stop is off: every run drives 500 steps or
+  until a crash (A9.6: the thesis's 99.09 % lies above C);
+* the dense terms (A9.4): oracle = 100 · Δζ (ζ in percentage points); information gain = 100 · (H_{t−1} − H_t) /
+  (ln 2 · N_interior), the binary map entropy in nats over the whole grid, **signed so that reducing it pays** (Eq.
+  9.6 as printed, H_t − H_{t−1}, penalises mapping); both sum to at most ~100 per episode, the order of the +100
+  completion. The printed scales differ by ~4 orders of magnitude (Σ Δζ ≤ 1, Σ ΔH ≈ 1.5 · 10⁴ nats in Env-1):
+  :func:`scales_text` prints both;
+* curiosity (Eq. 9.3, A9.2, :mod:`priorlib.rewards.curiosity`): a position estimate at least k = 1.8 m from every
+  stored one is novel and pays α = 1 / m × its mean distance to them (0 otherwise, Algorithm 10's rule); positions
+  within 0.5 m of a wall are not novel and are not stored; the buffer (50 entries, random replacement) is emptied at
+  every episode and seeded with the start;
+* training starts (A9.11): ``fixed`` = the middle of the bottom-left room (2.7, 2.2), ``random`` = one of Env-1's
+  four starts; the map during training from the true pose at the RBPF's update cadence (``default``) or by the RBPF
+  (``full``); every test maps with the RBPF (30 particles, 5 cm, threshold 0.60);
+* the learner (A9.8): Table 9.1's DDPG crashed in 99.7 % of its episodes in our probe, so ``default`` trains TD3
+  with the chapter-8 learning preset's settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise
+  σ 0.2, learning rate 1e-3) on 3 × 256 heads with the action entering the critic's second layer (Table 9.1:
+  3 × 512; ``full`` keeps 512);
+* Table 9.2 (A9.7): the random-start agents, 4 starts × 3 runs (env seeds: LiDAR, odometry and RBPF noise) per
+  apartment; the fixed-start agents are tested beside them; the frontier explorer (explore_lite semantics, A* +
+  DWA, ``priorlib.planning.frontier``) with the same robot, LiDAR, crash rule and RBPF, stopped when no frontier is
+  left or at its step cap; its ζ and path length at its end, at 500 steps and at the first ζ ≥ 0.93 are reported;
+* 9.cost (A9.15): the median wall time of one decision, SLAM excluded — the actor's ``predict`` in the test runs
+  against ``FrontierExplorer.act`` (frontier search and A* when it replans, DWA every step) in the frontier runs.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from priorlib.experiments.ch09_profile import (PROFILES, REWARDS, STARTS, TEST_MAPS, Ch09Profile,  # noqa: F401
+                                               make_profile)
+from priorlib.report.claims import ClaimRule
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
+
+CHAPTER = "ch09"
+TRAIN_MAP = "ch9_env1"
+FIXED_START = (2.7, 2.2, 0.0)
+CRASH_RANGE = 0.20
+COMPLETE_AT = 0.93
+R_COMPLETE, R_CRASHED = 100.0, -100.0
+ORACLE_WEIGHT = 100.0
+LIDAR_BEAMS = 80
+OCCUPANCY_THRESHOLD = 0.6
+POSE_FRAME = "start"
+OBS_KEYS = ("lidar", "prev_action")
+SLAM_KEYS = ("slam_pose", "map_left", "steps_left")
+LABELS = {"sparse": "Sparse (Eq. 9.4)", "oracle": "Oracle (Eq. 9.5)", "infogain": "Info-gain (Eq. 9.6)",
+          "curiosity": "Curiosity (Eqs 9.2–9.3)", "frontier": "Frontier (explore_lite)", "random": "random policy"}
+COLOURS = {"sparse": "tab:gray", "oracle": "tab:blue", "infogain": "tab:green", "curiosity": "tab:red",
+           "frontier": "black", "random": "tab:olive"}
+MAP_LABELS = {"ch9_env1": "Env-1", "ch9_env2": "Env-2", "ch9_env3": "Env-3"}
+#: Table 9.2 as printed: (completeness % mean, std), (trajectory length m mean, std) over 12 runs.
+THESIS_TABLE_9_2 = {
+    "ch9_env2": {"sparse": ((55.86, 17.44), (11.86, 3.35)), "oracle": ((65.28, 18.53), (15.89, 4.4)),
+                 "infogain": ((93.48, 8.94), (24.31, 5.87)), "curiosity": ((99.09, 0.65), (17.65, 5.14)),
+                 "frontier": ((98.45, 0.366), (15.68, 3.6))},
+    "ch9_env3": {"sparse": ((37.08, 7.88), (10.7, 2.25)), "oracle": ((66.83, 11.29), (18.87, 10.33)),
+                 "infogain": ((88.03, 6.54), (18.78, 4.04)), "curiosity": ((92.58, 6.69), (25.23, 7.93)),
+                 "frontier": ((99.15, 0.29), (25.38, 4.08))},
+}
+
+
+# ---- the task, the rewards, the learner ----------------------------------------------------------------------
+def task_kwargs(map_name: str = TRAIN_MAP, **overrides: Any) -> dict[str, Any]:
+    """The NavConfig keywords of the chapter's robot in ``map_name``: no target, the proximity crash, −100 for it,
+    nothing for a timeout (every map term and the completion are added by the SLAM wrappers)."""
+    from priorlib.rewards.navigation import WeightedSum
+
+    return {"map": map_name, "robot": "husarion", "actions": "continuous", "lidar_beams": LIDAR_BEAMS,
+            "lidar_min_range": 0.2, "lidar_max_range": 10.0, "max_steps": 500, "target_terminates": False,
+            "crash_range": CRASH_RANGE, "obs_keys": OBS_KEYS,
+            "reward": WeightedSum(terms=(), r_reached=0.0, r_crashed=R_CRASHED, r_timeout=None), **overrides}
+
+
+def start_kwargs(start: str) -> dict[str, Any]:
+    """The training start mode as NavConfig keywords."""
+    if start not in STARTS:
+        raise ValueError(f"unknown chapter-9 start mode {start!r}; available: {', '.join(STARTS)}")
+    return {"map_starts": True} if start == "random" else {"fixed_start": FIXED_START}
+
+
+def slam_config(mapping: str) -> dict[str, Any]:
+    """The mapper: the true pose at the RBPF's update cadence (``known_pose``) or the RBPF itself."""
+    base = {"mode": "rbpf"} if mapping == "rbpf" else {"mode": "known_pose", "rbpf_cadence": True}
+    return {**base, "occupancy_threshold": OCCUPANCY_THRESHOLD}
+
+
+def interior_cells(map_name: str = TRAIN_MAP) -> int:
+    """N_interior: the grid cells of ``map_name`` inside its walls (ground truth not OUTSIDE)."""
+    from priorlib.envs.maps import load_map
+    from priorlib.slam.grid import ground_truth
+    from priorlib.slam.mapper import Mapper, SlamConfig
+
+    spec = load_map(map_name)
+    grid = Mapper(SlamConfig(), spec, np.zeros(1), 10.0, 0).grid
+    return int((ground_truth(spec, grid) >= 0).sum())
+
+
+def map_reward(reward: str, map_name: str = TRAIN_MAP) -> tuple[str, float]:
+    """The SLAM wrapper's map term of ``reward`` and its weight (oracle: 100 · Δζ; information gain: 100 · ΔH /
+    (ln 2 · N_interior), positive when the entropy falls)."""
+    from priorlib.slam.grid import LN2
+
+    if reward not in REWARDS:
+        raise ValueError(f"unknown chapter-9 reward {reward!r}; available: {', '.join(REWARDS)}")
+    if reward == "oracle":
+        return "completeness_gain", ORACLE_WEIGHT
+    if reward == "infogain":
+        return "entropy_reduction", 100.0 / (LN2 * interior_cells(map_name))
+    return "none", 0.0
+
+
+def train_env(reward: str, start: str, seed: int, n_envs: int, mapping: str = "known_pose",
+              max_steps: int = 500) -> Any:
+    """``n_envs`` Env-1 robots with ``reward`` from ``start``, a mapper per robot, the observation of Eq. 9.1
+    flattened and scaled (a timeout is terminal for the learner)."""
+    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
+    from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
+
+    name, weight = map_reward(reward)
+    base = BatchedNavVecEnv(n_envs, seed=seed, **task_kwargs(max_steps=max_steps, **start_kwargs(start)))
+    env = SlamVecEnv(base, slam_config(mapping), map_reward=name, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS,
+                     complete_at=COMPLETE_AT, r_complete=R_COMPLETE, pose_frame=POSE_FRAME)
+    if reward == "curiosity":
+        env = CuriosityVecEnv(env, seed=seed)
+    flat = FlattenVecObs(env, keys=OBS_KEYS + SLAM_KEYS)
+    flat.timeouts_terminal = True
+    return flat
+
+
+def test_env(map_name: str, steps: int, mapping: str = "rbpf", complete_at: float | None = None) -> Any:
+    """One robot in ``map_name`` with the RBPF (no completion stop unless ``complete_at``), observed as the training
+    robots are (flattened and scaled the same way)."""
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.envs.wrappers import FlattenObs
+    from priorlib.slam.wrapper import SlamWrapper
+
+    env = gym.make("priorlib/NavContinuous-v0", **task_kwargs(map_name, max_steps=steps))
+    env = SlamWrapper(env, slam_config(mapping), obs_keys=SLAM_KEYS, complete_at=complete_at, pose_frame=POSE_FRAME)
+    return FlattenObs(env, keys=OBS_KEYS + SLAM_KEYS, scale=True)
+
+
+def agent_config(prof: Ch09Profile):
+    """The learner: TD3 with the chapter-8 learning preset's settings, or Table 9.1's DDPG (Table 8.1's other
+    settings), on 3 × ``prof.width`` heads with the action at the critic's second layer."""
+    from priorlib.agents.config import AgentConfig
+
+    if prof.algo == "ddpg":
+        from priorlib.agents.nav_presets import TABLE_8_1
+
+        return AgentConfig("ddpg", net_arch=(prof.width,) * 3, critic_action_layer=1, **TABLE_8_1)
+    return AgentConfig("td3", net_arch=(prof.width,) * 3, critic_action_layer=1, learning_rate=1e-3, batch_size=128,
+                       tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal", noise_sigma=0.2,
+                       optimizer_foreach=True)
+
+
+class TimedPolicy:
+    """A policy whose every ``predict`` is timed (seconds, in ``times``): 9.cost's learned-planner decision."""
+
+    def __init__(self, policy: Any):
+        self.policy, self.times = policy, []
+
+    def predict(self, obs: Any, deterministic: bool = True) -> Any:
+        t0 = time.perf_counter()
+        out = self.policy.predict(obs, deterministic=deterministic)
+        self.times.append(time.perf_counter() - t0)
+        return out
+
+
+def timing_summary(times: Any) -> dict[str, Any]:
+    """Median, mean and count (ms) of decision times in seconds."""
+    t = np.asarray(times, dtype=float)
+    return {"median_ms": float(np.median(t) * 1e3) if t.size else float("nan"),
+            "mean_ms": float(t.mean() * 1e3) if t.size else float("nan"), "calls": int(t.size)}
+
+
+def exploration_record(run: dict[str, Any]) -> dict[str, Any]:
+    """What the results keep of one exploration run (a learned agent's or the frontier's): outcome, steps, ζ and
+    path length at its end, at 500 steps and at the first ζ ≥ C."""
+    from priorlib.slam.evaluation import exploration_summary
+
+    s = exploration_summary(run["true"], run["completeness_curve"], COMPLETE_AT, cap=500)
+    return {"outcome": run["outcome"], **s}
+
+
+def padded(paths: list[np.ndarray]) -> np.ndarray:
+    """Runs' (T_i, 2) true positions in one (runs, max T, 2) float32 array, NaN-padded."""
+    n = max(len(p) for p in paths)
+    out = np.full((len(paths), n, 2), np.nan, dtype=np.float32)
+    for i, p in enumerate(paths):
+        out[i, :len(p)] = p[:, :2]
+    return out
+
+
+def test_starts(prof: Ch09Profile, map_name: str) -> list[tuple[float, float, float]]:
+    """The first ``prof.test_starts`` of the apartment's four starts."""
+    from priorlib.envs.maps import load_map
+
+    return [tuple(map(float, s)) for s in load_map(map_name).starts[:prof.test_starts]]
+
+
+def test_agent(policy: Any, prof: Ch09Profile, map_name: str, runs: int) -> tuple[list[dict[str, Any]], np.ndarray,
+                                                                                   list[float]]:
+    """``runs`` greedy runs of ``policy`` from each test start of ``map_name`` (run r seeded r): their records,
+    their true paths and the policy's decision times."""
+    from priorlib.slam.evaluation import exploration_run
+
+    env = test_env(map_name, prof.test_steps)
+    timed = TimedPolicy(policy)
+    records, paths = [], []
+    for s in test_starts(prof, map_name):
+        for r in range(runs):
+            run = exploration_run(timed, env, start=s, seed=r)
+            records.append({"start": list(s), "run": r, **exploration_record(run)})
+            paths.append(run["true"])
+    env.close()
+    return records, padded(paths), timed.times
+
+
+# ---- training: E9.1, then E9.2 on the trained agent ----------------------------------------------------------
+@dataclass(frozen=True)
+class RLUnit(Unit):
+    """One reward from one start mode on one seed: trained in Env-1, tested in the unseen apartments."""
+
+    reward: str
+    start: str
+    seed: int
+    prof: Ch09Profile
+    condition_fields = ("reward", "start")
+
+
+def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Train one agent in Env-1 (Fig. 9.4's per-episode ζ, actions and outcome), then test it greedily with the RBPF
+    in each test apartment (Table 9.2, Figs 9.5 / 9.6, the decision time of 9.cost)."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from priorlib.agents.deep import flushed_denormals, make_agent
+    from priorlib.agents.training import OUTCOME_CODES, EpisodeLogger, EpisodeMapLogger
+
+    prof = spec.prof
+    th.set_num_threads(1)
+    th.manual_seed(spec.seed)
+    env = train_env(spec.reward, spec.start, spec.seed, prof.n_envs, prof.train_mapping, prof.max_steps)
+    log, maps = EpisodeLogger(), EpisodeMapLogger()
+    budget = max(prof.n_envs, prof.steps // prof.n_envs * prof.n_envs)
+    with flushed_denormals():
+        model = make_agent(agent_config(prof), env, seed=spec.seed)
+        t0 = time.perf_counter()
+        model.learn(budget, callback=CallbackList([log, maps]))
+        train_s = time.perf_counter() - t0
+    env.close()
+    arr = log.arrays()
+    out = arr["outcomes"]
+    metrics: dict[str, Any] = {"reward": spec.reward, "start": spec.start, "seed": spec.seed,
+                               "env_steps": int(model.num_timesteps), "episodes": int(len(out)),
+                               "train_s": round(train_s, 1), "steps_per_s": round(model.num_timesteps / train_s, 1),
+                               "completed_ratio": float(np.mean(out == OUTCOME_CODES["map_completed"]))
+                               if len(out) else 0.0,
+                               "crashed_ratio": float(np.mean(out == OUTCOME_CODES["crashed"])) if len(out) else 0.0,
+                               "test": {}}
+    curves = {"episode_outcome": out, "episode_length": arr["lengths"], "episode_return": arr["returns"],
+              "episode_end_step": arr["end_steps"],
+              "episode_completeness": np.asarray(maps.completeness, dtype=np.float32)}
+    times: list[float] = []
+    with flushed_denormals():
+        for m in prof.test_maps:
+            records, paths, t = test_agent(model, prof, m, prof.test_runs_of(spec.start))
+            metrics["test"][m] = records
+            curves[f"test_{m}_paths"] = paths
+            times += t
+    metrics["decision"] = timing_summary(times)
+    return metrics, curves
+
+
+def rl_units(prof: Ch09Profile) -> list[RLUnit]:
+    """Every reward from every start mode on every seed; the random-start agents (more test runs) first."""
+    units = [RLUnit(r, s, seed, prof) for s in prof.starts for r in prof.rewards for seed in prof.seeds]
+    return sorted(units, key=lambda u: -prof.test_runs_of(u.start))
+
+
+def _rl_params(prof: Ch09Profile) -> dict[str, Any]:
+    from priorlib.rewards.curiosity import CuriosityConfig
+
+    task = {k: v for k, v in task_kwargs().items() if k != "reward"}
+    return {"task": task, "reward_terminal": {"r_crashed": R_CRASHED, "r_complete": R_COMPLETE,
+                                              "complete_at": COMPLETE_AT, "r_timeout": None},
+            "map_terms": {r: dict(zip(("term", "weight"), map_reward(r))) for r in prof.rewards},
+            "curiosity": vars(CuriosityConfig()), "fixed_start": FIXED_START, "pose_frame": POSE_FRAME,
+            "agent": agent_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.steps,
+            "train_mapping": slam_config(prof.train_mapping), "test_mapping": slam_config("rbpf"),
+            "test": {"maps": list(prof.test_maps), "starts": prof.test_starts, "runs": prof.test_runs,
+                     "fixed_runs": prof.fixed_test_runs, "steps": prof.test_steps}}
+
+
+def run_rl(store: ResultStore, prof: Ch09Profile) -> ExperimentRecord:
+    """E9.1 + E9.2: every reward from every start mode, trained and tested."""
+    rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
+    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    rec.finish({f"{r}/{s}": {"episodes": rec.mean_over_seeds(f"{r}/{s}", "episodes"),
+                             "test_completeness": {m: float(np.mean(test_values(rec, r, s, prof, m, "completeness")))
+                                                   for m in prof.test_maps}}
+                for s in prof.starts for r in prof.rewards})
+    return rec
+
+
+# ---- baselines: the random policy in training, the frontier explorer at test ---------------------------------
+@dataclass(frozen=True)
+class BaselineUnit(Unit):
+    """The random policy in Env-1's training task from one start mode, or the frontier explorer in one test
+    apartment (every start, ``frontier_seeds`` runs each)."""
+
+    baseline: str
+    where: str
+    seed: int
+    prof: Ch09Profile
+    condition_fields = ("baseline", "where")
+
+
+def random_episodes(prof: Ch09Profile, start: str, seed: int) -> dict[str, np.ndarray]:
+    """``prof.random_episodes`` Env-1 training episodes of uniformly random commands from ``start``: each one's
+    final ζ, length and outcome (what every learning precondition compares with)."""
+    from priorlib.agents.training import OUTCOME_CODES, RandomPolicy
+
+    env = train_env("sparse", start, seed, prof.n_envs, prof.train_mapping, prof.max_steps)
+    policy = RandomPolicy(env.action_space, seed, n=prof.n_envs)
+    zeta, length, outcome = [], [], []
+    obs = env.reset()
+    while len(zeta) < prof.random_episodes:
+        action, _ = policy.predict(obs)
+        obs, _, done, infos = env.step(action)
+        for i in np.flatnonzero(done):
+            zeta.append(infos[i]["slam"]["completeness"])
+            length.append(infos[i]["episode"]["l"])
+            outcome.append(OUTCOME_CODES[infos[i].get("outcome", "timeout")])
+    env.close()
+    n = prof.random_episodes
+    return {"episode_completeness": np.asarray(zeta[:n], np.float32), "episode_length": np.asarray(length[:n]),
+            "episode_outcome": np.asarray(outcome[:n], np.int8)}
+
+
+def frontier_runs(prof: Ch09Profile, map_name: str, seed: int) -> tuple[list[dict[str, Any]], np.ndarray,
+                                                                        list[float]]:
+    """The frontier explorer from every test start of ``map_name``, ``prof.frontier_seeds`` runs each (run r seeded
+    ``seed + r``), with the RBPF: records, true paths and the time of every ``FrontierExplorer.act``."""
+    import gymnasium as gym
+
+    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.planning.frontier import FrontierExplorer, explore
+    from priorlib.slam.mapper import Mapper, SlamConfig
+
+    env = gym.make("priorlib/NavContinuous-v0", **task_kwargs(map_name, max_steps=prof.frontier_steps))
+    base = env.unwrapped
+    lidar = base.task.lidar_cfg
+    times: list[float] = []
+    records, paths = [], []
+    for s in test_starts(prof, map_name):
+        for r in range(prof.frontier_seeds):
+            mapper = Mapper(SlamConfig.from_kwargs(**slam_config("rbpf")), base.task.spec, lidar.angles,
+                            lidar.max_range, seed + r)
+            explorer = FrontierExplorer(base.task.robot)
+            act = explorer.act
+
+            def timed(*a: Any, _act: Any = act, **k: Any) -> Any:
+                t0 = time.perf_counter()
+                res = _act(*a, **k)
+                times.append(time.perf_counter() - t0)
+                return res
+
+            explorer.act = timed
+            log = explore(env, mapper, explorer, max_steps=prof.frontier_steps, seed=seed + r, start=np.asarray(s))
+            records.append({"start": list(s), "run": r, "blacklisted": log["blacklisted"], **exploration_record(log)})
+            paths.append(log["true"])
+    env.close()
+    return records, padded(paths), times
+
+
+def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    if spec.baseline == "random":
+        curves = random_episodes(spec.prof, spec.where, spec.seed)
+        z = curves["episode_completeness"]
+        return {"baseline": "random", "start": spec.where, "seed": spec.seed, "episodes": int(len(z)),
+                "completeness_mean": float(z.mean())}, curves
+    records, paths, times = frontier_runs(spec.prof, spec.where, spec.seed)
+    return {"baseline": "frontier", "map": spec.where, "seed": spec.seed, "test": records,
+            "decision": timing_summary(times)}, {"paths": paths}
+
+
+def baseline_units(prof: Ch09Profile) -> list[BaselineUnit]:
+    return [BaselineUnit("frontier", m, 0, prof) for m in prof.test_maps] + \
+        [BaselineUnit("random", s, seed, prof) for s in prof.starts for seed in prof.seeds]
+
+
+def run_baselines(store: ResultStore, prof: Ch09Profile) -> ExperimentRecord:
+    """E9.3 (the frontier explorer in each test apartment) and the random policy's training episodes."""
+    rec = store.experiment("baselines", {"task": {k: v for k, v in task_kwargs().items() if k != "reward"},
+                                         "random_episodes": prof.random_episodes, "n_envs": prof.n_envs,
+                                         "train_mapping": slam_config(prof.train_mapping),
+                                         "frontier": {"seeds": prof.frontier_seeds, "steps": prof.frontier_steps,
+                                                      "starts": prof.test_starts, "mapping": slam_config("rbpf")}},
+                           seeds=list(prof.seeds))
+    store.run_units_parallel(rec, baseline_units(prof), baseline_run)
+    rec.finish({"frontier": {m: float(np.mean([r["completeness"] for r in frontier_records(rec, m)]))
+                             for m in prof.test_maps},
+                "random": {s: float(np.mean([rec.metrics(UnitKey(f"random/{s}", seed))["completeness_mean"]
+                                             for seed in prof.seeds])) for s in prof.starts}})
+    return rec
+
+
+# ---- reading the results ---------------------------------------------------------------------------------------
+def test_records(rec: Any, reward: str, start: str, prof: Ch09Profile, map_name: str) -> list[dict[str, Any]]:
+    """Every test run of the ``reward`` / ``start`` agents in ``map_name``, over the seeds."""
+    return [r for seed in prof.seeds for r in rec.metrics(UnitKey(f"{reward}/{start}", seed))["test"][map_name]]
+
+
+def test_values(rec: Any, reward: str, start: str, prof: Ch09Profile, map_name: str, key: str) -> np.ndarray:
+    return np.array([np.nan if r[key] is None else r[key] for r in test_records(rec, reward, start, prof, map_name)],
+                    dtype=float)
+
+
+def frontier_records(base: Any, map_name: str) -> list[dict[str, Any]]:
+    return base.metrics(UnitKey(f"frontier/{map_name}", 0))["test"]
+
+
+def training_curve(rec: Any, reward: str, start: str, seed: int, key: str) -> np.ndarray:
+    """One agent's per-episode training series (``completeness``, ``length``, ``outcome``), in the order the episodes
+    ended."""
+    return np.asarray(rec.curve(UnitKey(f"{reward}/{start}", seed), f"episode_{key}"), dtype=float)
+
+
+def random_completeness(base: Any, prof: Ch09Profile, start: str) -> np.ndarray:
+    return np.concatenate([np.asarray(base.curve(UnitKey(f"random/{start}", s), "episode_completeness"), float)
+                           for s in prof.seeds])
+
+
+# ---- claims: rules written before the first default run -----------------------------------------------------
+LEARN_MARGIN = 0.1      # ζ: an agent learned when its last fifth of training beats the random policy by this
+FINAL = 50              # Fig. 9.4: the last episodes that count as "final"
+WINDOW = 10             # Fig. 9.4: episodes per window of the curves and of the completion rate
+COMPLETION_BAR = 0.8    # Fig. 9.4 (c): the windowed completion rate to reach
+ACTIVE_BAR = 0.5        # Fig. 9.4 (b, e): agents completing at least this share of their final episodes
+FRONTIER_GAP = 0.07     # Table 9.2: curiosity within 7 points of the frontier explorer
+DECISIONS = 100         # 9.cost: fewest timed decisions of each planner for a comparison
+
+CLAIM_RULES = {r.id: r for r in (
+    ClaimRule("9.setup", "setup", "DDPG (3×512 actor and critic, the action into the critic's second layer); state "
+              "[80 LiDAR, pose estimate, previous action, map left, steps left]; rewards 9.4, 9.5, 9.6, 9.2/9.3 (k = "
+              "1.8 m, positions near walls not novel); complete at 93 %; 500 steps; LiDAR 0.2–10 m; 5 cm cells, "
+              "threshold 0.60; train in Env-1 (65 m²), test in Env-2 (68.5 m²), Env-3 (75 m²), 4 starts × 3 runs",
+              "as listed (§9.4, Table 9.1)",
+              "config equality: observation 87-D (80 beams over 360° at 0.2–10 m, the pose estimate, the previous "
+              "action, map left, steps left); 500 steps; C = 0.93; k = 1.8 m and the near-wall rule on hand-made "
+              "positions; each dense term's sign on a hand-made map change; SLAM 5 cm / 0.60; the apartments' areas; "
+              "4 starts per test apartment; the networks (the width trained is stated as a deviation where it is not "
+              "512)"),
+    ClaimRule("9.fig9.4", "result", "fixed start: curiosity converges in ~150 episodes and beats the others in "
+              "completeness and actions; random start: oracle and information gain comparable; sparse does not "
+              "converge in 400 episodes (Fig. 9.4)", "curiosity best from the fixed start; oracle / info-gain "
+              "comparable from random starts; sparse never converges",
+              f"fixed start: (a) curiosity's final-{FINAL}-episode mean ζ is the highest; (b) among agents that "
+              f"complete ≥ {ACTIVE_BAR:.0%} of their final {FINAL} episodes, curiosity's mean actions there are the "
+              f"fewest (untested if none does); (c) curiosity's {WINDOW}-episode completion rate is the first to "
+              f"reach {COMPLETION_BAR} (untested if none does). Random start: (d) oracle's and info-gain's final ζ ≥ "
+              f"curiosity's − 0.05 (2 checks); (e) among agents completing ≥ {ACTIVE_BAR:.0%} of their final "
+              f"episodes, curiosity's actions fall fastest (slope of a line fitted to actions over episodes; untested "
+              f"if curiosity is not among them); (f, negative) sparse completes < 20 % of its final {FINAL} episodes. "
+              "A start mode whose curiosity agent did not learn leaves its checks untested; '~150 / 400 episodes' is "
+              "judged only where a run trains ≥ 400 episodes",
+              precondition=f"the curiosity agent learned from at least one start mode: its last fifth of training "
+                           f"episodes ends with a mean ζ above the random policy's by {LEARN_MARGIN} (one-sided "
+                           "Welch t-test)"),
+    ClaimRule("9.table9.2", "result", "map completeness % / trajectory length m in Env-2 and Env-3 (Table 9.2)",
+              {m: {a: v[0][0] for a, v in d.items()} for m, d in THESIS_TABLE_9_2.items()},
+              "per test apartment (Env-2, Env-3), the random-start agents' mean final ζ over their runs: Sparse < "
+              "Oracle, Oracle < Info-gain, Info-gain < Curiosity (3 checks), and |Curiosity − Frontier| ≤ "
+              f"{FRONTIER_GAP:.2f} (1 check); IQM with 95 % CIs reported; path lengths reported, not judged (the "
+              "thesis's text and its table disagree on them)",
+              precondition=f"the random-start curiosity agent learned in training (final ζ beats the random "
+                           f"policy's by {LEARN_MARGIN})"),
+    ClaimRule("9.cost", "result", "the curiosity planner needs less computation per step than frontier-based "
+              "exploration", "curiosity actor < frontier planner per decision",
+              "the median wall time of the curiosity actor's decision (its test runs, SLAM excluded) is below the "
+              "frontier explorer's (FrontierExplorer.act over its test runs: frontier search and A* when it "
+              "replans, DWA every step; SLAM excluded); both timed in the same chapter run",
+              precondition=f"both planners made at least {DECISIONS} timed decisions"),
+)}
+
+
+def learned(rl: Any, base: Any, prof: Ch09Profile, reward: str, start: str) -> tuple[bool, str]:
+    """Whether ``reward``'s agent from ``start`` learned to map: on every seed its last fifth of training episodes
+    ends with a ζ above the random policy's episodes by :data:`LEARN_MARGIN` (one-sided Welch t-test)."""
+    from priorlib.experiments.contract import beats_baseline
+
+    rnd = random_completeness(base, prof, start)
+    ends = [training_curve(rl, reward, start, s, "completeness") for s in prof.seeds]
+    ok = all(beats_baseline(z, rnd, LEARN_MARGIN) for z in ends)
+    last = np.mean([np.mean(z[-max(1, len(z) // 5):]) for z in ends])
+    return ok, (f"{reward} ({start} start) final ζ {last:.3f} beats the random policy's {np.mean(rnd):.3f} by "
+                f"{LEARN_MARGIN}")
+
+
+def final_stats(rl: Any, prof: Ch09Profile, reward: str, start: str) -> dict[str, float]:
+    """Over the last :data:`FINAL` training episodes (mean over seeds): ζ, completion share, actions."""
+    from priorlib.agents.training import OUTCOME_CODES
+
+    z, c, a = [], [], []
+    for s in prof.seeds:
+        z.append(np.mean(training_curve(rl, reward, start, s, "completeness")[-FINAL:]))
+        c.append(np.mean(training_curve(rl, reward, start, s, "outcome")[-FINAL:] == OUTCOME_CODES["map_completed"]))
+        a.append(np.mean(training_curve(rl, reward, start, s, "length")[-FINAL:]))
+    return {"completeness": float(np.mean(z)), "completed": float(np.mean(c)), "actions": float(np.mean(a))}
+
+
+def first_completion_window(rl: Any, prof: Ch09Profile, reward: str, start: str) -> int | None:
+    """The first episode at which the :data:`WINDOW`-episode completion rate (mean over seeds) reaches
+    :data:`COMPLETION_BAR`, or None."""
+    from priorlib.agents.training import OUTCOME_CODES
+
+    curves = [training_curve(rl, reward, start, s, "outcome") == OUTCOME_CODES["map_completed"] for s in prof.seeds]
+    n = min(len(c) for c in curves)
+    if n < WINDOW:
+        return None
+    counts = np.mean([np.convolve(c[:n].astype(float), np.ones(WINDOW), mode="valid") for c in curves], axis=0)
+    hit = np.flatnonzero(counts >= COMPLETION_BAR * WINDOW - 1e-9)     # counts, not sums of 0.1s (8 × 0.1 < 0.8)
+    return int(hit[0] + WINDOW) if hit.size else None
+
+
+def action_slope(rl: Any, prof: Ch09Profile, reward: str, start: str) -> float:
+    """Actions per episode against the episode index: the slope of a least-squares line (mean over seeds)."""
+    out = []
+    for s in prof.seeds:
+        y = training_curve(rl, reward, start, s, "length")
+        out.append(float(np.polyfit(np.arange(len(y)), y, 1)[0]) if len(y) > 1 else float("nan"))
+    return float(np.mean(out))
+
+
+def claim_fig9_4(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["9.fig9.4"]
+    ok = {s: learned(rl, base, prof, "curiosity", s) for s in prof.starts}
+    checks, negative, untested = {}, {}, []
+    stats = {s: {r: final_stats(rl, prof, r, s) for r in prof.rewards} for s in prof.starts}
+    others = [r for r in prof.rewards if r != "curiosity"]
+    if "fixed" in prof.starts and ok["fixed"][0]:
+        st = stats["fixed"]
+        checks[f"fixed: curiosity final ζ {st['curiosity']['completeness']:.3f} highest (" +
+               ", ".join(f"{r} {st[r]['completeness']:.3f}" for r in others) + ")"] = \
+            all(st["curiosity"]["completeness"] > st[r]["completeness"] for r in others)
+        active = [r for r in prof.rewards if st[r]["completed"] >= ACTIVE_BAR]
+        if active:
+            checks[f"fixed: curiosity fewest actions among agents completing ≥ {ACTIVE_BAR:.0%} (" +
+                   ", ".join(f"{r} {st[r]['actions']:.0f}" for r in active) + ")"] = \
+                "curiosity" in active and all(st["curiosity"]["actions"] <= st[r]["actions"] for r in active)
+        else:
+            untested.append(f"fixed: no agent completes ≥ {ACTIVE_BAR:.0%} of its final episodes (actions)")
+        first = {r: first_completion_window(rl, prof, r, "fixed") for r in prof.rewards}
+        if any(v is not None for v in first.values()):
+            reached = {r: v for r, v in first.items() if v is not None}
+            checks[f"fixed: curiosity first to a {WINDOW}-episode completion rate of {COMPLETION_BAR} (" +
+                   ", ".join(f"{r} episode {v}" for r, v in reached.items()) + ")"] = \
+                first["curiosity"] is not None and first["curiosity"] == min(reached.values())
+        else:
+            untested.append(f"fixed: no agent's completion rate reaches {COMPLETION_BAR}")
+    elif "fixed" in prof.starts:
+        untested.append(f"fixed-start checks: {ok['fixed'][1]} failed")
+    if "random" in prof.starts and ok["random"][0]:
+        st = stats["random"]
+        for r in ("oracle", "infogain"):
+            if r in prof.rewards:
+                checks[f"random: {r} final ζ {st[r]['completeness']:.3f} ≥ curiosity's "
+                       f"{st['curiosity']['completeness']:.3f} − 0.05"] = \
+                    st[r]["completeness"] >= st["curiosity"]["completeness"] - 0.05
+        active = [r for r in prof.rewards if st[r]["completed"] >= ACTIVE_BAR]
+        if "curiosity" in active:
+            slopes = {r: action_slope(rl, prof, r, "random") for r in active}
+            checks["random: curiosity's actions fall fastest (slopes per episode " +
+                   ", ".join(f"{r} {v:+.3f}" for r, v in slopes.items()) + ")"] = \
+                all(slopes["curiosity"] <= v for v in slopes.values())
+        else:
+            untested.append(f"random: curiosity completes < {ACTIVE_BAR:.0%} of its final episodes (actions)")
+        if "sparse" in prof.rewards:
+            negative[f"random: sparse completes {st['sparse']['completed']:.2f} < 0.2 of its final episodes"] = \
+                st["sparse"]["completed"] < 0.2
+    elif "random" in prof.starts:
+        untested.append(f"random-start checks: {ok['random'][1]} failed")
+    episodes = {f"{r}/{s}": float(np.mean([rl.metrics(UnitKey(f"{r}/{s}", seed))["episodes"] for seed in prof.seeds]))
+                for s in prof.starts for r in prof.rewards}
+    if min(episodes.values()) < 400:
+        untested.append(f"'~150 episodes' / 'not in 400 episodes': the runs train {min(episodes.values()):.0f}–"
+                        f"{max(episodes.values()):.0f} episodes")
+    ours = {"final": {s: {r: {k: round(v, 3) for k, v in x.items()} for r, x in d.items()} for s, d in stats.items()},
+            "episodes": episodes,
+            "first_completion_window": {s: {r: first_completion_window(rl, prof, r, s) for r in prof.rewards}
+                                        for s in prof.starts},
+            "random_policy_completeness": {s: round(float(np.mean(random_completeness(base, prof, s))), 3)
+                                           for s in prof.starts}}
+    ours["checks"] = {**checks, **negative}
+    pre = {"curiosity learned from at least one start mode (" + "; ".join(v[1] for v in ok.values()) + ")":
+           any(v[0] for v in ok.values())}
+    controls = {ok["random"][1]: ok["random"][0]} if "random" in ok else {}
+    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, negative=negative or None,
+                      controls=controls, untested=untested)
+
+
+def table_numbers(rl: Any, base: Any, prof: Ch09Profile, start: str = "random"
+                  ) -> dict[str, dict[str, dict[str, Any]]]:
+    """Table 9.2 per apartment and planner: mean, std and IQM [95 % CI] of the final ζ and path length over the
+    runs, the runs' crash count, and the frontier's ζ / path at 500 steps."""
+    from priorlib.stats import aggregate
+
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for m in prof.test_maps:
+        out[m] = {}
+        rows = {r: test_records(rl, r, start, prof, m) for r in prof.rewards}
+        rows["frontier"] = frontier_records(base, m)
+        for a, recs in rows.items():
+            z = np.array([r["completeness"] for r in recs])
+            p = np.array([r["path_length"] for r in recs])
+            out[m][a] = {"runs": len(recs), "completeness_mean": float(z.mean()), "completeness_std": float(z.std()),
+                         "completeness_iqm": aggregate(z, "iqm").as_dict(), "path_mean": float(p.mean()),
+                         "path_std": float(p.std()), "crashed": sum(r["outcome"] == "crashed" for r in recs),
+                         "steps_mean": float(np.mean([r["steps"] for r in recs])),
+                         "completeness_at_500": float(np.mean([r["completeness_at_cap"] for r in recs])),
+                         "path_at_500": float(np.mean([r["path_length_at_cap"] for r in recs])),
+                         "reached_c": sum(r["steps_to_complete"] is not None for r in recs)}
+    return out
+
+
+def claim_table9_2(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["9.table9.2"]
+    if "random" not in prof.starts:
+        return rule.judge({}, {}, evidence, prof.name, prof.seeds,
+                          preconditions={"the random-start agents were trained": False})
+    ok, why = learned(rl, base, prof, "curiosity", "random")
+    nums = table_numbers(rl, base, prof)
+    checks, untested = {}, []
+    order = [r for r in REWARDS if r in prof.rewards]
+    for m in prof.test_maps:
+        z = {a: v["completeness_mean"] for a, v in nums[m].items()}
+        for lo, hi in zip(order, order[1:]):
+            checks[f"{MAP_LABELS[m]}: {lo} ζ {z[lo]:.3f} < {hi} {z[hi]:.3f}"] = z[lo] < z[hi]
+        checks[f"{MAP_LABELS[m]}: |curiosity {z['curiosity']:.3f} − frontier {z['frontier']:.3f}| ≤ "
+               f"{FRONTIER_GAP}"] = abs(z["curiosity"] - z["frontier"]) <= FRONTIER_GAP
+    missing = [r for r in REWARDS if r not in prof.rewards]
+    if missing:
+        untested.append(f"rewards not run: {', '.join(missing)}")
+    ours = {m: {a: {"completeness %": round(100 * v["completeness_mean"], 2),
+                    "± std": round(100 * v["completeness_std"], 2), "path m": round(v["path_mean"], 2),
+                    "± path std": round(v["path_std"], 2), "runs": v["runs"], "crashed": v["crashed"]}
+                for a, v in d.items()} for m, d in nums.items()}
+    ours["checks"] = checks
+    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions={why: ok}, untested=untested)
+
+
+def decision_times(rl: Any, base: Any, prof: Ch09Profile) -> dict[str, dict[str, Any]]:
+    """9.cost: the curiosity actors' decision times (every start mode and seed pooled by their medians) and the
+    frontier explorer's, per planner: median and mean (ms) and calls."""
+    cur = [rl.metrics(UnitKey(f"curiosity/{s}", seed))["decision"] for s in prof.starts for seed in prof.seeds]
+    fr = [base.metrics(UnitKey(f"frontier/{m}", 0))["decision"] for m in prof.test_maps]
+
+    def pool(ds: list[dict[str, Any]]) -> dict[str, Any]:
+        w = np.array([d["calls"] for d in ds], float)
+        return {"median_ms": float(np.median([d["median_ms"] for d in ds])),
+                "mean_ms": float(np.sum(w * [d["mean_ms"] for d in ds]) / max(1.0, w.sum())),
+                "calls": int(w.sum())}
+
+    return {"curiosity": pool(cur), "frontier": pool(fr)}
+
+
+def claim_cost(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
+    rule = CLAIM_RULES["9.cost"]
+    t = decision_times(rl, base, prof)
+    enough = min(t["curiosity"]["calls"], t["frontier"]["calls"]) >= DECISIONS
+    c, f = t["curiosity"]["median_ms"], t["frontier"]["median_ms"]
+    checks = {f"median decision: curiosity actor {c:.3f} ms < frontier {f:.3f} ms": c < f}
+    ours = {k: {kk: round(vv, 4) if isinstance(vv, float) else vv for kk, vv in v.items()} for k, v in t.items()}
+    ours["frontier_over_actor_median"] = round(f / c, 1) if c > 0 else None
+    ours["checks"] = checks
+    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions={
+        f"both planners made ≥ {DECISIONS} timed decisions (curiosity {t['curiosity']['calls']}, frontier "
+        f"{t['frontier']['calls']})": enough})
+
+
+def setup_checks(prof: Ch09Profile) -> dict[str, bool]:
+    """The 9.setup row: the observation, the episode, the rewards on hand-made cases, SLAM, the maps, the networks."""
+    from priorlib.envs.maps import load_map
+    from priorlib.envs.task import NavConfig
+    from priorlib.rewards.curiosity import CuriosityConfig, CuriosityReward
+    from priorlib.slam.mapper import SlamConfig
+
+    env = test_env("ch9_env2", 5)
+    obs_dim = int(np.prod(env.observation_space.shape))
+    env.close()
+    cfg = NavConfig.from_kwargs(**task_kwargs())
+    cc = CuriosityConfig()
+    cur = CuriosityReward(cc, 0)
+    cur.start(np.array([0.0, 0.0]))
+    near = cur.step(np.array([1.0, 0.0]), 2.0)[0]          # within k of the start: not novel
+    wall = cur.step(np.array([3.0, 0.0]), 0.3)[0]          # novel but near a wall: nothing, not stored
+    far = cur.step(np.array([3.0, 0.0]), 2.0)[0]           # novel: α × the mean distance to the start, 3 m
+    slam = SlamConfig.from_kwargs(**slam_config("rbpf"))
+    areas = {m: load_map(m).meta.get("area_m2") for m in ("ch9_env1", "ch9_env2", "ch9_env3")}
+    a = agent_config(prof)
+    return {
+        "observation 87-D: 80 beams over 360° at 0.2–10 m, the pose estimate, the previous action, map left, steps "
+        "left": obs_dim == 87 and (cfg.lidar_beams, cfg.lidar_fov_deg, cfg.lidar_min_range, cfg.lidar_max_range)
+        == (80, 360.0, 0.2, 10.0),
+        "500 steps per episode; the map complete at ζ ≥ 0.93": cfg.max_steps == 500 and COMPLETE_AT == 0.93,
+        "curiosity: k = 1.8 m; within k pays 0; near a wall (< 0.5 m) pays 0 and is not stored; a novel position pays "
+        "α × its mean distance (3 m here)": (cc.k, cc.wall_distance) == (1.8, 0.5) and near == 0.0 and wall == 0.0
+        and bool(np.isclose(far, cc.alpha * 3.0)),
+        "oracle pays +100 Δζ and information gain a positive multiple of the entropy's fall (Eq. 9.6's intended sign)":
+            map_reward("oracle") == ("completeness_gain", 100.0) and map_reward("infogain")[0] == "entropy_reduction"
+            and map_reward("infogain")[1] > 0,
+        "SLAM: RBPF 5 cm cells, occupancy threshold 0.60": (slam.mode, slam.resolution, slam.occupancy_threshold)
+        == ("rbpf", 0.05, 0.6),
+        "apartments 65 / 68.5 / 75 m²": areas == {"ch9_env1": 65.0, "ch9_env2": 68.5, "ch9_env3": 75.0},
+        "4 starts per test apartment × 3 runs (the random-start agents)": all(
+            len(load_map(m).starts) == 4 for m in TEST_MAPS) and prof.test_runs * len(prof.seeds) == 3
+        and prof.test_starts == 4,
+        "actor and critic 3 hidden layers, the action into the critic's second layer": len(a.net_arch) == 3
+        and a.critic_action_layer == 1,
+    }
+
+
+def claim_setup(prof: Ch09Profile) -> Any:
+    checks = setup_checks(prof)
+    deviations = []
+    if prof.width != 512:
+        deviations.append(f"3 × {prof.width} hidden units, not Table 9.1's 3 × 512")
+    if prof.algo == "td3":
+        deviations.append("TD3 with the chapter-8 learning preset's settings, not Table 9.1's DDPG (which crashed in "
+                          "99.7 % of its episodes in our probe)")
+    if prof.train_mapping != "rbpf":
+        deviations.append("training maps from the true pose at the RBPF's cadence; the tests use the RBPF")
+    deviations.append(f"a crash at a reading ≤ {CRASH_RANGE} m (not given; the spec's 0.25 m stops even the "
+                      "frontier planner in our apartments)")
+    return CLAIM_RULES["9.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch09.py (setup_checks)",
+                                        prof.name, prof.seeds, untested=deviations)
+
+
+def evaluate_claims(store: Any, prof: Ch09Profile, rl: Any, base: Any, evidence: dict[str, str]) -> list:
+    """The chapter's four claims, into ``claims.json``."""
+    claims = [claim_setup(prof), claim_fig9_4(rl, base, prof, evidence["fig9.4"]),
+              claim_table9_2(rl, base, prof, evidence["table9.2"]), claim_cost(rl, base, prof, evidence["cost"])]
+    store.write_claims(claims)
+    return claims
+
+
+FIGURE_NAMES = {"fig9.4": "fig9.4_training_curves.png", "fig9.5": "fig9.5_trajectories_env2.png",
+                "fig9.6": "fig9.6_trajectories_env3.png", "table9.2": "table9.2_completeness.png"}
+FIGURE_SOURCES = {"fig9.4": ("rl", "baselines"), "fig9.5": ("rl", "baselines"), "fig9.6": ("rl", "baselines"),
+                  "table9.2": ("rl", "baselines")}
+
+
+# ---- text for the notebook -------------------------------------------------------------------------------------
+def table_9_2_text(rl: Any, base: Any, prof: Ch09Profile, start: str = "random") -> str:
+    """Table 9.2: per apartment and planner the thesis's completeness and length beside ours (mean ± std over the
+    runs, the IQM's 95 % CI), our crash count and the ζ / path at 500 steps."""
+    from priorlib.report.text import text_table
+
+    nums = table_numbers(rl, base, prof, start)
+    rows = []
+    for m in prof.test_maps:
+        for a in list(prof.rewards) + ["frontier"]:
+            (tz, tzs), (tp, tps) = THESIS_TABLE_9_2[m][a]
+            n = nums[m][a]
+            iqm = n["completeness_iqm"]
+            rows.append((MAP_LABELS[m], LABELS[a], f"{tz:.2f} ± {tzs:.2f}",
+                         f"{100 * n['completeness_mean']:.2f} ± {100 * n['completeness_std']:.2f}",
+                         f"{100 * iqm['point']:.1f} [{100 * iqm['low']:.1f}, {100 * iqm['high']:.1f}]",
+                         f"{tp:.2f} ± {tps:.2f}", f"{n['path_mean']:.2f} ± {n['path_std']:.2f}",
+                         f"{n['crashed']}/{n['runs']}", f"{n['reached_c']}/{n['runs']}",
+                         f"{100 * n['completeness_at_500']:.1f} / {n['path_at_500']:.1f}"))
+    return text_table(("apartment", "planner", "ζ % thesis", "ζ % ours", "ζ % IQM [95 % CI]", "path m thesis",
+                       "path m ours", "crashed", "reached 93 %", "at 500 steps: ζ % / m"), rows) + \
+        f"\nours: the {start}-start agents, {prof.test_starts} starts × {prof.test_runs_of(start)} runs × " \
+        f"{len(prof.seeds)} seed(s), {prof.test_steps} steps each, no completion stop, RBPF; the frontier explorer " \
+        f"{prof.test_starts} starts × {prof.frontier_seeds} run(s) until no frontier is left (≤ {prof.frontier_steps} " \
+        "steps); ± is the std over runs"
+
+
+def scales_text() -> str:
+    """The printed dense terms' scales against ours: what one fully mapped Env-1 episode pays at most."""
+    from priorlib.slam.grid import LN2
+
+    n = interior_cells()
+    w = map_reward("infogain")[1]
+    return (f"Env-1 has {n} interior cells. Printed scales: Eq. 9.5 sums Δζ ≤ 1 per episode; Eq. 9.6 sums ΔH ≤ "
+            f"{n * LN2:.0f} nats (every interior cell from unknown, ln 2 each, to certain): about "
+            f"{n * LN2:.0f}× apart. Ours: oracle {ORACLE_WEIGHT:g} · Δζ sums to ≤ {ORACLE_WEIGHT:g}; information gain "
+            f"{w:.2e} · ΔH sums to ≤ {w * n * LN2:.0f} per episode; completion +{R_COMPLETE:g}; crash {R_CRASHED:g}.")
+
+
+def extras_text(rl: Any, base: Any, prof: Ch09Profile) -> str:
+    """Training cost and outcome per agent, the random policy's ζ and the decision times, in plain lines."""
+    lines = []
+    for s in prof.starts:
+        rnd = random_completeness(base, prof, s)
+        lines.append(f"{s} start — random policy: {len(rnd)} episodes, mean final ζ {rnd.mean():.3f}")
+        for r in prof.rewards:
+            ms = [rl.metrics(UnitKey(f"{r}/{s}", seed)) for seed in prof.seeds]
+            st = final_stats(rl, prof, r, s)
+            ok, _ = learned(rl, base, prof, r, s)
+            lines.append(f"    {LABELS[r]}: {np.mean([x['env_steps'] for x in ms]):.0f} env steps, "
+                         f"{np.mean([x['episodes'] for x in ms]):.0f} episodes, "
+                         f"{np.mean([x['steps_per_s'] for x in ms]):.0f} steps/s; last {FINAL} episodes: ζ "
+                         f"{st['completeness']:.3f}, completed {st['completed']:.2f}, {st['actions']:.0f} actions; "
+                         f"crashed in {np.mean([x['crashed_ratio'] for x in ms]):.2f} of all episodes; "
+                         f"{'learned' if ok else 'did not learn'} (vs random)")
+    t = decision_times(rl, base, prof)
+    lines.append(f"decision time (SLAM excluded): curiosity actor median {t['curiosity']['median_ms']:.3f} ms (mean "
+                 f"{t['curiosity']['mean_ms']:.3f}, {t['curiosity']['calls']} calls), frontier explorer median "
+                 f"{t['frontier']['median_ms']:.3f} ms (mean {t['frontier']['mean_ms']:.3f}, "
+                 f"{t['frontier']['calls']} calls)")
+    return "\n".join(lines)
+
+
+def settings_text(prof: Ch09Profile) -> str:
+    """The run's settings in a few lines."""
+    cfg = agent_config(prof)
+    return "\n".join([
+        f"profile {prof.name}: rewards {', '.join(prof.rewards)} from {' and '.join(prof.starts)} starts on seeds "
+        f"{list(prof.seeds)}",
+        f"training: Env-1, {prof.steps} env steps per agent over {prof.n_envs} robots, {prof.max_steps} steps per "
+        f"episode, the map from {'the RBPF' if prof.train_mapping == 'rbpf' else 'the true pose at the RBPF cadence'}",
+        f"learner: {cfg.algo.upper()}, actor / critic {'-'.join(map(str, cfg.net_arch))} (action into the critic's "
+        f"second layer), batch {cfg.batch_size}, replay ratio {cfg.replay_ratio}, τ {cfg.tau}, {cfg.action_noise} "
+        f"noise σ {cfg.noise_sigma}",
+        f"rewards: crash at a reading ≤ {CRASH_RANGE} m {R_CRASHED:+.0f}, ζ ≥ {COMPLETE_AT} {R_COMPLETE:+.0f}, "
+        f"timeout 0 (terminal for the learner); oracle {ORACLE_WEIGHT:g} · Δζ; information gain "
+        f"{map_reward('infogain')[1]:.2e} · (H_(t−1) − H_t); curiosity k 1.8 m, α 1 / m, 50 entries, none within "
+        "0.5 m of a wall, reset every episode",
+        f"tests: {', '.join(MAP_LABELS[m] for m in prof.test_maps)}, {prof.test_starts} starts × "
+        f"{prof.test_runs} runs (random-start agents) / {prof.fixed_test_runs} (fixed-start), {prof.test_steps} steps, "
+        f"RBPF; frontier explorer {prof.frontier_seeds} run(s) per start, ≤ {prof.frontier_steps} steps"])
