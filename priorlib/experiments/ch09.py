@@ -153,17 +153,21 @@ def train_env(reward: str, start: str, seed: int, n_envs: int, mapping: str = "k
     return flat
 
 
-def test_env(map_name: str, steps: int, mapping: str = "rbpf", complete_at: float | None = None) -> Any:
-    """One robot in ``map_name`` with the RBPF (no completion stop unless ``complete_at``), observed as the training
-    robots are (flattened and scaled the same way)."""
+def test_env(map_name: str, steps: int, mapping: str = "rbpf", complete_at: float | None = None,
+             episode_steps: int | None = None) -> Any:
+    """One robot in ``map_name`` with the RBPF (no completion stop unless ``complete_at``) for ``steps`` steps,
+    observed as the training robots are (flattened and scaled the same way; the steps left counted against the
+    training episode's ``episode_steps``, default ``steps``)."""
     import gymnasium as gym
 
     import priorlib.envs  # noqa: F401 - registers the ids
     from priorlib.envs.wrappers import FlattenObs
     from priorlib.slam.wrapper import SlamWrapper
 
-    env = gym.make("priorlib/NavContinuous-v0", **task_kwargs(map_name, max_steps=steps))
+    env = gym.make("priorlib/NavContinuous-v0", **task_kwargs(map_name, max_steps=episode_steps or steps))
     env = SlamWrapper(env, slam_config(mapping), obs_keys=SLAM_KEYS, complete_at=complete_at, pose_frame=POSE_FRAME)
+    if episode_steps is not None and steps < episode_steps:
+        env = gym.wrappers.TimeLimit(env, max_episode_steps=steps)
     return FlattenObs(env, keys=OBS_KEYS + SLAM_KEYS, scale=True)
 
 
@@ -232,7 +236,7 @@ def test_agent(policy: Any, prof: Ch09Profile, map_name: str, runs: int) -> tupl
     their true paths and the policy's decision times."""
     from priorlib.slam.evaluation import exploration_run
 
-    env = test_env(map_name, prof.test_steps)
+    env = test_env(map_name, prof.test_steps, episode_steps=prof.max_steps)
     timed = TimedPolicy(policy)
     records, paths = [], []
     for s in test_starts(prof, map_name):
@@ -344,25 +348,27 @@ class BaselineUnit(Unit):
 
 
 def random_episodes(prof: Ch09Profile, start: str, seed: int) -> dict[str, np.ndarray]:
-    """``prof.random_episodes`` Env-1 training episodes of uniformly random commands from ``start``: each one's
-    final ζ, length and outcome (what every learning precondition compares with)."""
+    """Env-1 training episodes of uniformly random commands from ``start``, the first ⌈``prof.random_episodes`` /
+    n_envs⌉ of every robot (so that short, early-crash episodes are not over-represented): each one's final ζ,
+    length and outcome (what every learning precondition compares with)."""
     from priorlib.agents.training import OUTCOME_CODES, RandomPolicy
 
     env = train_env("sparse", start, seed, prof.n_envs, prof.train_mapping, prof.max_steps)
     policy = RandomPolicy(env.action_space, seed, n=prof.n_envs)
-    zeta, length, outcome = [], [], []
+    per = -(-prof.random_episodes // prof.n_envs)
+    rows: list[list[tuple[float, int, int]]] = [[] for _ in range(prof.n_envs)]
     obs = env.reset()
-    while len(zeta) < prof.random_episodes:
+    while min(len(r) for r in rows) < per:
         action, _ = policy.predict(obs)
         obs, _, done, infos = env.step(action)
         for i in np.flatnonzero(done):
-            zeta.append(infos[i]["slam"]["completeness"])
-            length.append(infos[i]["episode"]["l"])
-            outcome.append(OUTCOME_CODES[infos[i].get("outcome", "timeout")])
+            if len(rows[i]) < per:
+                rows[i].append((infos[i]["slam"]["completeness"], infos[i]["episode"]["l"],
+                                OUTCOME_CODES[infos[i].get("outcome", "timeout")]))
     env.close()
-    n = prof.random_episodes
-    return {"episode_completeness": np.asarray(zeta[:n], np.float32), "episode_length": np.asarray(length[:n]),
-            "episode_outcome": np.asarray(outcome[:n], np.int8)}
+    eps = [e for r in rows for e in r]
+    return {"episode_completeness": np.array([e[0] for e in eps], np.float32),
+            "episode_length": np.array([e[1] for e in eps]), "episode_outcome": np.array([e[2] for e in eps], np.int8)}
 
 
 def frontier_runs(prof: Ch09Profile, map_name: str, seed: int) -> tuple[list[dict[str, Any]], np.ndarray,
@@ -465,6 +471,7 @@ FINAL = 50              # Fig. 9.4: the last episodes that count as "final"
 WINDOW = 10             # Fig. 9.4: episodes per window of the curves and of the completion rate
 COMPLETION_BAR = 0.8    # Fig. 9.4 (c): the windowed completion rate to reach
 ACTIVE_BAR = 0.5        # Fig. 9.4 (b, e): agents completing at least this share of their final episodes
+CONVERGED_BY = 200      # Fig. 9.4: "curiosity converges in ~150 episodes", judged as the completion bar by 200
 FRONTIER_GAP = 0.07     # Table 9.2: curiosity within 7 points of the frontier explorer
 DECISIONS = 100         # 9.cost: fewest timed decisions of each planner for a comparison
 
@@ -489,9 +496,11 @@ CLAIM_RULES = {r.id: r for r in (
               f"reach {COMPLETION_BAR} (untested if none does). Random start: (d) oracle's and info-gain's final ζ ≥ "
               f"curiosity's − 0.05 (2 checks); (e) among agents completing ≥ {ACTIVE_BAR:.0%} of their final "
               f"episodes, curiosity's actions fall fastest (slope of a line fitted to actions over episodes; untested "
-              f"if curiosity is not among them); (f, negative) sparse completes < 20 % of its final {FINAL} episodes. "
-              "A start mode whose curiosity agent did not learn leaves its checks untested; '~150 / 400 episodes' is "
-              "judged only where a run trains ≥ 400 episodes",
+              f"if curiosity is not among them); (f, negative) sparse completes < 20 % of its final {FINAL} episodes, "
+              f"counted only if another random-start agent completes ≥ {ACTIVE_BAR:.0%} of its final episodes. A "
+              "start mode whose curiosity agent did not learn leaves its checks untested; '~150 / 400 episodes' is "
+              f"judged only where every run trains ≥ 400 episodes: curiosity's fixed-start completion rate reaches "
+              f"{COMPLETION_BAR} by episode {CONVERGED_BY}, and (negative) sparse's never within 400",
               precondition=f"the curiosity agent learned from at least one start mode: its last fifth of training "
                            f"episodes ends with a mean ζ above the random policy's by {LEARN_MARGIN} (one-sided "
                            "Welch t-test)"),
@@ -505,9 +514,9 @@ CLAIM_RULES = {r.id: r for r in (
                            f"policy's by {LEARN_MARGIN})"),
     ClaimRule("9.cost", "result", "the curiosity planner needs less computation per step than frontier-based "
               "exploration", "curiosity actor < frontier planner per decision",
-              "the median wall time of the curiosity actor's decision (its test runs, SLAM excluded) is below the "
-              "frontier explorer's (FrontierExplorer.act over its test runs: frontier search and A* when it "
-              "replans, DWA every step; SLAM excluded); both timed in the same chapter run",
+              "the median wall time of the curiosity actor's decision (its test runs, in rl.json; SLAM excluded) is "
+              "below the frontier explorer's (FrontierExplorer.act over its test runs, in baselines.json: frontier "
+              "search and A* when it replans, DWA every step; SLAM excluded); both timed in the same chapter run",
               precondition=f"both planners made at least {DECISIONS} timed decisions"),
 )}
 
@@ -564,6 +573,7 @@ def claim_fig9_4(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
     rule = CLAIM_RULES["9.fig9.4"]
     ok = {s: learned(rl, base, prof, "curiosity", s) for s in prof.starts}
     checks, negative, untested = {}, {}, []
+    controls: dict[str, bool] = {}
     stats = {s: {r: final_stats(rl, prof, r, s) for r in prof.rewards} for s in prof.starts}
     others = [r for r in prof.rewards if r != "curiosity"]
     if "fixed" in prof.starts and ok["fixed"][0]:
@@ -588,10 +598,14 @@ def claim_fig9_4(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
             untested.append(f"fixed: no agent's completion rate reaches {COMPLETION_BAR}")
     elif "fixed" in prof.starts:
         untested.append(f"fixed-start checks: {ok['fixed'][1]} failed")
+    else:
+        untested.append("fixed-start checks: the fixed-start agents were not run")
     if "random" in prof.starts and ok["random"][0]:
         st = stats["random"]
         for r in ("oracle", "infogain"):
-            if r in prof.rewards:
+            if r not in prof.rewards:
+                untested.append(f"random: {r} not run")
+            else:
                 checks[f"random: {r} final ζ {st[r]['completeness']:.3f} ≥ curiosity's "
                        f"{st['curiosity']['completeness']:.3f} − 0.05"] = \
                     st[r]["completeness"] >= st["curiosity"]["completeness"] - 0.05
@@ -606,13 +620,29 @@ def claim_fig9_4(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
         if "sparse" in prof.rewards:
             negative[f"random: sparse completes {st['sparse']['completed']:.2f} < 0.2 of its final episodes"] = \
                 st["sparse"]["completed"] < 0.2
+            can = [r for r in prof.rewards if r != "sparse" and st[r]["completed"] >= ACTIVE_BAR]
+            controls[f"random: another agent completes ≥ {ACTIVE_BAR:.0%} of its final episodes (" + ", ".join(
+                f"{r} {st[r]['completed']:.2f}" for r in prof.rewards if r != "sparse") + ")"] = bool(can)
+        else:
+            untested.append("random: sparse not run")
     elif "random" in prof.starts:
         untested.append(f"random-start checks: {ok['random'][1]} failed")
+    else:
+        untested.append("random-start checks: the random-start agents were not run")
     episodes = {f"{r}/{s}": float(np.mean([rl.metrics(UnitKey(f"{r}/{s}", seed))["episodes"] for seed in prof.seeds]))
                 for s in prof.starts for r in prof.rewards}
     if min(episodes.values()) < 400:
         untested.append(f"'~150 episodes' / 'not in 400 episodes': the runs train {min(episodes.values()):.0f}–"
                         f"{max(episodes.values()):.0f} episodes")
+    elif "fixed" in prof.starts and ok["fixed"][0]:
+        first = first_completion_window(rl, prof, "curiosity", "fixed")
+        checks[f"fixed: curiosity reaches a completion rate of {COMPLETION_BAR} within {CONVERGED_BY} episodes "
+               f"(episode {first})"] = first is not None and first <= CONVERGED_BY
+        if "sparse" in prof.rewards:
+            late = {s: first_completion_window(rl, prof, "sparse", s) for s in prof.starts}
+            negative["sparse never reaches that completion rate within 400 episodes (" +
+                     ", ".join(f"{s} start: {v}" for s, v in late.items()) + ")"] = \
+                all(v is None or v > 400 for v in late.values())
     ours = {"final": {s: {r: {k: round(v, 3) for k, v in x.items()} for r, x in d.items()} for s, d in stats.items()},
             "episodes": episodes,
             "first_completion_window": {s: {r: first_completion_window(rl, prof, r, s) for r in prof.rewards}
@@ -622,7 +652,6 @@ def claim_fig9_4(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
     ours["checks"] = {**checks, **negative}
     pre = {"curiosity learned from at least one start mode (" + "; ".join(v[1] for v in ok.values()) + ")":
            any(v[0] for v in ok.values())}
-    controls = {ok["random"][1]: ok["random"][0]} if "random" in ok else {}
     return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, negative=negative or None,
                       controls=controls, untested=untested)
 
@@ -671,7 +700,9 @@ def claim_table9_2(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
         untested.append(f"rewards not run: {', '.join(missing)}")
     ours = {m: {a: {"completeness %": round(100 * v["completeness_mean"], 2),
                     "± std": round(100 * v["completeness_std"], 2), "path m": round(v["path_mean"], 2),
-                    "± path std": round(v["path_std"], 2), "runs": v["runs"], "crashed": v["crashed"]}
+                    "± path std": round(v["path_std"], 2), "runs": v["runs"], "crashed": v["crashed"],
+                    "completeness IQM [95 % CI]": {k: round(100 * v["completeness_iqm"][k], 2)
+                                                   for k in ("point", "low", "high")}}
                 for a, v in d.items()} for m, d in nums.items()}
     ours["checks"] = checks
     return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions={why: ok}, untested=untested)
@@ -723,6 +754,15 @@ def setup_checks(prof: Ch09Profile) -> dict[str, bool]:
     near = cur.step(np.array([1.0, 0.0]), 2.0)[0]          # within k of the start: not novel
     wall = cur.step(np.array([3.0, 0.0]), 0.3)[0]          # novel but near a wall: nothing, not stored
     far = cur.step(np.array([3.0, 0.0]), 2.0)[0]           # novel: α × the mean distance to the start, 3 m
+    from types import SimpleNamespace
+
+    from priorlib.slam.wrapper import SlamWrapper
+
+    def paid(reward: str) -> float:                        # the entropy falls 10 → 8 nats, ζ rises 0.30 → 0.32
+        name, weight = map_reward(reward)
+        return weight * SlamWrapper._map_term(SimpleNamespace(map_reward=name, _prev=(10.0, 0.30), mapper=None),
+                                              8.0, 0.32)
+
     slam = SlamConfig.from_kwargs(**slam_config("rbpf"))
     areas = {m: load_map(m).meta.get("area_m2") for m in ("ch9_env1", "ch9_env2", "ch9_env3")}
     a = agent_config(prof)
@@ -734,9 +774,11 @@ def setup_checks(prof: Ch09Profile) -> dict[str, bool]:
         "curiosity: k = 1.8 m; within k pays 0; near a wall (< 0.5 m) pays 0 and is not stored; a novel position pays "
         "α × its mean distance (3 m here)": (cc.k, cc.wall_distance) == (1.8, 0.5) and near == 0.0 and wall == 0.0
         and bool(np.isclose(far, cc.alpha * 3.0)),
-        "oracle pays +100 Δζ and information gain a positive multiple of the entropy's fall (Eq. 9.6's intended sign)":
-            map_reward("oracle") == ("completeness_gain", 100.0) and map_reward("infogain")[0] == "entropy_reduction"
-            and map_reward("infogain")[1] > 0,
+        "on a hand-made map change (entropy 10 → 8 nats, ζ 0.30 → 0.32) oracle pays +100 Δζ = +2 and information "
+        "gain a positive 100 ΔH / (ln 2 N_interior) (Eq. 9.6's intended sign); sparse and curiosity pay no map term":
+            bool(np.isclose(paid("oracle"), 2.0)) and paid("infogain") > 0
+            and bool(np.isclose(paid("infogain"), 200.0 / (np.log(2) * interior_cells())))
+            and paid("sparse") == 0.0 and paid("curiosity") == 0.0,
         "SLAM: RBPF 5 cm cells, occupancy threshold 0.60": (slam.mode, slam.resolution, slam.occupancy_threshold)
         == ("rbpf", 0.05, 0.6),
         "apartments 65 / 68.5 / 75 m²": areas == {"ch9_env1": 65.0, "ch9_env2": 68.5, "ch9_env3": 75.0},

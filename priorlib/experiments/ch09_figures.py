@@ -4,6 +4,7 @@ thesis's."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +51,7 @@ def fig9_4(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
             what = f"{ch09.WINDOW}-episode trailing mean, {n_seeds} seed{'s' if n_seeds > 1 else ''}"
             ax.set(xlabel="training episode (all robots, in the order they ended)", ylabel=ylabel,
                    title=f"{s} start: {'completeness' if key == 'completeness' else 'actions'} ({what})")
-        row[0].legend(fontsize=7, loc="upper left", ncols=2)
+        row[0].legend(fontsize=7, loc="lower right", ncols=2, framealpha=0.9)
     fig.suptitle("Fig. 9.4: training in Env-1 (the thesis: 400 episodes per agent)")
     savefig(fig, path)
     return fig
@@ -68,7 +69,8 @@ def fig_trajectories(path: Path, rl: Any, base: Any, prof: Any, map_name: str, n
     fig, axes = plt.subplots(1, len(planners), figsize=(3.3 * len(planners), 3.3), layout="constrained",
                              squeeze=False)
     spec = load_map(map_name)
-    nums = ch09.table_numbers(rl, base, prof, start)[map_name]
+    one = replace(prof, seeds=prof.seeds[:1])          # the plotted seed's runs (the title's numbers too)
+    nums = ch09.table_numbers(rl, base, one, start)[map_name]
     for ax, a in zip(axes[0], planners):
         draw_map(ax, spec, starts=True, targets=False, wall_width=1.5)
         if a == "frontier":
@@ -84,7 +86,7 @@ def fig_trajectories(path: Path, rl: Any, base: Any, prof: Any, map_name: str, n
                      f"({n['runs']} runs, {n['crashed']} crashed)", fontsize=8)
         ax.tick_params(labelsize=7)
     fig.suptitle(f"Fig. {number}: test runs in {ch09.MAP_LABELS[map_name]} ({start}-start agents, seed "
-                 f"{prof.seeds[0]}; green: the four starts; ×: where each run ended)", fontsize=9)
+                 f"{prof.seeds[0]}, {prof.test_starts} of the green-boxed starts; ×: where each run ended)", fontsize=9)
     savefig(fig, path)
     return fig
 
@@ -117,7 +119,8 @@ def fig_table9_2(path: Path, rl: Any, base: Any, prof: Any, start: str = "random
                title=f"{ch09.MAP_LABELS[m]} ({nums[m]['curiosity']['runs']} runs per learned agent, "
                      f"{nums[m]['frontier']['runs']} frontier runs)")
     axes[0][0].legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"Table 9.2: map completeness in the unseen apartments ({start}-start agents, {prof.test_steps} "
-                 "steps, RBPF)", fontsize=10)
+    fig.suptitle(f"Table 9.2: map completeness in the unseen apartments with the RBPF ({start}-start agents after "
+                 f"{prof.test_steps} steps; the frontier explorer where it stopped, ≤ {prof.frontier_steps} steps)",
+                 fontsize=10)
     savefig(fig, path)
     return fig

@@ -78,6 +78,9 @@ class Ch09Profile:
                              f"{', '.join(MAPPINGS)}")
         if self.test_starts > 4:
             raise ValueError(f"test_starts must be at most 4 (each apartment has four starts), got {self.test_starts}")
+        if self.test_steps > self.max_steps:
+            raise ValueError(f"test_steps ({self.test_steps}) must be at most max_steps ({self.max_steps}): the steps "
+                             "left in the state are counted against the training episode")
         if self.fixed_test_runs < 0:
             raise ValueError(f"fixed_test_runs must be >= 0, got {self.fixed_test_runs}")
         if self.steps < 2 * self.n_envs:

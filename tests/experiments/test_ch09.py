@@ -26,6 +26,8 @@ def test_profiles_check_their_fields():
         ch09.make_profile("default", steps=3)
     with pytest.raises(ValueError, match="unknown profile"):
         ch09.make_profile("huge")
+    with pytest.raises(ValueError, match="test_steps"):
+        replace(ch09.PROFILES["default"], test_steps=600)
     assert ch09.make_profile("default", steps=1000).steps == 1000
     full = ch09.PROFILES["full"]
     assert full.width == 512 and full.train_mapping == "rbpf" and len(full.seeds) * full.test_runs == 3
@@ -79,6 +81,15 @@ def test_the_test_env_observes_as_training_does():
     o, _ = env.reset(seed=0, options={"start": (5.0, 3.0, 0.0)})
     assert np.all(np.abs(o) <= 1 + 1e-6) and np.allclose(o[82:85], 0.0, atol=1e-6)
     assert env.unwrapped.cfg.max_steps == 20 and env.env.complete_at is None
+    assert np.array_equal(venv.observation_space.low, env.observation_space.low)
+    assert np.array_equal(venv.observation_space.high, env.observation_space.high)
+    # a test shorter than the training episode still counts the steps left against the training episode
+    short = ch09.test_env("ch9_env2", 20, episode_steps=500)
+    o, _ = short.reset(seed=0, options={"start": (5.0, 3.0, 0.0)})
+    for _ in range(20):
+        o, _, term, trunc, _ = short.step(np.zeros(2, np.float32))
+    assert trunc and not term and o[-1] == pytest.approx(2 * (1 - 20 / 500) - 1, abs=1e-5)
+    short.close()
     venv.close()
     env.close()
 
@@ -210,3 +221,16 @@ def test_the_first_completion_window_and_the_action_slope():
     assert ch09.first_completion_window(rl, PROF, "curiosity", "fixed") == 38
     assert ch09.first_completion_window(rl, PROF, "sparse", "fixed") is None
     assert ch09.action_slope(rl, PROF, "curiosity", "fixed") == pytest.approx(-1.0)
+
+
+def test_the_negative_sparse_check_needs_an_agent_that_completes():
+    rl, base = fake_records(THESIS_Z, THESIS_TEST)                # learned (ζ above random) but nobody completes
+    claim = ch09.claim_fig9_4(rl, base, PROF, "x")
+    assert "negative checks not counted" in claim.reason and "another agent completes" in claim.reason
+
+
+def test_the_random_baseline_takes_as_many_episodes_from_every_robot():
+    prof = replace(ch09.PROFILES["smoke"], random_episodes=4, n_envs=2, max_steps=30)
+    out = ch09.random_episodes(prof, "random", seed=0)
+    assert len(out["episode_completeness"]) == 4 and np.all(out["episode_length"] <= 30)
+    assert np.all((out["episode_completeness"] > 0) & (out["episode_completeness"] <= 1))
