@@ -294,7 +294,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
               "episode_completeness": np.asarray(maps.completeness, dtype=np.float32)}
     times: list[float] = []
     with flushed_denormals():
-        for m in prof.test_maps:
+        for m in prof.test_maps if prof.test_runs_of(spec.start) else ():
             records, paths, t = test_agent(model, prof, m, prof.test_runs_of(spec.start))
             metrics["test"][m] = records
             curves[f"test_{m}_paths"] = paths
@@ -329,7 +329,7 @@ def run_rl(store: ResultStore, prof: Ch09Profile) -> ExperimentRecord:
     store.run_units_parallel(rec, rl_units(prof), rl_run)
     rec.finish({f"{r}/{s}": {"episodes": rec.mean_over_seeds(f"{r}/{s}", "episodes"),
                              "test_completeness": {m: float(np.mean(test_values(rec, r, s, prof, m, "completeness")))
-                                                   for m in prof.test_maps}}
+                                                   for m in prof.test_maps} if prof.test_runs_of(s) else None}
                 for s in prof.starts for r in prof.rewards})
     return rec
 
@@ -715,6 +715,7 @@ def decision_times(rl: Any, base: Any, prof: Ch09Profile) -> dict[str, dict[str,
     fr = [base.metrics(UnitKey(f"frontier/{m}", 0))["decision"] for m in prof.test_maps]
 
     def pool(ds: list[dict[str, Any]]) -> dict[str, Any]:
+        ds = [d for d in ds if d["calls"]] or ds          # agents without test runs timed nothing
         w = np.array([d["calls"] for d in ds], float)
         return {"median_ms": float(np.median([d["median_ms"] for d in ds])),
                 "mean_ms": float(np.sum(w * [d["mean_ms"] for d in ds]) / max(1.0, w.sum())),
@@ -782,9 +783,7 @@ def setup_checks(prof: Ch09Profile) -> dict[str, bool]:
         "SLAM: RBPF 5 cm cells, occupancy threshold 0.60": (slam.mode, slam.resolution, slam.occupancy_threshold)
         == ("rbpf", 0.05, 0.6),
         "apartments 65 / 68.5 / 75 m²": areas == {"ch9_env1": 65.0, "ch9_env2": 68.5, "ch9_env3": 75.0},
-        "4 starts per test apartment × 3 runs (the random-start agents)": all(
-            len(load_map(m).starts) == 4 for m in TEST_MAPS) and prof.test_runs * len(prof.seeds) == 3
-        and prof.test_starts == 4,
+        "4 starts per test apartment": all(len(load_map(m).starts) == 4 for m in TEST_MAPS),
         "actor and critic 3 hidden layers, the action into the critic's second layer": len(a.net_arch) == 3
         and a.critic_action_layer == 1,
     }
@@ -798,6 +797,10 @@ def claim_setup(prof: Ch09Profile) -> Any:
     if prof.algo == "td3":
         deviations.append("TD3 with the chapter-8 learning preset's settings, not Table 9.1's DDPG (which crashed in "
                           "99.7 % of its episodes in our probe)")
+    runs = prof.test_runs * len(prof.seeds)
+    if (prof.test_starts, runs, prof.frontier_seeds) != (4, 3, 3):
+        deviations.append(f"{prof.test_starts} starts × {runs} run(s) per learned agent and {prof.frontier_seeds} "
+                          "frontier run(s) per start, not 4 × 3")
     if prof.train_mapping != "rbpf":
         deviations.append("training maps from the true pose at the RBPF's cadence; the tests use the RBPF")
     deviations.append(f"a crash at a reading ≤ {CRASH_RANGE} m (not given; the spec's 0.25 m stops even the "

@@ -95,9 +95,11 @@ PROFILES = {
     "smoke": Ch09Profile("smoke", seeds=(0,), steps=400, n_envs=2, width=32, test_starts=1, test_runs=1,
                          test_steps=30, frontier_steps=60, random_episodes=2, max_steps=50),
     # default: no learner maps the apartment at any budget that fits (the probes: 100k env steps, ~235 episodes, at
-    # 63 env steps/s), so default trains every agent briefly (its curves, tests and decision times are real; the
-    # learning claims come out inconclusive) and spends the rest on Table 9.2's 12 frontier runs per apartment
-    "default": Ch09Profile("default", seeds=(0,), steps=20_000, frontier_seeds=3),
+    # 63 env steps/s, learned nothing), so default trains every agent briefly (12k env steps: its curves, tests and
+    # decision times are real; the learning claims come out inconclusive), tests the random-start agents once per
+    # start (an RBPF test step costs ~15-30 ms once the robot moves), and spends the rest on Table 9.2's 12 frontier
+    # runs per apartment (measured: ~6.5 min per apartment on one core)
+    "default": Ch09Profile("default", seeds=(0,), steps=12_000, test_runs=1, fixed_test_runs=0, frontier_seeds=3),
     # full: Table 9.1's 3 x 512 networks, the RBPF in the training loop, 3 seeds and about the thesis's 400 episodes
     # per agent (400 x ~500 steps); Table 9.2's 12 runs per map and planner: one per training seed and start, three
     # frontier runs per start
