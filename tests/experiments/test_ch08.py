@@ -10,6 +10,7 @@ import pytest
 
 from priorlib.experiments import ch08
 from priorlib.report.store import UnitKey
+from stored_records import StoredRecord
 
 SMOKE = ch08.PROFILES["smoke"]
 
@@ -167,21 +168,6 @@ def test_collision_windows_and_the_first_episode_below_the_bar():
 
 
 # ---- the claim rules on synthetic records ------------------------------------------------------------
-class FakeRecord:
-    """metrics / curve of a results record, from dicts (the metrics as the store keeps them: NaN as None)."""
-
-    def __init__(self, metrics, curves=None):
-        from priorlib.report.store import _jsonable
-
-        self._m, self._c = {k: _jsonable(v) for k, v in metrics.items()}, curves or {}
-
-    def metrics(self, key):
-        return self._m[(key.condition, key.seed)]
-
-    def curve(self, key, name):
-        return self._c[(key.condition, key.seed)][name]
-
-
 def _test_block(success, crash, steps):
     return {"reached_ratio": success, "crashed_ratio": crash, "timeout_ratio": round(1 - success - crash, 6),
             "steps_success_mean": steps, "steps_success_std": 10.0, "steps_all_mean": steps + 20,
@@ -202,7 +188,7 @@ def fake_records(prof, success, crash, steps, seq_lengths=(14.0, 16.0), outcomes
     m[("entropy", prof.seeds[0])]["sequence"] = dict(seq, total_length=seq_lengths[0])
     base = {(f"random/{r}", s): {"test": _test_block(0.05, 0.9, 30.0)} for r in prof.test_maps for s in prof.seeds}
     base[(f"move_base/{ch08.TASK}", 0)] = {"sequence": dict(seq, total_length=seq_lengths[1])}
-    return FakeRecord(m, c), FakeRecord(base)
+    return StoredRecord(m, c), StoredRecord(base)
 
 
 PROF = replace(ch08.PROFILES["default"], seeds=(0, 1))

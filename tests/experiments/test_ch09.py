@@ -9,6 +9,7 @@ import pytest
 from priorlib.agents.training import OUTCOME_CODES
 from priorlib.experiments import ch09
 from priorlib.report.store import UnitKey
+from stored_records import StoredRecord
 
 DONE, CRASH, TIMEOUT = OUTCOME_CODES["map_completed"], OUTCOME_CODES["crashed"], OUTCOME_CODES["timeout"]
 
@@ -109,19 +110,6 @@ def test_a_scripted_test_run_records_its_completeness_path_and_times():
 
 
 # ---- the claim rules on synthetic records ------------------------------------------------------------------
-class FakeRecord:
-    def __init__(self, metrics, curves=None):
-        from priorlib.report.store import _jsonable
-
-        self._m, self._c = {k: _jsonable(v) for k, v in metrics.items()}, curves or {}
-
-    def metrics(self, key):
-        return self._m[(key.condition, key.seed)]
-
-    def curve(self, key, name):
-        return self._c[(key.condition, key.seed)][name]
-
-
 PROF = replace(ch09.PROFILES["default"], seeds=(0,))
 
 
@@ -151,7 +139,7 @@ def fake_records(final_z, test_z, frontier_z=0.98, n=200, completes=(), random_z
     rng = np.random.default_rng(0)
     for s in PROF.starts:
         base_c[(f"random/{s}", 0)] = {"episode_completeness": random_z + 0.01 * rng.standard_normal(40)}
-    return FakeRecord(m, c), FakeRecord(base_m, base_c)
+    return StoredRecord(m, c), StoredRecord(base_m, base_c)
 
 
 def _z(fixed, random):
