@@ -72,14 +72,60 @@ import time
 import priorlib  # noqa: F401  (pins the numerical path before numpy and torch load)
 import numpy as np
 
-def make_env(reward: str, start: str, n_envs: int, seed: int, mapping: str = "known_pose"):
+def make_env(reward: str, start: str, n_envs: int, seed: int, mapping: str = "known_pose",
+             r_crashed: float | None = None):
     """The chapter's training env (``priorlib.experiments.ch09.train_env``: the task, the rewards, the start modes)."""
     from priorlib.experiments import ch09
 
-    return ch09.train_env(reward, start, seed, n_envs, mapping)
+    return ch09.train_env(reward, start, seed, n_envs, mapping,
+                          r_crashed=ch09.R_CRASHED if r_crashed is None else r_crashed)
+
+
+def actor_watch(every: int):
+    """A callback that, every ``every`` env steps, prints (stderr) one JSON row on the actor over the last 500 stored
+    observations: its linear-velocity command v ∈ [0, 1] (mean, share below 0.05), the mean pre-tanh activation of v
+    (below about −5 the tanh's gradient has vanished: the actor cannot leave v = 0), the critic's Q there, the stored
+    (noisy) actions' mean v, and the share and mean of the positive rewards over the last 500 steps of every robot."""
+    import sys
+
+    import torch as th
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class ActorWatch(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.rows: list[dict] = []
+            self.rewards: list[np.ndarray] = []
+
+        def _on_step(self) -> bool:
+            self.rewards = (self.rewards + [np.asarray(self.locals["rewards"], float).copy()])[-500:]
+            if self.num_timesteps % every >= self.training_env.num_envs:
+                return True
+            buf, actor = self.model.replay_buffer, self.model.actor
+            idx = np.arange(max(0, buf.pos - 500), buf.pos) if buf.pos else np.arange(0)
+            if not len(idx):
+                return True
+            obs = th.as_tensor(buf.observations[idx, 0], dtype=th.float32)
+            with th.no_grad():
+                pre = actor.mu[:-1](actor.extract_features(obs, actor.features_extractor))
+                act = th.tanh(pre)
+                q = float(self.model.critic.q1_forward(obs, act).mean())
+            v, r = (act[:, 0].numpy() + 1) / 2, np.concatenate(self.rewards)
+            row = {"t": int(self.num_timesteps), "v_mean": round(float(v.mean()), 3),
+                   "v_below_0.05": round(float((v < 0.05).mean()), 2), "pre_tanh_v_mean": round(float(pre[:, 0].mean()), 2),
+                   "q_mean": round(q, 2), "stored_v_mean": round(float(((buf.actions[idx, 0, 0] + 1) / 2).mean()), 3),
+                   "positive_reward_share": round(float((r > 0).mean()), 4),
+                   "positive_reward_mean": round(float(r[r > 0].mean()), 2) if (r > 0).any() else 0.0}
+            self.rows.append(row)
+            print(json.dumps(row), file=sys.stderr, flush=True)
+            return True
+
+    return ActorWatch()
 
 
 def main() -> None:
+    from dataclasses import replace
+
     from priorlib.agents.config import AgentConfig
     from priorlib.agents.deep import flushed_denormals, make_agent
     from priorlib.experiments import ch09
@@ -96,7 +142,23 @@ def main() -> None:
     ap.add_argument("--n-envs", type=int, default=8)
     ap.add_argument("--thesis", action="store_true", help="Table 9.1's DDPG with Table 8.1's other settings (OU noise "
                     "σ 0.2 θ 0.15 dt 1, τ 1e-3, critic lr 1e-4 and L2 1e-2, batch 64, one update per env step)")
+    what_if = ap.add_argument_group("what-ifs (not the chapter's settings)")
+    what_if.add_argument("--r-crashed", type=float, default=None, help="the crash's reward (the chapter: -100)")
+    what_if.add_argument("--sigma", type=float, default=None, help="the exploration noise's σ (the chapter: 0.2)")
+    what_if.add_argument("--actor-lr", type=float, default=None, help="the actor's learning rate (the chapter: 1e-3)")
+    what_if.add_argument("--pre-tanh-penalty", type=float, default=None, metavar="W", help="add W / 2 · the "
+                         "squared pre-tanh activation to the actor's loss (the chapter: none)")
+    what_if.add_argument("--critic-lr", type=float, default=None, help="the critic's learning rate (the chapter: "
+                         "the actor's)")
+    ap.add_argument("--watch", type=int, default=0, metavar="N", help="every N env steps print the actor's v and its "
+                    "pre-tanh activation to stderr (0: off)")
     args = ap.parse_args()
+    for name in ("steps", "n_envs"):
+        if getattr(args, name) < 1:
+            ap.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+    for name in ("sigma", "actor_lr", "critic_lr", "pre_tanh_penalty"):
+        if getattr(args, name) is not None and not getattr(args, name) > 0:
+            ap.error(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
     if args.thesis:
         from priorlib.agents.nav_presets import TABLE_8_1
 
@@ -105,15 +167,20 @@ def main() -> None:
     else:
         cfg = ch09.agent_config(ch09.make_profile("default"))
         if args.algo != "td3":
-            from dataclasses import replace
-
             cfg = replace(cfg, algo=args.algo)
-    env = make_env(args.reward, args.start, args.n_envs, args.seed)
+    changes = {k: v for k, v in (("noise_sigma", args.sigma), ("learning_rate", args.actor_lr),
+                                 ("critic_learning_rate", args.critic_lr),
+                                 ("actor_pre_tanh_penalty", args.pre_tanh_penalty)) if v is not None}
+    if args.actor_lr is not None and args.critic_lr is None and cfg.critic_learning_rate is None:
+        changes["critic_learning_rate"] = cfg.learning_rate        # a what-if on the actor alone
+    cfg = replace(cfg, **changes)
+    env = make_env(args.reward, args.start, args.n_envs, args.seed, r_crashed=args.r_crashed)
     log, maps = EpisodeLogger(), EpisodeMapLogger()
+    callbacks = [log, maps] + ([actor_watch(args.watch)] if args.watch else [])
     with flushed_denormals():
         model = make_agent(cfg, env, seed=args.seed)
         t0 = time.perf_counter()
-        model.learn(args.steps, callback=CallbackList([log, maps]))
+        model.learn(args.steps, callback=CallbackList(callbacks))
         wall = time.perf_counter() - t0
     arr = log.arrays()
     end, out, zeta, length = arr["end_steps"], arr["outcomes"], np.asarray(maps.completeness), arr["lengths"]
@@ -124,11 +191,14 @@ def main() -> None:
         return [round(float(fn(values[b])), 3) if b.any() else None for b in bins]
 
     print(json.dumps({"benchmark": "ch09_learning", "reward": args.reward, "start": args.start, "algo": args.algo,
-                      "seed": args.seed, "n_envs": args.n_envs, "env_steps": int(model.num_timesteps),
+                      "seed": args.seed, "n_envs": args.n_envs,
+                      "what_ifs": {"r_crashed": args.r_crashed, **changes},
+                      "env_steps": int(model.num_timesteps),
                       "wall_s": round(wall, 1), "steps_per_s": round(model.num_timesteps / wall, 1),
                       "episodes": int(len(out)), "zeta_per_tenth": per(zeta, np.mean),
                       "completed_per_tenth": per(out == 5, np.mean), "crashed_per_tenth": per(out == 1, np.mean),
-                      "length_per_tenth": per(length, np.mean)}))
+                      "length_per_tenth": per(length, np.mean),
+                      "actor_last": callbacks[-1].rows[-1] if args.watch and callbacks[-1].rows else None}))
 
 
 if __name__ == "__main__":

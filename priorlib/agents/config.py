@@ -29,6 +29,9 @@ class AgentConfig:
     critic_learning_rate: float | None = None      # DDPG / TD3 only
     critic_l2: float = 0.0                         # DDPG / TD3: weight decay of the critic's optimiser
     critic_action_layer: int = 0                   # DDPG / TD3: hidden layer whose input gets the action
+    actor_pre_tanh_penalty: float = 0.0            # DDPG / TD3: w / 2 · the actor's squared pre-tanh activations
+                                                   # (batch mean) added to its loss: keeps the actor off the tanh's
+                                                   # saturated ends, where its gradient vanishes
     gamma: float = 0.99
     batch_size: int | None = None
     buffer_size: int | None = None
@@ -105,14 +108,17 @@ class AgentConfig:
         if not 0 <= self.critic_action_layer < len(arch):
             raise ValueError(f"critic_action_layer must be in [0, {len(arch)}) for critic layers {arch}, "
                              f"got {self.critic_action_layer}")
+        if not self.actor_pre_tanh_penalty >= 0:
+            raise ValueError(f"actor_pre_tanh_penalty must be >= 0, got {self.actor_pre_tanh_penalty}")
         if not 0 <= self.gamma <= 1:
             raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")
         if self.algo not in ("ddpg", "td3"):
             for name in ("critic_learning_rate", "critic_arch"):
                 if getattr(self, name) is not None:
                     raise ValueError(f"{name} applies to DDPG and TD3 only, not {self.algo}")
-            if self.critic_action_layer or self.critic_l2:
-                raise ValueError(f"critic_action_layer / critic_l2 apply to DDPG and TD3 only, not {self.algo}")
+            if self.critic_action_layer or self.critic_l2 or self.actor_pre_tanh_penalty:
+                raise ValueError(f"critic_action_layer / critic_l2 / actor_pre_tanh_penalty apply to DDPG and TD3 only, "
+                                 f"not {self.algo}")
 
     def record(self) -> dict[str, Any]:
         """The settings a results file records: the algorithm and every field that differs from its default.

@@ -11,6 +11,10 @@ expressible here:
   input, ``critic_action_layer=0``);
 * the actor and critic have their own learning rates (``learning_rate`` / ``critic_learning_rate``)
   and the critic an L2 regularisation (``critic_l2``).
+
+Not from the thesis: ``actor_pre_tanh_penalty`` adds a penalty on the actor's pre-tanh activations to its loss
+(:class:`PreTanhPenalty`). Without it chapter 9's actor drives its velocity to a bound of the action box within a
+few thousand steps, where the tanh's gradient vanishes, and never leaves it (``benchmarks/ch09_learning.py``).
 """
 
 from __future__ import annotations
@@ -98,6 +102,36 @@ class ThesisTD3Policy(TD3Policy):
             return super().make_critic(features_extractor)
         kw = self._update_features_extractor(self.critic_kwargs, features_extractor)
         return LateActionCritic(action_layer=self.critic_action_layer, **kw).to(self.device)
+
+
+class PreTanhPenalty(nn.Module):
+    """The identity in the forward pass; in the backward pass it adds ``weight`` · x / batch to x's gradient, i.e. the
+    gradient of weight / 2 · (the batch mean of Σ x²). Placed between the actor's last layer and its tanh, it adds that
+    penalty on the pre-tanh activations to the actor's loss without touching SB3's training loop (a gradient hook);
+    the target actor, evaluated without gradients, is unaffected."""
+
+    def __init__(self, weight: float):
+        super().__init__()
+        self.weight = float(weight)
+
+    def forward(self, x: th.Tensor) -> th.Tensor:
+        if self.weight and x.requires_grad and th.is_grad_enabled():
+            held = x.detach()
+            x.register_hook(lambda g: g + self.weight * held / held.shape[0])
+        return x
+
+    def extra_repr(self) -> str:
+        return f"weight={self.weight}"
+
+
+def penalise_pre_tanh(model: Any, weight: float) -> None:
+    """Put a :class:`PreTanhPenalty` of ``weight`` before the tanh of a DDPG / TD3 model's actor and target actor
+    (parameter names and values unchanged)."""
+    for actor in (model.actor, model.actor_target):
+        layers = list(actor.mu)
+        if not isinstance(layers[-1], nn.Tanh):
+            raise ValueError(f"the actor's last layer is {layers[-1]!r}, not a tanh: no pre-tanh activation to penalise")
+        actor.mu = nn.Sequential(*layers[:-1], PreTanhPenalty(weight), layers[-1])
 
 
 class _TwoRates:
@@ -245,5 +279,7 @@ def make_agent(cfg: AgentConfig, env: gym.Env | Any, seed: int = 0, verbose: int
             lr = cfg.critic_learning_rate if cfg.critic_learning_rate is not None else model.lr_schedule(1.0)
             model.critic.optimizer = th.optim.Adam(model.critic.parameters(), lr=lr, weight_decay=cfg.critic_l2,
                                                    foreach=cfg.optimizer_foreach or None)
+        if cfg.actor_pre_tanh_penalty:
+            penalise_pre_tanh(model, cfg.actor_pre_tanh_penalty)
     return model
 

@@ -35,6 +35,12 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   with the chapter-8 learning preset's settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise
   σ 0.2, learning rate 1e-3) on 3 × 256 heads with the action entering the critic's second layer (Table 9.1:
   3 × 512; ``full`` keeps 512);
+* the actor's loss carries a penalty on its pre-tanh activations (w = 1, :data:`ACTOR_PRE_TANH_PENALTY`; not in
+  the thesis), **added after the first published default run**, in which no agent learned: there the actor's
+  velocity output saturated within ~4k env steps (pre-tanh −18: TD3 stood still from then on; Table 9.1's DDPG at
+  +28 drove into walls), a state no gradient leaves. With the penalty, the curiosity probe from the fixed start went
+  from a flat ζ 0.45 to 0.72 in 100k env steps (``benchmarks/ch09_learning.py``'s docstring). Every reward's agent
+  trains with it;
 * Table 9.2 (A9.7): the random-start agents, 4 starts × 3 runs (env seeds: LiDAR, odometry and RBPF noise) per
   apartment; the fixed-start agents are tested beside them; the frontier explorer (explore_lite semantics, A* +
   DWA, ``priorlib.planning.frontier``) with the same robot, LiDAR, crash rule and RBPF, stopped when no frontier is
@@ -63,6 +69,10 @@ FIXED_START = (2.7, 2.2, 0.0)
 CRASH_RANGE = 0.20
 COMPLETE_AT = 0.93
 R_COMPLETE, R_CRASHED = 100.0, -100.0
+#: w of the actor's pre-tanh penalty (w / 2 · its squared pre-tanh activations; not in the thesis). Without it the
+#: actor drives v to a bound of its box within ~4k env steps and the tanh's vanishing gradient keeps it there: TD3 at
+#: v = 0 (it stands still), Table 9.1's DDPG at v = 1 (it crashes) (``benchmarks/ch09_learning.py --watch``).
+ACTOR_PRE_TANH_PENALTY = 1.0
 ORACLE_WEIGHT = 100.0
 LIDAR_BEAMS = 80
 OCCUPANCY_THRESHOLD = 0.6
@@ -136,14 +146,17 @@ def map_reward(reward: str, map_name: str = TRAIN_MAP) -> tuple[str, float]:
 
 
 def train_env(reward: str, start: str, seed: int, n_envs: int, mapping: str = "known_pose",
-              max_steps: int = 500) -> Any:
+              max_steps: int = 500, r_crashed: float = R_CRASHED) -> Any:
     """``n_envs`` Env-1 robots with ``reward`` from ``start``, a mapper per robot, the observation of Eq. 9.1
-    flattened and scaled (a timeout is terminal for the learner)."""
+    flattened and scaled (a timeout is terminal for the learner). ``r_crashed`` is the crash's reward (the chapter:
+    −100; another value only for the learning probe's what-ifs)."""
     from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
+    from priorlib.rewards.navigation import WeightedSum
     from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
 
     name, weight = map_reward(reward)
-    base = BatchedNavVecEnv(n_envs, seed=seed, **task_kwargs(max_steps=max_steps, **start_kwargs(start)))
+    crash = WeightedSum(terms=(), r_reached=0.0, r_crashed=float(r_crashed), r_timeout=None)
+    base = BatchedNavVecEnv(n_envs, seed=seed, **task_kwargs(max_steps=max_steps, reward=crash, **start_kwargs(start)))
     env = SlamVecEnv(base, slam_config(mapping), map_reward=name, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS,
                      complete_at=COMPLETE_AT, r_complete=R_COMPLETE, pose_frame=POSE_FRAME)
     if reward == "curiosity":
@@ -173,16 +186,18 @@ def test_env(map_name: str, steps: int, mapping: str = "rbpf", complete_at: floa
 
 def agent_config(prof: Ch09Profile):
     """The learner: TD3 with the chapter-8 learning preset's settings, or Table 9.1's DDPG (Table 8.1's other
-    settings), on 3 × ``prof.width`` heads with the action at the critic's second layer."""
+    settings), on 3 × ``prof.width`` heads with the action at the critic's second layer, the actor's loss carrying the
+    pre-tanh penalty :data:`ACTOR_PRE_TANH_PENALTY`."""
     from priorlib.agents.config import AgentConfig
 
     if prof.algo == "ddpg":
         from priorlib.agents.nav_presets import TABLE_8_1
 
-        return AgentConfig("ddpg", net_arch=(prof.width,) * 3, critic_action_layer=1, **TABLE_8_1)
+        return AgentConfig("ddpg", net_arch=(prof.width,) * 3, critic_action_layer=1,
+                           actor_pre_tanh_penalty=ACTOR_PRE_TANH_PENALTY, **TABLE_8_1)
     return AgentConfig("td3", net_arch=(prof.width,) * 3, critic_action_layer=1, learning_rate=1e-3, batch_size=128,
                        tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal", noise_sigma=0.2,
-                       optimizer_foreach=True)
+                       optimizer_foreach=True, actor_pre_tanh_penalty=ACTOR_PRE_TANH_PENALTY)
 
 
 class TimedPolicy:
@@ -803,6 +818,10 @@ def claim_setup(prof: Ch09Profile) -> Any:
                           "frontier run(s) per start, not 4 × 3")
     if prof.train_mapping != "rbpf":
         deviations.append("training maps from the true pose at the RBPF's cadence; the tests use the RBPF")
+    penalty = agent_config(prof).actor_pre_tanh_penalty
+    if penalty:
+        deviations.append(f"the actor's loss carries a pre-tanh penalty (w = {penalty:g}; without it the actor's "
+                          "velocity saturates at a bound within ~4k env steps)")
     deviations.append(f"a crash at a reading ≤ {CRASH_RANGE} m (not given; the spec's 0.25 m stops even the "
                       "frontier planner in our apartments)")
     return CLAIM_RULES["9.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch09.py (setup_checks)",

@@ -94,12 +94,14 @@ class Ch09Profile:
 PROFILES = {
     "smoke": Ch09Profile("smoke", seeds=(0,), steps=400, n_envs=2, width=32, test_starts=1, test_runs=1,
                          test_steps=30, frontier_steps=60, random_episodes=2, max_steps=50),
-    # default: no learner maps the apartment at any budget that fits (the probes: 100k env steps, ~235 episodes, at
-    # 63 env steps/s, learned nothing), so default trains every agent briefly (12k env steps: its curves, tests and
-    # decision times are real; the learning claims come out inconclusive), tests the random-start agents once per
-    # start (an RBPF test step costs ~15-30 ms once the robot moves), and spends the rest on Table 9.2's 12 frontier
-    # runs per apartment (measured: ~6.5 min per apartment on one core)
-    "default": Ch09Profile("default", seeds=(0,), steps=12_000, test_runs=1, fixed_test_runs=0, frontier_seeds=3),
+    # default: sized from the learning probes of the learner with the actor's pre-tanh penalty (benchmarks/
+    # ch09_learning.py, ~150 env steps/s with two probes at once): curiosity from the fixed start reached ζ ≈ 0.6 by
+    # 10-40k env steps and ≈ 0.7 from 40k on (random policy 0.40); from random starts ≈ 0.57-0.65 at 20-35k. So
+    # every agent trains 40k env steps (~140 episodes from the fixed start, the thesis trains 400), the random-start
+    # agents are tested once per start (an RBPF test step costs ~15-30 ms once the robot moves), and Table 9.2's 12
+    # frontier runs per apartment are kept (~6.5 min per apartment on one core). The first published default (12k
+    # steps, no penalty) learned nothing: every actor had saturated at v = 0
+    "default": Ch09Profile("default", seeds=(0,), steps=40_000, test_runs=1, fixed_test_runs=0, frontier_seeds=3),
     # full: Table 9.1's 3 x 512 networks, the RBPF in the training loop, 3 seeds and about the thesis's 400 episodes
     # per agent (400 x ~500 steps); Table 9.2's 12 runs per map and planner: one per training seed and start, three
     # frontier runs per start

@@ -75,6 +75,17 @@ def test_the_training_env_observes_eq_9_1_and_ends_at_a_crash_or_completion():
     env.close()
 
 
+def test_the_probe_s_crash_reward_replaces_the_chapter_s():
+    env = ch09.train_env("sparse", "fixed", seed=0, n_envs=1, r_crashed=-10.0)
+    env.reset()
+    for _ in range(300):                             # full speed ahead into the wall
+        _, r, d, infos = env.step(np.array([[1.0, 0.0]], np.float32))
+        if d[0]:
+            break
+    assert d[0] and infos[0]["outcome"] == "crashed" and r[0] == pytest.approx(-10.0)
+    env.close()
+
+
 def test_the_test_env_observes_as_training_does():
     venv = ch09.train_env("sparse", "random", seed=0, n_envs=1)
     env = ch09.test_env("ch9_env2", 20)
