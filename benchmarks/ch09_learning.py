@@ -5,6 +5,7 @@ tenth of the budget the episodes' final map completeness ζ, completion share (�
 This is how chapter 9's default budget is to be chosen (measure before fixing it):
 
     python benchmarks/ch09_learning.py curiosity 60000 [--start random|fixed] [--algo td3|ddpg] [--seed 0]
+        [--watch N] [--r-crashed R] [--sigma S] [--actor-lr A] [--critic-lr C] [--pre-tanh-penalty W]
 
 The task (reproduction spec ``ch08_ch09.md`` §2, its decisions): Env-1 (65 m²), the Husarion, 80 LiDAR beams over
 360° at 0.2–10 m, observation [LiDAR, previous action, SLAM pose estimate, map left 1 − ζ, steps left] (Eq. 9.1, 87
@@ -15,7 +16,8 @@ update cadence (known_pose). Rewards: ``sparse`` nothing else; ``oracle`` 100 ·
 H_t) / (ln 2 · N_interior); ``curiosity`` Eq. 9.3 (k 1.8 m, E 50, α 1 / m, no reward within 0.5 m of a wall, the
 buffer reset every episode). Starts: ``random`` one of the map's 4, ``fixed`` the middle of the bottom-left room
 (2.7, 2.2). The learner: TD3 (or DDPG) 3 × 256 with the action at the critic's second layer, the ch8 learning preset's
-settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise σ 0.2, learning rate 1e-3).
+settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise σ 0.2, learning rate 1e-3) and, since
+the probes at the end of this text, the actor's pre-tanh penalty (w = 1; the measurements before them ran without it).
 
 First measurements (AMD EPYC, 2 cores, two probes at once, seed 0, TD3, 100 000 env steps, ~300 episodes; the thesis
 trains 400): **nothing learned to explore.**
@@ -59,8 +61,34 @@ Env-1 at 100k steps**, and at ~63 env steps/s (3 × 256 TD3 at replay ratio 0.5:
 the env itself runs 3 900–6 500 steps/s with 8 robots) a budget that might (the thesis's 400 episodes of ≤ 500 steps,
 8 agents) costs ~14 core-hours: ``full``, not ``default``.
 
-The chapter's default (``priorlib/experiments/ch09_profile.py``) was sized from this: its learning claims are
+The chapter's first published default (12k env steps per agent) was sized from this; its learning claims were
 inconclusive by their precondition.
+
+**Why they stop: the actor saturates** (``--watch 10000 --pre-tanh-penalty 0``, fixed start, seed 0, 100 000 env steps, AMD EPYC, two
+probes at once, ~150-165 env steps/s). ``--watch`` prints the actor's linear-velocity command v on the last 500
+stored observations and its pre-tanh activation:
+
+* the chapter's TD3 without the penalty: the pre-tanh v activation is −18.6 at 4 000 env steps (learning starts at 2 000) and −17.5 at
+  100 000; tanh's gradient there is ~1e-15, so no critic signal moves the actor off v = 0 again. The stored (noisy)
+  actions average v = 0.04; no step pays a positive reward after the first tenth; ζ 0.39, then 0.45 in every tenth.
+  In the first tenth 85 % of the episodes crash, within ~100 steps, and curiosity pays on 0.5 % of the steps (~1.9
+  each): the critic learns that moving costs, and Adam takes v to its bound in ~1 000 gradient steps;
+* a crash at −10 instead of −100 (``--r-crashed -10``): the same (ζ 0.39 → 0.45 fixed; random start 0.40 → 0.37).
+  The crash's scale is not what stops it;
+* the actor's learning rate at 1e-4 (``--actor-lr 1e-4``, critic 1e-3): pre-tanh −7.5 at 10k, −2.2 at 20-30k (it
+  moves a little), −10 at 50k, −8.7 at 100k; ζ per tenth 0.39 … 0.59, 0.54, no completion. Seed 1: −11.4 from 20k
+  on, ζ 0.45 flat. It only slows the saturation down;
+* Table 9.1's DDPG (``--thesis``, 30 000 steps): saturated at the other bound, pre-tanh **+28** (v = 1, full speed)
+  from 5 000 steps on; 95-100 % of its episodes crash, ζ 0.39-0.43;
+* **a penalty on the pre-tanh activations** (``--pre-tanh-penalty 1``: w / 2 · their squared batch mean joins the
+  actor's loss, ``AgentConfig.actor_pre_tanh_penalty``): the actor stays in tanh's working range (pre-tanh −0.1 to
+  −0.3, v 0.36-0.47 throughout). ζ per tenth **0.456, 0.599, 0.597, 0.599, 0.696, 0.706, 0.721, 0.713, 0.714,
+  0.725**; the crash share falls from 0.99 to 0.10-0.35 and the episodes lengthen to ~460 steps; no completion
+  (ζ ≥ 0.93) yet. With w = 0.1: ζ 0.456 → 0.71, but 0.94-1.0 of the last episodes crash. From random starts
+  (w = 1, 40 000 steps): ζ 0.389, 0.444, 0.507, 0.573, 0.543, 0.648, 0.649, 0.638, 0.584, 0.488, crashes 0.6-1.0.
+
+So the chapter's learner carries the penalty at w = 1 (``ch09.ACTOR_PRE_TANH_PENALTY``, not in the thesis), and the
+default trains every agent 40 000 env steps (``priorlib/experiments/ch09_profile.py``).
 """
 
 from __future__ import annotations
@@ -146,8 +174,8 @@ def main() -> None:
     what_if.add_argument("--r-crashed", type=float, default=None, help="the crash's reward (the chapter: -100)")
     what_if.add_argument("--sigma", type=float, default=None, help="the exploration noise's σ (the chapter: 0.2)")
     what_if.add_argument("--actor-lr", type=float, default=None, help="the actor's learning rate (the chapter: 1e-3)")
-    what_if.add_argument("--pre-tanh-penalty", type=float, default=None, metavar="W", help="add W / 2 · the "
-                         "squared pre-tanh activation to the actor's loss (the chapter: none)")
+    what_if.add_argument("--pre-tanh-penalty", type=float, default=None, metavar="W", help="W / 2 · the actor's "
+                         "squared pre-tanh activations in its loss (the chapter: 1, --thesis: none; 0: none)")
     what_if.add_argument("--critic-lr", type=float, default=None, help="the critic's learning rate (the chapter: "
                          "the actor's)")
     ap.add_argument("--watch", type=int, default=0, metavar="N", help="every N env steps print the actor's v and its "
@@ -156,9 +184,11 @@ def main() -> None:
     for name in ("steps", "n_envs"):
         if getattr(args, name) < 1:
             ap.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
-    for name in ("sigma", "actor_lr", "critic_lr", "pre_tanh_penalty"):
+    for name in ("sigma", "actor_lr", "critic_lr"):
         if getattr(args, name) is not None and not getattr(args, name) > 0:
             ap.error(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
+    if args.pre_tanh_penalty is not None and not args.pre_tanh_penalty >= 0:
+        ap.error(f"--pre-tanh-penalty must be >= 0, got {args.pre_tanh_penalty}")
     if args.thesis:
         from priorlib.agents.nav_presets import TABLE_8_1
 
