@@ -6,6 +6,8 @@ agent configs, load without torch: the command line checks a run's parameters in
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
@@ -108,7 +110,7 @@ class AgentConfig:
         if not 0 <= self.critic_action_layer < len(arch):
             raise ValueError(f"critic_action_layer must be in [0, {len(arch)}) for critic layers {arch}, "
                              f"got {self.critic_action_layer}")
-        if not self.actor_pre_tanh_penalty >= 0:
+        if not (math.isfinite(self.actor_pre_tanh_penalty) and self.actor_pre_tanh_penalty >= 0):
             raise ValueError(f"actor_pre_tanh_penalty must be >= 0, got {self.actor_pre_tanh_penalty}")
         if not 0 <= self.gamma <= 1:
             raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")

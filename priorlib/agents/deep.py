@@ -126,11 +126,13 @@ class PreTanhPenalty(nn.Module):
 
 def penalise_pre_tanh(model: Any, weight: float) -> None:
     """Put a :class:`PreTanhPenalty` of ``weight`` before the tanh of a DDPG / TD3 model's actor and target actor
-    (parameter names and values unchanged)."""
+    (parameter names and values unchanged). A model saved and loaded through SB3 comes back without it."""
     for actor in (model.actor, model.actor_target):
         layers = list(actor.mu)
         if not isinstance(layers[-1], nn.Tanh):
             raise ValueError(f"the actor's last layer is {layers[-1]!r}, not a tanh: no pre-tanh activation to penalise")
+        if any(isinstance(m, PreTanhPenalty) for m in layers):
+            raise ValueError("the actor already carries a pre-tanh penalty")
         actor.mu = nn.Sequential(*layers[:-1], PreTanhPenalty(weight), layers[-1])
 
 

@@ -36,11 +36,12 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   σ 0.2, learning rate 1e-3) on 3 × 256 heads with the action entering the critic's second layer (Table 9.1:
   3 × 512; ``full`` keeps 512);
 * the actor's loss carries a penalty on its pre-tanh activations (w = 1, :data:`ACTOR_PRE_TANH_PENALTY`; not in
-  the thesis), **added after the first published default run**, in which no agent learned: there the actor's
-  velocity output saturated within ~4k env steps (pre-tanh −18: TD3 stood still from then on; Table 9.1's DDPG at
-  +28 drove into walls), a state no gradient leaves. With the penalty, the curiosity probe from the fixed start went
-  from a flat ζ 0.45 to 0.72 in 100k env steps (``benchmarks/ch09_learning.py``'s docstring). Every reward's agent
-  trains with it;
+  the thesis), **added after the first published default run**, in which no agent learned. The probes after it
+  (curiosity, seed 0) showed why: the actor's velocity output saturated within ~4-5k env steps (pre-tanh −18: TD3
+  stood still from then on; Table 9.1's DDPG at +28 drove into walls), where tanh's gradient hardly moves it (a
+  lower actor learning rate only slowed the saturation down). With the penalty, the curiosity probe from the fixed
+  start went from a flat ζ 0.45 to 0.72 in 100k env steps (``benchmarks/ch09_learning.py``'s docstring). Every
+  reward's agent trains with it;
 * Table 9.2 (A9.7): the random-start agents, 4 starts × 3 runs (env seeds: LiDAR, odometry and RBPF noise) per
   apartment; the fixed-start agents are tested beside them; the frontier explorer (explore_lite semantics, A* +
   DWA, ``priorlib.planning.frontier``) with the same robot, LiDAR, crash rule and RBPF, stopped when no frontier is
@@ -52,7 +53,7 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -69,9 +70,10 @@ FIXED_START = (2.7, 2.2, 0.0)
 CRASH_RANGE = 0.20
 COMPLETE_AT = 0.93
 R_COMPLETE, R_CRASHED = 100.0, -100.0
-#: w of the actor's pre-tanh penalty (w / 2 · its squared pre-tanh activations; not in the thesis). Without it the
-#: actor drives v to a bound of its box within ~4k env steps and the tanh's vanishing gradient keeps it there: TD3 at
-#: v = 0 (it stands still), Table 9.1's DDPG at v = 1 (it crashes) (``benchmarks/ch09_learning.py --watch``).
+#: w of the actor's pre-tanh penalty (w / 2 · its squared pre-tanh activations; not in the thesis). Without it, in the
+#: learning probes (curiosity, seed 0), the actor drove v to a bound of its box within ~4-5k env steps and the tanh's
+#: vanishing gradient kept it there: TD3 at v = 0 (it stands still), Table 9.1's DDPG at v = 1 (it crashes)
+#: (``benchmarks/ch09_learning.py --watch``).
 ACTOR_PRE_TANH_PENALTY = 1.0
 ORACLE_WEIGHT = 100.0
 LIDAR_BEAMS = 80
@@ -151,11 +153,10 @@ def train_env(reward: str, start: str, seed: int, n_envs: int, mapping: str = "k
     flattened and scaled (a timeout is terminal for the learner). ``r_crashed`` is the crash's reward (the chapter:
     −100; another value only for the learning probe's what-ifs)."""
     from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
-    from priorlib.rewards.navigation import WeightedSum
     from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
 
     name, weight = map_reward(reward)
-    crash = WeightedSum(terms=(), r_reached=0.0, r_crashed=float(r_crashed), r_timeout=None)
+    crash = replace(task_kwargs()["reward"], r_crashed=float(r_crashed))
     base = BatchedNavVecEnv(n_envs, seed=seed, **task_kwargs(max_steps=max_steps, reward=crash, **start_kwargs(start)))
     env = SlamVecEnv(base, slam_config(mapping), map_reward=name, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS,
                      complete_at=COMPLETE_AT, r_complete=R_COMPLETE, pose_frame=POSE_FRAME)
@@ -821,7 +822,7 @@ def claim_setup(prof: Ch09Profile) -> Any:
     penalty = agent_config(prof).actor_pre_tanh_penalty
     if penalty:
         deviations.append(f"the actor's loss carries a pre-tanh penalty (w = {penalty:g}; without it the actor's "
-                          "velocity saturates at a bound within ~4k env steps)")
+                          "velocity saturated at a bound within ~4-5k env steps in our probes)")
     deviations.append(f"a crash at a reading ≤ {CRASH_RANGE} m (not given; the spec's 0.25 m stops even the "
                       "frontier planner in our apartments)")
     return CLAIM_RULES["9.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch09.py (setup_checks)",

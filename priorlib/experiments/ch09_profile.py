@@ -96,7 +96,8 @@ PROFILES = {
                          test_steps=30, frontier_steps=60, random_episodes=2, max_steps=50),
     # default: sized from the learning probes of the learner with the actor's pre-tanh penalty (benchmarks/
     # ch09_learning.py, ~150 env steps/s with two probes at once): curiosity from the fixed start reached ζ ≈ 0.6 by
-    # 10-40k env steps and ≈ 0.7 from 40k on (random policy 0.40); from random starts ≈ 0.57-0.65 at 20-35k. So
+    # 10-40k env steps and ≈ 0.7 from 40k on (random policy 0.40); from random starts ≈ 0.57-0.65 at 20-35k, falling
+    # back to 0.49 in the last tenth of 40k with 0.6-1.0 of the episodes crashing (one seed each). So
     # every agent trains 40k env steps (~140 episodes from the fixed start, the thesis trains 400), the random-start
     # agents are tested once per start (an RBPF test step costs ~15-30 ms once the robot moves), and Table 9.2's 12
     # frontier runs per apartment are kept (~6.5 min per apartment on one core). The first published default (12k

@@ -19,7 +19,7 @@ def _cfg(weight):
                        critic_action_layer=1, actor_pre_tanh_penalty=weight)
 
 
-def _grads(actor, obs, extra=None):
+def _grads(actor, obs):
     actor.zero_grad()
     loss = actor(obs).sum()
     loss.backward()
@@ -63,12 +63,33 @@ def test_the_penalty_pulls_a_saturated_actor_back():
     assert float(pre.abs().mean()) < 5.0
 
 
-def test_a_penalised_agent_learns_and_bad_values_name_themselves():
+def test_sb3_s_training_loop_runs_the_penalty_in_the_actor_update_only():
+    """In TD3's updates the hook is registered on the actor's forward with gradients (its loss) and never on the
+    target actor's (the critic's targets) or in acting (SB3 predicts without gradients)."""
     model = make_agent(_cfg(1.0), _env(), seed=0)
-    model.learn(60)
+    counts = {"actor": 0, "target": 0}
+    for name, actor in (("actor", model.actor), ("target", model.actor_target)):
+        pen = actor.mu[-2]
+        assert isinstance(pen, PreTanhPenalty)
+
+        def counting(x, pen=pen, name=name):
+            counts[name] += int(x.requires_grad and th.is_grad_enabled())
+            return PreTanhPenalty.forward(pen, x)
+
+        pen.forward = counting
+    model.learn(60)                                   # 50 gradient steps after 10 learning starts, policy delay 2
+    assert counts == {"actor": 25, "target": 0}
     assert np.isfinite(model.actor(th.randn(4, 3)).detach().numpy()).all()
-    with pytest.raises(ValueError, match="actor_pre_tanh_penalty must be >= 0"):
-        _cfg(-1.0)
+
+
+def test_bad_values_name_themselves():
+    for bad in (-1.0, float("inf")):
+        with pytest.raises(ValueError, match="actor_pre_tanh_penalty must be >= 0"):
+            _cfg(bad)
+    model = make_agent(_cfg(1.0), _env(), seed=0)
+    from priorlib.agents.deep import penalise_pre_tanh
+    with pytest.raises(ValueError, match="already carries a pre-tanh penalty"):
+        penalise_pre_tanh(model, 1.0)
     with pytest.raises(ValueError, match="actor_pre_tanh_penalty apply to DDPG and TD3 only"):
         AgentConfig("dqn", actor_pre_tanh_penalty=1.0)
     assert _cfg(0.0).record() == AgentConfig("td3", net_arch=(16, 16), learning_rate=1e-3, batch_size=8,

@@ -39,6 +39,13 @@ def test_every_setup_check_holds_at_default_and_the_deviations_are_stated():
     assert all(checks.values()), [k for k, v in checks.items() if not v]
     claim = ch09.claim_setup(ch09.PROFILES["default"])
     assert claim.verdict == "partial" and "3 × 256" in claim.reason and "TD3" in claim.reason
+    assert "pre-tanh penalty (w = 1" in claim.reason
+
+
+def test_every_learner_of_the_chapter_carries_the_pre_tanh_penalty():
+    for name in ("default", "full"):
+        assert ch09.agent_config(ch09.PROFILES[name]).actor_pre_tanh_penalty == ch09.ACTOR_PRE_TANH_PENALTY == 1.0
+    assert ch09.agent_config(replace(ch09.PROFILES["default"], algo="ddpg")).actor_pre_tanh_penalty == 1.0
 
 
 def test_the_rewards_pay_their_terms_with_the_intended_signs():
