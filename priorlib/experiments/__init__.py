@@ -82,7 +82,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                          "full": Cost(360, 25, measured=False)}),
     "ch09": ChapterSpec("ch09", "A curiosity-driven agent that maps unknown apartments, against frontier exploration",
                         "notebooks/ch09_curiosity_exploration.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(50 / 60, 0.7), "default": Cost(23, 0.8),
+                        {"smoke": Cost(50 / 60, 0.7), "default": Cost(24, 1.0),
                          "full": Cost(1620, 20, measured=False)}),
 }
 
