@@ -152,19 +152,14 @@ def train_env(reward: str, start: str, seed: int, n_envs: int, mapping: str = "k
     """``n_envs`` Env-1 robots with ``reward`` from ``start``, a mapper per robot, the observation of Eq. 9.1
     flattened and scaled (a timeout is terminal for the learner). ``r_crashed`` is the crash's reward (the chapter:
     −100; another value only for the learning probe's what-ifs)."""
-    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
-    from priorlib.slam.vec import CuriosityVecEnv, SlamVecEnv
+    from priorlib.slam.vec import slam_train_env
 
     name, weight = map_reward(reward)
     crash = replace(task_kwargs()["reward"], r_crashed=float(r_crashed))
-    base = BatchedNavVecEnv(n_envs, seed=seed, **task_kwargs(max_steps=max_steps, reward=crash, **start_kwargs(start)))
-    env = SlamVecEnv(base, slam_config(mapping), map_reward=name, map_weight=weight, seed=seed, obs_keys=SLAM_KEYS,
-                     complete_at=COMPLETE_AT, r_complete=R_COMPLETE, pose_frame=POSE_FRAME)
-    if reward == "curiosity":
-        env = CuriosityVecEnv(env, seed=seed)
-    flat = FlattenVecObs(env, keys=OBS_KEYS + SLAM_KEYS)
-    flat.timeouts_terminal = True
-    return flat
+    return slam_train_env(task_kwargs(max_steps=max_steps, reward=crash, **start_kwargs(start)), n_envs, seed,
+                          slam_config(mapping), name, weight, map_reward_on_truncation=True, slam_obs_keys=SLAM_KEYS,
+                          timeouts_terminal=True, complete_at=COMPLETE_AT, r_complete=R_COMPLETE,
+                          curiosity=reward == "curiosity", pose_frame=POSE_FRAME)
 
 
 def test_env(map_name: str, steps: int, mapping: str = "rbpf", complete_at: float | None = None,
@@ -916,7 +911,7 @@ def settings_text(prof: Ch09Profile) -> str:
         f"episode, the map from {'the RBPF' if prof.train_mapping == 'rbpf' else 'the true pose at the RBPF cadence'}",
         f"learner: {cfg.algo.upper()}, actor / critic {'-'.join(map(str, cfg.net_arch))} (action into the critic's "
         f"second layer), batch {cfg.batch_size}, replay ratio {cfg.replay_ratio}, τ {cfg.tau}, {cfg.action_noise} "
-        f"noise σ {cfg.noise_sigma}",
+        f"noise σ {cfg.noise_sigma}, the actor's pre-tanh penalty w = {cfg.actor_pre_tanh_penalty:g}",
         f"rewards: crash at a reading ≤ {CRASH_RANGE} m {R_CRASHED:+.0f}, ζ ≥ {COMPLETE_AT} {R_COMPLETE:+.0f}, "
         f"timeout 0 (terminal for the learner); oracle {ORACLE_WEIGHT:g} · Δζ; information gain "
         f"{map_reward('infogain')[1]:.2e} · (H_(t−1) − H_t); curiosity k 1.8 m, α 1 / m, 50 entries, none within "

@@ -20,7 +20,8 @@ are still Dicts; FlattenVecObs then converts both as for any batched env::
                              map_reward="entropy_8_13_interior", map_weight=1.0,
                              map_reward_on_truncation=False), keys=kw["obs_keys"])
 
-:func:`make_slam_train_env` builds exactly that for a task of :mod:`priorlib.agents.nav_tasks`.
+:func:`slam_train_env` builds exactly that from NavConfig keywords, :func:`make_slam_train_env` for a task of
+:mod:`priorlib.agents.nav_tasks`.
 
 With one robot, the same seed and the same actions it gives SlamWrapper(NavigationEnv)'s rewards and stats
 (the env draws from one generator in the same order; the tests check it).
@@ -252,28 +253,41 @@ class CuriosityVecEnv(VecEnvWrapper):
         return obs, reward.astype(np.float32), done, infos
 
 
+def slam_train_env(nav_kwargs: dict[str, Any], n_envs: int, seed: int, slam: SlamConfig | dict[str, Any] | None,
+                   map_reward: str, map_weight: float, map_reward_on_truncation: bool,
+                   slam_obs_keys: tuple[str, ...], timeouts_terminal: bool, complete_at: float | None = None,
+                   r_complete: float = 100.0, curiosity: Any = None, pose_frame: str = "world") -> VecEnv:
+    """``n_envs`` robots of the NavConfig keywords ``nav_kwargs`` stepped together, a :class:`SlamVecEnv` per robot
+    over them, chapter 9's curiosity reward if ``curiosity`` (a :class:`~priorlib.rewards.curiosity.CuriosityConfig`,
+    its keywords, or True for the defaults), the task's and the SLAM observation keys flattened and scaled; its
+    ``timeouts_terminal`` as given (whether the replay buffer must not bootstrap through timeouts)."""
+    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
+
+    if n_envs < 1:
+        raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+    inner = SlamVecEnv(BatchedNavVecEnv(n_envs, seed=seed, **nav_kwargs), slam, map_reward=map_reward,
+                       map_weight=map_weight, seed=seed, map_reward_on_truncation=map_reward_on_truncation,
+                       obs_keys=tuple(slam_obs_keys), complete_at=complete_at, r_complete=r_complete,
+                       pose_frame=pose_frame)
+    if curiosity is not None and curiosity is not False:
+        inner = CuriosityVecEnv(inner, None if curiosity is True else curiosity, seed=seed)
+    env = FlattenVecObs(inner, keys=tuple(nav_kwargs["obs_keys"]) + tuple(slam_obs_keys))
+    env.timeouts_terminal = bool(timeouts_terminal)
+    return env
+
+
 def make_slam_train_env(task: str, n_envs: int, seed: int, slam: SlamConfig | dict[str, Any] | None = None,
                         map_reward: str = "entropy_8_13_interior", map_weight: float = 1.0,
                         map_reward_on_truncation: bool = False, slam_obs_keys: tuple[str, ...] = (),
                         complete_at: float | None = None, r_complete: float = 100.0, curiosity: Any = None,
                         pose_frame: str = "world", **overrides: Any) -> VecEnv:
     """:func:`~priorlib.agents.nav_tasks.make_train_env` with a :class:`SlamVecEnv` under the flattening
-    (defaults: chapter 8's entropy agent, known_pose, +1.0 × r3_int, no map term at a timeout); ``slam_obs_keys``
-    are appended to the task's observation, ``complete_at`` ends an episode at that map completeness paying
-    ``r_complete``, and ``curiosity`` (a :class:`~priorlib.rewards.curiosity.CuriosityConfig`, its keywords, or
-    True for the defaults) adds chapter 9's curiosity reward (:class:`CuriosityVecEnv`); ``pose_frame`` as
-    :class:`SlamVecEnv`'s."""
+    (defaults: chapter 8's entropy agent, known_pose, +1.0 × r3_int, no map term at a timeout): :func:`slam_train_env`
+    for a task of :mod:`priorlib.agents.nav_tasks`; ``slam_obs_keys`` are appended to the task's observation,
+    ``complete_at`` ends an episode at that map completeness paying ``r_complete``, and ``curiosity`` adds chapter
+    9's curiosity reward (:class:`CuriosityVecEnv`); ``pose_frame`` as :class:`SlamVecEnv`'s."""
     from priorlib.agents.nav_tasks import task_kwargs, timeout_is_terminal
-    from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
 
-    if n_envs < 1:
-        raise ValueError(f"n_envs must be >= 1, got {n_envs}")
-    kw = task_kwargs(task, **overrides)
-    inner = SlamVecEnv(BatchedNavVecEnv(n_envs, seed=seed, **kw), slam, map_reward=map_reward, map_weight=map_weight,
-                       seed=seed, map_reward_on_truncation=map_reward_on_truncation, obs_keys=tuple(slam_obs_keys),
-                       complete_at=complete_at, r_complete=r_complete, pose_frame=pose_frame)
-    if curiosity is not None and curiosity is not False:
-        inner = CuriosityVecEnv(inner, None if curiosity is True else curiosity, seed=seed)
-    env = FlattenVecObs(inner, keys=tuple(kw["obs_keys"]) + tuple(slam_obs_keys))
-    env.timeouts_terminal = timeout_is_terminal(task, **overrides)
-    return env
+    return slam_train_env(task_kwargs(task, **overrides), n_envs, seed, slam, map_reward, map_weight,
+                          map_reward_on_truncation, tuple(slam_obs_keys), timeout_is_terminal(task, **overrides),
+                          complete_at=complete_at, r_complete=r_complete, curiosity=curiosity, pose_frame=pose_frame)
