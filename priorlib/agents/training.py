@@ -13,9 +13,7 @@ from typing import Any, Callable
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
-OUTCOME_CODES = {"reached": 0, "crashed": 1, "timeout": 2, "terminated": 3, "truncated": 4, "map_completed": 5,
-                 "completed": 6, "fell": 7, "left_pipe": 8, "unstable": 9,
-                 "ejected": 10, "interrupted": 11}
+from priorlib.agents.outcomes import OUTCOME_CODES, block_share
 
 
 def episode_outcome(info: dict[str, Any], truncated: bool) -> str:
@@ -177,10 +175,9 @@ def window_curves(log: dict[str, np.ndarray], window: int) -> dict[str, np.ndarr
     n = len(log["returns"]) // window
     out = {"episode": (np.arange(n) + 1) * window,
            "return": log["returns"][:n * window].reshape(n, window).mean(axis=1) if n else np.zeros(0)}
-    codes = log["outcomes"][:n * window].reshape(n, window) if n else np.zeros((0, window))
     for name, code in OUTCOME_CODES.items():
         if np.any(log["outcomes"] == code):
-            out[f"{name}_ratio"] = (codes == code).mean(axis=1)
+            out[f"{name}_ratio"] = block_share(log["outcomes"], name, window)
     return out
 
 

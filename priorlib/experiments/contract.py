@@ -10,8 +10,11 @@ A chapter module ``priorlib.experiments.chNN`` exposes
 * ``run_<experiment>(store, profile) -> ExperimentRecord`` for each experiment, over units whose specs are
   small frozen dataclasses carrying their :class:`~priorlib.report.store.UnitKey`;
 * ``FIGURE_NAMES`` (key → PNG file name, after the thesis's figure numbers) and ``FIGURE_SOURCES`` (key → the experiments or repository files the figure is drawn from);
-* ``CLAIM_RULES`` — its rows of ``claims.md`` as :class:`~priorlib.report.claims.ClaimRule`, fixed before any
-  result — and ``evaluate_claims(store, ...)``, which writes them through ``store.write_claims``.
+* its claims in a module of their own, ``priorlib.experiments.chNN_claims``: ``CLAIM_RULES`` (its rows of
+  ``claims.md`` as :class:`~priorlib.report.claims.ClaimRule`, each with the thesis lines it judges),
+  ``RULES_VERSION`` (an int, raised whenever a rule changes) and ``JUDGES`` (claim id → a function of
+  :class:`ClaimInputs` that returns the judged :class:`~priorlib.report.claims.Claim`). :func:`evaluate` runs them
+  all and writes ``claims.json`` through ``store.write_claims``.
 
 :func:`check_chapter` checks a module against this contract (the contract test runs it on every chapter).
 A notebook opens its run with :func:`open_run`, which decides where results and figures go
@@ -38,12 +41,14 @@ from priorlib.report.text import text_table
 from priorlib.report.thesis_claims import thesis_rows
 from priorlib.runs import RunPlace, place_for
 
-__all__ = ["Claim", "ClaimRule", "ExperimentRecord", "ResultStore", "Unit", "UnitKey", "check_chapter", "claims_text",
+__all__ = ["Claim", "ClaimInputs", "ClaimRule", "ExperimentRecord", "claims_module", "evaluate", "ResultStore", "Unit", "UnitKey", "check_chapter", "claims_text",
            "condition", "default_workers", "evidence_path", "beats_baseline", "open_run", "publish_figures", "relative",
            "Run", "text_table"]
 
 #: Names every chapter module defines.
-REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "FIGURE_SOURCES", "CLAIM_RULES")
+REQUIRED = ("CHAPTER", "PROFILES", "make_profile", "FIGURE_NAMES", "FIGURE_SOURCES")
+#: Names every chapter's claims module defines.
+CLAIMS_REQUIRED = ("CLAIM_RULES", "RULES_VERSION", "JUDGES")
 
 relative = repo_relative
 evidence_path = repo_path
@@ -66,6 +71,52 @@ def beats_baseline(curve: Any, baseline: Any, margin: float, fraction: float = 0
     if np.all(base == base[0]) and np.all(last == last[0]):     # no spread on either side: compare the values
         return bool(last[0] > base[0])
     return bool(stats.ttest_ind(last, base, equal_var=False, alternative="greater").pvalue < alpha)
+
+
+@dataclasses.dataclass(frozen=True)
+class ClaimInputs:
+    """What a chapter's judges read: the profile, the run's experiment records by name, and each claim's evidence
+    (figure or results path) by key. ``inputs.rl`` is ``inputs.records["rl"]``."""
+
+    prof: Any
+    records: Mapping[str, Any]
+    evidence: Mapping[str, str]
+
+    def __getattr__(self, name: str) -> Any:
+        records = self.__dict__.get("records", {})
+        if name in records:
+            return records[name]
+        raise AttributeError(f"no record {name!r} among the claim inputs ({', '.join(sorted(records)) or 'none'})")
+
+
+def claims_module(module: ModuleType | str) -> ModuleType:
+    """The claims module of a chapter (``priorlib.experiments.chNN_claims``) from the chapter module or its key."""
+    import importlib
+
+    name = module if isinstance(module, str) else module.__name__
+    if not name.startswith("priorlib."):
+        name = f"priorlib.experiments.{name}"
+    return importlib.import_module(name if name.endswith("_claims") else f"{name}_claims")
+
+
+def evaluate(module: ModuleType, store: ResultStore, prof: Any, evidence: Mapping[str, str],
+             **records: Any) -> list[Claim]:
+    """Judge every claim of a chapter (its claims module, or the chapter module) on ``records`` and write
+    ``claims.json`` through ``store.write_claims``; the claims in ``CLAIM_RULES`` order."""
+    mod = claims_module(module)
+    rules, judges = mod.CLAIM_RULES, mod.JUDGES
+    if set(rules) != set(judges):
+        raise ValueError(f"{mod.__name__}: rules without a judge {sorted(set(rules) - set(judges))}, judges without "
+                         f"a rule {sorted(set(judges) - set(rules))}")
+    inputs = ClaimInputs(prof, dict(records), dict(evidence))
+    claims = []
+    for cid in rules:
+        claim = judges[cid](inputs)
+        if not isinstance(claim, Claim) or claim.id != cid:
+            raise ValueError(f"{mod.__name__}: the judge of {cid} returned {getattr(claim, 'id', claim)!r}, not its Claim")
+        claims.append(claim)
+    store.write_claims(claims, mod.RULES_VERSION)
+    return claims
 
 
 @dataclasses.dataclass(frozen=True)
@@ -148,26 +199,30 @@ def _chapter_modules(module: ModuleType) -> list[ModuleType]:
     return out
 
 
-def check_chapter(module: ModuleType) -> list[str]:
-    """Every way ``module`` breaks the chapter contract (empty when it keeps it)."""
-    missing = [n for n in REQUIRED if not hasattr(module, n)]
-    if missing:
-        return [f"missing: {', '.join(missing)}"]
-    problems = _profile_problems(module)
-    if module.CLAIM_RULES and not callable(getattr(module, "evaluate_claims", None)):
-        problems.append("CLAIM_RULES without an evaluate_claims function")
-    names, sources = module.FIGURE_NAMES, module.FIGURE_SOURCES
-    if set(names) != set(sources):
-        problems.append(f"FIGURE_SOURCES keys {sorted(sources)} differ from FIGURE_NAMES keys {sorted(names)}")
-    for key, file in names.items():
-        if not file.endswith(".png"):
-            problems.append(f"figure {key!r} is not a PNG: {file}")
-    problems += _profile_module_problems(module)
+def _claims_problems(module: ModuleType) -> list[str]:
+    """The chapter's claims module: its rules, their judges, their version and the thesis lines they judge."""
     known = {r.id: r for r in thesis_rows()}
     mine = {cid for cid, r in known.items() if r.chapter == module.CHAPTER}
-    if mine - set(module.CLAIM_RULES):
-        problems.append(f"rows of claims.md without a rule: {sorted(mine - set(module.CLAIM_RULES))}")
-    for cid, rule in module.CLAIM_RULES.items():
+    try:
+        mod = claims_module(module)
+    except ImportError:
+        if not mine and getattr(module, "CLAIM_RULES", None) == {}:
+            return []                     # a chapter of the companion's own (worlds, agents): no thesis rows
+        return [f"no claims module {module.__name__}_claims (CLAIM_RULES, RULES_VERSION, JUDGES)"]
+    missing = [n for n in CLAIMS_REQUIRED if not hasattr(mod, n)]
+    if missing:
+        return [f"{mod.__name__} lacks {', '.join(missing)}"]
+    problems = []
+    if hasattr(module, "CLAIM_RULES") or hasattr(module, "evaluate_claims"):
+        problems.append(f"{module.__name__} still defines CLAIM_RULES / evaluate_claims: they live in {mod.__name__}")
+    if isinstance(mod.RULES_VERSION, bool) or not isinstance(mod.RULES_VERSION, int) or mod.RULES_VERSION < 1:
+        problems.append(f"RULES_VERSION must be a positive int, got {mod.RULES_VERSION!r}")
+    if set(mod.CLAIM_RULES) != set(mod.JUDGES):
+        problems.append(f"rules without a judge {sorted(set(mod.CLAIM_RULES) - set(mod.JUDGES))}, judges without a "
+                        f"rule {sorted(set(mod.JUDGES) - set(mod.CLAIM_RULES))}")
+    if mine - set(mod.CLAIM_RULES):
+        problems.append(f"rows of claims.md without a rule: {sorted(mine - set(mod.CLAIM_RULES))}")
+    for cid, rule in mod.CLAIM_RULES.items():
         if not isinstance(rule, ClaimRule) or rule.id != cid:
             problems.append(f"CLAIM_RULES[{cid!r}] is not a ClaimRule with that id")
             continue
@@ -178,6 +233,25 @@ def check_chapter(module: ModuleType) -> list[str]:
             problems.append(f"claim {cid!r} belongs to {chapter}, not {module.CHAPTER}")
         if rule.kind == "result" and not rule.precondition:
             problems.append(f"result claim {cid!r} states no precondition")
+        if not rule.thesis_lines:
+            problems.append(f"claim {cid!r} quotes no thesis line (thesis_lines)")
+    return problems
+
+
+def check_chapter(module: ModuleType) -> list[str]:
+    """Every way ``module`` breaks the chapter contract (empty when it keeps it)."""
+    missing = [n for n in REQUIRED if not hasattr(module, n)]
+    if missing:
+        return [f"missing: {', '.join(missing)}"]
+    problems = _profile_problems(module)
+    names, sources = module.FIGURE_NAMES, module.FIGURE_SOURCES
+    if set(names) != set(sources):
+        problems.append(f"FIGURE_SOURCES keys {sorted(sources)} differ from FIGURE_NAMES keys {sorted(names)}")
+    for key, file in names.items():
+        if not file.endswith(".png"):
+            problems.append(f"figure {key!r} is not a PNG: {file}")
+    problems += _profile_module_problems(module)
+    problems += _claims_problems(module)
     runs = [(n, f) for m in _chapter_modules(module) for n, f in inspect.getmembers(m, inspect.isfunction)
             if n.startswith("run_") and f.__module__ == m.__name__]
     for n, f in runs:

@@ -366,10 +366,10 @@ class ResultStore:
         """The results file of experiment ``name``."""
         return self.dir / f"{name}.json"
 
-    def write_claims(self, claims: list[Any]) -> Path:
+    def write_claims(self, claims: list[Any], rules_version: int = 1) -> Path:
         """Write this chapter's and profile's ``claims.json`` (see :func:`priorlib.report.claims.write_claims`)."""
         from priorlib.report.claims import write_claims
-        return write_claims(self.chapter, self.profile, claims, self.dir / "claims.json")
+        return write_claims(self.chapter, self.profile, claims, self.dir / "claims.json", rules_version)
 
     def _todo(self, record: ExperimentRecord, items: list[tuple[str, Any]]) -> dict[str, Any]:
         """The unfinished units of ``items``; says how many finished ones are skipped, and refuses to compute
