@@ -34,7 +34,7 @@ import numpy as np
 
 from priorlib.paths import repo_path, repo_relative
 from priorlib.profiles import PROFILE_NAMES
-from priorlib.report.claims import Claim, ClaimRule, claims_text
+from priorlib.report.claims import Claim, ClaimRule, claims_text, stamp_rules
 from priorlib.report.manifest import record_figures
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition, default_workers
 from priorlib.report.text import text_table
@@ -115,6 +115,7 @@ def evaluate(module: ModuleType, store: ResultStore, prof: Any, evidence: Mappin
         if not isinstance(claim, Claim) or claim.id != cid:
             raise ValueError(f"{mod.__name__}: the judge of {cid} returned {getattr(claim, 'id', claim)!r}, not its Claim")
         claims.append(claim)
+    claims = stamp_rules(claims, store.chapter, store.dir, mod.RULES_VERSION)
     store.write_claims(claims, mod.RULES_VERSION)
     return claims
 

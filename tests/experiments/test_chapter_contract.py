@@ -1,6 +1,7 @@
 """Every chapter keeps the chapter contract of priorlib.experiments.contract (one template, not copies)."""
 
 import ast
+import json
 import importlib
 import inspect
 import types
@@ -8,7 +9,7 @@ import types
 import pytest
 
 from priorlib.experiments import CHAPTERS
-from priorlib.experiments.contract import check_chapter
+from priorlib.experiments.contract import check_chapter, claims_module
 from priorlib.report.thesis_claims import thesis_rows
 
 
@@ -19,11 +20,19 @@ def test_chapter_keeps_the_contract(key):
     assert check_chapter(module) == []
 
 
+def _sources(key):
+    module = importlib.import_module(CHAPTERS[key].module)
+    out = [inspect.getsource(module)]
+    try:
+        out.append(inspect.getsource(claims_module(module)))
+    except ImportError:
+        pass
+    return out
+
+
 @pytest.mark.parametrize("key", list(CHAPTERS))
 def test_chapter_writes_claims_through_its_store_and_keys_units_by_type(key):
-    module = importlib.import_module(CHAPTERS[key].module)
-    tree = ast.parse(inspect.getsource(module))
-    for node in ast.walk(tree):
+    for node in (n for src in _sources(key) for n in ast.walk(ast.parse(src))):
         if isinstance(node, ast.Call):
             f = node.func
             name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
@@ -43,7 +52,11 @@ def test_chapter_writes_claims_through_its_store_and_keys_units_by_type(key):
 def test_every_claim_of_the_thesis_belongs_to_one_chapter_and_is_stated_once():
     ids = {}
     for spec in CHAPTERS.values():
-        for cid in importlib.import_module(spec.module).CLAIM_RULES:
+        try:
+            rules = claims_module(spec.module).CLAIM_RULES
+        except ImportError:
+            rules = importlib.import_module(spec.module).CLAIM_RULES
+        for cid in rules:
             assert cid not in ids, f"{cid} is stated by {ids.get(cid)} and {spec.key}"
             ids[cid] = spec.key
     known = {r.id: r.chapter for r in thesis_rows()}
@@ -53,17 +66,69 @@ def test_every_claim_of_the_thesis_belongs_to_one_chapter_and_is_stated_once():
 
 def test_the_contract_check_names_what_a_module_lacks():
     fake = types.ModuleType("priorlib.experiments.ch99")
-    assert check_chapter(fake) == ["missing: CHAPTER, PROFILES, make_profile, FIGURE_NAMES, FIGURE_SOURCES, "
-                                   "CLAIM_RULES"]
+    assert check_chapter(fake) == ["missing: CHAPTER, PROFILES, make_profile, FIGURE_NAMES, FIGURE_SOURCES"]
     ch02 = importlib.import_module("priorlib.experiments.ch02")
-    for name in ("CHAPTER", "PROFILES", "make_profile", "FIGURE_SOURCES", "CLAIM_RULES"):
+    for name in ("CHAPTER", "PROFILES", "make_profile", "FIGURE_SOURCES"):
         setattr(fake, name, getattr(ch02, name))
     fake.CHAPTER, fake.FIGURE_NAMES = "ch02", dict(ch02.FIGURE_NAMES, extra="extra.svg")
     problems = check_chapter(fake)
     assert any("FIGURE_SOURCES keys" in p for p in problems) and any("not a PNG" in p for p in problems)
-    assert any("CLAIM_RULES without an evaluate_claims" in p for p in problems)
+    assert "no claims module priorlib.experiments.ch99_claims (CLAIM_RULES, RULES_VERSION, JUDGES)" in problems
     assert "no profile module priorlib.experiments.ch99_profile (PROFILES and make_profile, loadable without torch)" \
         in problems
+
+
+def test_the_contract_check_reads_the_claims_module(monkeypatch):
+    import sys
+
+    from priorlib.report.claims import ClaimRule
+
+    chapter = types.ModuleType("priorlib.experiments.ch98")
+    ch02 = importlib.import_module("priorlib.experiments.ch02")
+    for name in ("PROFILES", "make_profile", "FIGURE_NAMES", "FIGURE_SOURCES"):
+        setattr(chapter, name, getattr(ch02, name))
+    chapter.CHAPTER = "ch98"
+    claims = types.ModuleType("priorlib.experiments.ch98_claims")
+    claims.CLAIM_RULES = {"98.a": ClaimRule("98.a", "result", "s", 1, "r"),
+                          "98.b": ClaimRule("98.b", "setup", "s", 1, "r", thesis_lines=(10,))}
+    claims.JUDGES, claims.RULES_VERSION = {"98.a": print}, 0
+    monkeypatch.setitem(sys.modules, "priorlib.experiments.ch98_claims", claims)
+    problems = check_chapter(chapter)
+    assert "RULES_VERSION must be a positive int, got 0" in problems
+    assert "rules without a judge ['98.b'], judges without a rule []" in problems
+    assert "result claim '98.a' states no precondition" in problems
+    assert "claim '98.a' quotes no thesis line (thesis_lines)" in problems
+    assert not any("'98.b'" in p and "thesis line" in p for p in problems)
+
+
+def test_evaluate_judges_every_rule_in_order_and_writes_claims(tmp_path):
+    import sys
+
+    from priorlib.experiments.contract import ClaimInputs, evaluate
+    from priorlib.report.checks import point_check
+    from priorlib.report.claims import ClaimRule
+    from priorlib.report.store import ResultStore
+
+    rules = {"98.a": ClaimRule("98.a", "setup", "s", 1, "r", thesis_lines=(1,)),
+             "98.b": ClaimRule("98.b", "setup", "s", 2, "r", thesis_lines=(2,))}
+    mod = types.ModuleType("priorlib.experiments.ch97_claims")
+    mod.CLAIM_RULES, mod.RULES_VERSION = rules, 2
+    mod.JUDGES = {cid: (lambda inp, cid=cid: rules[cid].judge(inp.rl, [point_check("k", "", inp.rl > 0, "t")],
+                                                                inp.evidence[cid], inp.prof)) for cid in rules}
+    sys.modules[mod.__name__] = mod
+    try:
+        store = ResultStore("ch97", "smoke", root=tmp_path)
+        claims = evaluate(mod, store, "smoke", {"98.a": "e1", "98.b": "e2"}, rl=1)
+        assert [c.id for c in claims] == ["98.a", "98.b"] and {c.rules_version for c in claims} == {2}
+        doc = json.loads((tmp_path / "ch97" / "smoke" / "claims.json").read_text())
+        assert [c["evidence"] for c in doc["claims"]] == ["e1", "e2"]
+        mod.JUDGES = {"98.a": mod.JUDGES["98.a"]}
+        with pytest.raises(ValueError, match=r"rules without a judge \['98.b'\]"):
+            evaluate(mod, store, "smoke", {}, rl=1)
+        with pytest.raises(AttributeError, match="no record 'rnd'"):
+            ClaimInputs("smoke", {"rl": 1}, {}).rnd
+    finally:
+        del sys.modules[mod.__name__]
 
 
 def test_profile_modules_load_without_torch_or_the_simulators():

@@ -184,7 +184,7 @@ def test_untested_parts_cap_a_verdict_at_partial_and_are_named():
     verdict, reason = judge({"a": True}, {"learned": True}, untested=["LSTM gives no gain"])
     assert verdict == "partial" and "not tested at this profile: LSTM gives no gain" in reason
     assert judge({"a": False}, untested=["b"])[0] == "not_reproduced"          # a failed check stays a failure
-    assert judge({}, untested=["b"]) == ("inconclusive", "not tested at this profile: b")
+    assert judge({}, untested=["b"]) == ("not_run", "not tested at this profile: b")      # nothing ran: not run
     assert judge({"a": True}, {"learned": False}, untested=["b"])[0] == "inconclusive"
 
 
