@@ -30,7 +30,6 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-import numpy as np
 
 from priorlib.paths import repo_path, repo_relative
 from priorlib.profiles import PROFILE_NAMES
@@ -42,7 +41,7 @@ from priorlib.report.thesis_claims import thesis_rows
 from priorlib.runs import RunPlace, place_for
 
 __all__ = ["Claim", "ClaimInputs", "ClaimRule", "ExperimentRecord", "claims_module", "evaluate", "ResultStore", "Unit", "UnitKey", "check_chapter", "claims_text",
-           "condition", "default_workers", "evidence_path", "beats_baseline", "open_run", "publish_figures", "relative",
+           "condition", "default_workers", "evidence_path", "open_run", "publish_figures", "relative",
            "Run", "text_table"]
 
 #: Names every chapter module defines.
@@ -52,25 +51,6 @@ CLAIMS_REQUIRED = ("CLAIM_RULES", "RULES_VERSION", "JUDGES")
 
 relative = repo_relative
 evidence_path = repo_path
-
-
-def beats_baseline(curve: Any, baseline: Any, margin: float, fraction: float = 0.2, alpha: float = 0.05) -> bool:
-    """Whether a learner's per-episode training curve ends better than a baseline of the same run (a policy that
-    learns nothing, in the same task) by more than ``margin``: its last ``fraction`` of episodes minus ``margin``
-    exceeds the baseline's episodes in a one-sided Welch t-test at level ``alpha``. Fewer than 2 episodes on
-    either side: False."""
-    from scipy import stats
-
-    if not 0 < fraction <= 1:
-        raise ValueError(f"fraction must lie in (0, 1], got {fraction}")
-    y, base = np.asarray(curve, dtype=float), np.asarray(baseline, dtype=float)
-    k = int(len(y) * fraction)
-    if k < 2 or len(base) < 2:
-        return False
-    last = y[-k:] - margin
-    if np.all(base == base[0]) and np.all(last == last[0]):     # no spread on either side: compare the values
-        return bool(last[0] > base[0])
-    return bool(stats.ttest_ind(last, base, equal_var=False, alternative="greater").pvalue < alpha)
 
 
 @dataclasses.dataclass(frozen=True)

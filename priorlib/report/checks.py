@@ -257,7 +257,9 @@ def wilson_interval(k: int, n: int, level: float = LEVEL) -> tuple[float, float]
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
+    low = 0.0 if k == 0 else max(0.0, centre - half)          # exact at the ends: rounding must not lift 0 of n
+    high = 1.0 if k == n else min(1.0, centre + half)
+    return low, high
 
 
 def count_check(key: str, text: str, k: int, n: int, bar: float, direction: str = "above",

@@ -90,6 +90,10 @@ def test_count_check_uses_the_wilson_interval():
     assert c.outcome == "undetermined" and c.unit == "runs" and c.seeds_needed == binomial_trials_needed(0.7, 0.5)
     with pytest.raises(ValueError, match="k <= n"):
         count_check("k", "", 11, 10, 0.5)
+    # "at least one of n": none of 12 does not establish a share above 0 (the interval's end is exactly 0)
+    assert wilson_interval(0, 12)[0] == 0.0 and wilson_interval(12, 12)[1] == 1.0
+    assert count_check("k", "", 0, 12, 0.0).outcome == "undetermined"
+    assert count_check("k", "", 1, 12, 0.0).outcome == "holds"
 
 
 def test_point_check_must_say_why_it_needs_no_interval():
