@@ -1,8 +1,9 @@
 """Chapter 2 experiments: the grid-world of Examples 2.1/2.2, dynamic programming, tabular RL, Table 2.1.
 
-Profiles, run functions (each writes to the results store, unit by unit) and the claim rules of
-``2.grid``, ``2.fig2.3``, ``2.table2.1`` and ``2.algos``. The rules are fixed here, in code, and state
-their thresholds next to the claim.
+Run functions (each writes to the results store, unit by unit), the tolerances the claims and figures share and
+the chapter's departures from the thesis (:data:`DEVIATIONS`). The profiles live in
+:mod:`priorlib.experiments.ch02_profile`, the claim rules of ``2.grid``, ``2.fig2.3``, ``2.table2.1`` and
+``2.algos`` in :mod:`priorlib.experiments.ch02_claims`.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ from priorlib.agents.tabular import (
     td0_prediction,
 )
 from priorlib.mdp import (
-    ACTIONS,
     FiniteMDP,
     GridWorld,
     finite_horizon_evaluation,
@@ -38,8 +38,8 @@ from priorlib.mdp import (
     thesis_gridworld,
     value_iteration,
 )
-from priorlib.experiments.contract import ClaimRule, ExperimentRecord, Unit, UnitKey, text_table
-from priorlib.report import Claim, ResultStore
+from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, text_table
+from priorlib.report import ResultStore
 from priorlib.stats import aggregate
 from priorlib.experiments.ch02_profile import Ch02Profile, PROFILES, make_profile  # noqa: F401  (profiles live there)
 
@@ -262,123 +262,30 @@ def human_bytes(n: float) -> str:
     return f"{n:.0f} B"
 
 
-# --------------------------------------------------------------------------- claims
-#: 2.table2.1: a printed value "matches" a reading when it is within this factor of it (the table's "≈" rounds
-#: to one or two significant figures, so 1.5 separates the two readings, which differ by 4x).
-TABLE_MATCH_FACTOR = 1.5
-#: 2.algos: a control method learns π* when its greedy policy is optimal for at least this fraction of seeds
-#: (one seed in ten may fail: ε-greedy runs of a fixed budget do not all converge).
-OPTIMAL_FRACTION = 0.9
-#: 2.algos: SARSA / Q-learning "converge to the optimal action values" when the median over seeds of the
-#: final max_{s,a} |Q − Q*| is at most this (5 % of the +10 target reward).
+# --------------------------------------------------------------------------- tolerances and departures
+#: SARSA / Q-learning "converge to the optimal action values" when the final max_{s,a} |Q − Q*| lies below this
+#: (5 % of the +10 target reward); the claim rule (:mod:`priorlib.experiments.ch02_claims`) and Fig. q_error use it.
 Q_TOL = 0.5
-#: 2.algos: MC / TD(0) "estimate V" when the median over seeds of the final max_s |V − V^π| is at most this
-#: (the same 5 % of the target reward).
+#: MC / TD(0) "estimate V" when the final max_s |V − V^π| lies below this (the same 5 % of the target reward).
 V_TOL = 0.5
-#: 2.algos precondition: a control method learned when its final return beats the random policy's by this much:
-#: one step's reward (every move costs 1), so it reaches the target at least one move sooner on average.
-LEARNED_MARGIN = 1.0
 
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("2.grid", "setup", "3x3 grid, one obstacle, 8 free cells, 4 actions, success w.p. 0.9; reward +10 on "
-              "reaching the terminal target, -1 per step otherwise (Example 2.1, Eq. 2.2)",
-              "3x3, 1 obstacle, 8 states, 4 actions, p=0.9, +10 / -1",
-              "every structural check on the built MDP holds"),
-    ClaimRule("2.fig2.3", "result", "optimal value function and greedy policy: in (0,2) and (0,1) the best action is "
-              "move-up, in (0,0) move-right", "(0,2): up, (0,1): up, (0,0): right",
-              "the optimal action set is exactly {up}, {up}, {right} in the three cells, and VI = PI",
-              precondition="value iteration converged (Bellman residual <= 1e-10) and policy iteration stopped "
-                           "with a stable policy; nothing is learned from samples here"),
-    ClaimRule("2.table2.1", "setup", "Q-table size for a 10-D state, 10 actions, x tiers per dimension (Table 2.1, "
-              "'with float32')", {2: "≈ 10 kB", 5: "≈ 97 MB", 10: "≈ 10 GB", 100: "≈ 10^10 TB"},
-              f"a printed value matches a reading when within a factor {TABLE_MATCH_FACTOR}; reproduced if every "
-              "row matches some reading (arithmetic: entries counted as bytes, or float32 bytes)"),
-    ClaimRule("2.algos", "result", "SARSA and Q-learning (epsilon-greedy) converge to the optimal action values; MC "
-              "and TD(0) estimate V; REINFORCE and actor-critic learn the optimal policy", "all converge",
-              f"greedy = pi* on >= {OPTIMAL_FRACTION:.0%} of seeds (every control method); median over seeds of the "
-              f"final max|Q-Q*| <= {Q_TOL} (SARSA, Q-learning); median final max|V-V^pi| <= {V_TOL} (MC, TD(0)); "
-              "the medians are decided on as they are and reported with their 95 % CIs (expanded stratified "
-              "bootstrap, rliable)",
-              precondition=f"every control method's mean final return (last 10 % of episodes, behaviour policy, "
-                           f"mean over seeds) beats the uniform random policy's exact expected return over the same "
-                           f"truncated episodes by {LEARNED_MARGIN} (one step's cost)"),
-)}
+#: Where this chapter departs from the thesis, declared once: the notebook's settings text and the 2.grid row
+#: render from it.
+DEVIATIONS = (
+    "grid layout: Figs 2.2/2.3 are not in our copy of the text, so the layout is our reconstruction (obstacle in the "
+    "centre cell (1, 1), target in the top-middle cell (1, 0), (x, y) with y counted from the top), chosen to agree "
+    "with the text's optimal policy and the reward labels of Fig. 2.2 that survive in the extracted text",
+    "failed move: with probability 1 - success_prob the robot stays where it is (the thesis does not say where a "
+    "failed move goes)",
+    "discount: the thesis gives no gamma; the profile's gamma (0.9 by default) is our choice",
+    "learners: step sizes, exploration schedules and budgets of the tabular methods are our choices (the thesis gives "
+    "none); every episode starts in a uniformly drawn non-target cell and is truncated at max_steps",
+)
 
 
-def claim_grid(grid: GridWorld, prof: Ch02Profile) -> Claim:
-    """2.grid: the MDP we built has the thesis's structure (checked on the built arrays)."""
-    mdp = grid.to_mdp(sparse=False)
-    P = mdp.dense_P()
-    r_dense = mdp.transition_reward.reshape(P.shape)  # per-transition r(s, a, s'), dense for a dense MDP
-    t = grid.state_of(grid.target)
-    s00 = grid.state_of((0, 0))  # move-right from (0, 0) reaches the target
-    right = ACTIONS.index("right")
-    checks = {
-        "3x3 grid, one obstacle": (grid.width, grid.height, len(grid.obstacles)) == (3, 3, 1),
-        "8 free cells = 8 states": mdp.n_states == 8,
-        "4 actions": mdp.n_actions == 4,
-        "move succeeds w.p. 0.9": bool(np.isclose(P[right, s00, t], 0.9)),
-        "+10 on reaching the target": bool(np.isclose(r_dense[right, s00, t], 10.0)),
-        "-1 otherwise": bool(np.isclose(r_dense[right, s00, s00], -1.0)),
-        "target terminal": bool(mdp.terminal[t] and mdp.terminal.sum() == 1),
-    }
-    ours = dict(checks) | {"failed move": f"robot stays ({grid.failure})", "gamma": grid.gamma}
-    return CLAIM_RULES["2.grid"].judge(ours, checks, "priorlib/mdp/gridworld.py", prof.name)
-
-
-def claim_fig2_3(grid: GridWorld, dp: dict[str, Any], prof: Ch02Profile, evidence: str) -> Claim:
-    """2.fig2.3: the optimal action is move-up in (0,2) and (0,1), move-right in (0,0); VI and PI agree."""
-    mask = np.asarray(dp["optimal_actions"], dtype=bool)
-    expected = {(0, 2): "up", (0, 1): "up", (0, 0): "right"}
-    found = {c: [ACTIONS[a] for a in np.flatnonzero(mask[grid.state_of(c)])] for c in expected}
-    checks = {f"{c}: {a}": found[c] == [a] for c, a in expected.items()}
-    checks["VI and PI agree"] = bool(dp["policies_agree"]) and dp["max_abs_V_vi_minus_pi"] < 1e-8
-    ours = {str(c): "/".join(v) for c, v in found.items()} | {
-        "layout": "reconstruction: obstacle (1,1), target (1,0)",
-        "max|V_VI - V_PI|": dp["max_abs_V_vi_minus_pi"]}
-    pre = {"value iteration converged": dp["vi_residual"] <= 1e-10, "policy iteration stopped": dp["pi_residual"] <= 1e-8}
-    return CLAIM_RULES["2.fig2.3"].judge(ours, checks, evidence, prof.name, preconditions=pre)
-
-
-def claim_table_2_1(rows: list[dict[str, Any]], prof: Ch02Profile) -> Claim:
-    """2.table2.1: which reading (entries counted as bytes, or float32 bytes) each printed value matches."""
-    def close(a: float, b: float) -> bool:
-        return max(a, b) / min(a, b) <= TABLE_MATCH_FACTOR
-
-    checks, ours = {}, {}
-    for r in rows:
-        as_entries, as_f32 = close(r["thesis_bytes"], r["entries"]), close(r["thesis_bytes"], r["float32_bytes"])
-        reading = "entries" if as_entries else "float32 bytes" if as_f32 else "neither"
-        checks[f"{r['tiers']} tiers"] = as_entries or as_f32
-        ours[f"{r['tiers']} tiers"] = (f"{r['entries']:.3g} entries, {human_bytes(r['float32_bytes'])} as float32; "
-                                       f"thesis {r['thesis']} matches {reading}")
-    return CLAIM_RULES["2.table2.1"].judge(ours, checks, f"data/results/ch02/{prof.name}/table2_1.json", prof.name)
-
-
-def _median(values: list[float]) -> str:
-    return str(aggregate(np.asarray(values, dtype=float), "median"))
-
-
-def claim_algos(control: ExperimentRecord, prediction: ExperimentRecord, prof: Ch02Profile, evidence: str) -> Claim:
-    """2.algos: SARSA/Q-learning converge to Q*; MC/TD(0) estimate V^π; every control method learns π*."""
-    cs, ps = control.summary, prediction.summary
-    baseline = random_policy_return(prof)
-    pre = {f"{m} beats the random policy by {LEARNED_MARGIN} ({cs[m]['final_return_mean']:.2f} vs {baseline:.2f})":
-           cs[m]["final_return_mean"] > baseline + LEARNED_MARGIN for m in CONTROL_METHODS}
-    checks, ours = {}, {"random policy's expected return": round(baseline, 4)}
-    for m in CONTROL_METHODS:
-        checks[f"{m} learns pi*"] = cs[m]["optimal_fraction"] >= OPTIMAL_FRACTION
-        ours[f"{m}: greedy = pi*"] = f"{cs[m]['optimal_fraction']:.0%} of seeds"
-    for m in ("sarsa", "q_learning"):
-        err = cs[m]["median_final_max_abs_q_error"]
-        checks[f"{m} converges to Q*"] = err <= Q_TOL
-        ours[f"{m}: median max|Q-Q*| [95% CI]"] = _median(control.per_seed(m, "final_max_abs_q_error"))
-        ours[f"{m}: on optimal actions"] = round(cs[m]["median_final_max_abs_q_error_optimal_actions"], 4)
-    for m in PREDICTION_METHODS:
-        err = ps[m]["median_final_max_abs_v_error"]
-        checks[f"{m} estimates V^pi"] = err <= V_TOL
-        ours[f"{m}: median max|V-V^pi| [95% CI]"] = _median(prediction.per_seed(m, "final_max_abs_v_error"))
-    return CLAIM_RULES["2.algos"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
+def deviations_text() -> str:
+    """The chapter's departures from the thesis as a bulleted list (the notebook prints it)."""
+    return "\n".join(f"- {d}" for d in DEVIATIONS)
 
 
 def run_table_2_1(store: ResultStore, prof: Ch02Profile) -> ExperimentRecord:
@@ -390,26 +297,15 @@ def run_table_2_1(store: ResultStore, prof: Ch02Profile) -> ExperimentRecord:
     return rec
 
 
-def evaluate_claims(store: ResultStore, prof: Ch02Profile, dp: ExperimentRecord, control: ExperimentRecord,
-                    prediction: ExperimentRecord, table: ExperimentRecord, figure_paths: dict[str, str]) -> list[Claim]:
-    """Evaluate the chapter's four claims and write ``claims.json``."""
-    grid = grid_for(prof)
-    claims = [
-        claim_grid(grid, prof),
-        claim_fig2_3(grid, dp.metrics("thesis_grid"), prof, figure_paths["fig2.3"]),
-        claim_table_2_1(table.metrics("table")["rows"], prof),
-        claim_algos(control, prediction, prof, "; ".join([figure_paths["control"], figure_paths["q_error"],
-                                                          figure_paths["prediction"]])),
-    ]
-    store.write_claims(claims)
-    return claims
-
-
 # --------------------------------------------------------------------------- notebook helpers
 FIGURE_NAMES = {"fig2.3": "fig2.3_optimal_value_policy.png", "control": "tabular_control_returns.png",
                 "q_error": "q_error_sarsa_qlearning.png", "prediction": "prediction_v_error.png"}
 FIGURE_SOURCES = {"fig2.3": ("dp",), "control": ("control",), "q_error": ("control",), "prediction": ("prediction",)}
 
+
+
+def _median(values: list[float]) -> str:
+    return str(aggregate(np.asarray(values, dtype=float), "median"))
 
 
 def control_table(control: ExperimentRecord) -> str:
