@@ -1,8 +1,9 @@
 """Chapter 3 experiments: discretisation (Example 3.1), dense vs sparse rewards (Example 3.3 / Fig. 3.13), SB3's
 DQN / PPO / DDPG / TD3 on classic control, and state representation learning on navigation-world data.
 
-Profiles, run functions (results store, unit by unit) and the claim rules of ``3.ex3.1``, ``3.ex3.3``
-and ``3.priors``, fixed here before any result was seen.
+Run functions (results store, unit by unit), the notebook's tables and the chapter's departures from the thesis
+(:data:`DEVIATIONS`). The profiles live in :mod:`priorlib.experiments.ch03_profile`, the claim rules of
+``3.ex3.1``, ``3.ex3.3``, ``3.priors`` and ``3.sb3_vs_zoo`` in :mod:`priorlib.experiments.ch03_claims`.
 """
 
 from __future__ import annotations
@@ -18,15 +19,13 @@ import priorlib.envs  # noqa: F401  (registers the navigation ids)
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.tabular import q_learning
 from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train
-from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition,
-                                           text_table)
+from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, condition, text_table
 from priorlib.mdp import FiniteMDP, GridWorld, OneHot, greedy_path_length
 from priorlib.mdp import shortest_path as bfs_shortest_path
 from priorlib.mdp.env import FiniteMDPEnv
-from priorlib.report import Claim, ResultStore
-from priorlib.stats import Interval, aggregate, compare
+from priorlib.report import ResultStore
+from priorlib.stats import aggregate
 from priorlib.srl import SRLConfig, collect_random, encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
-from priorlib.srl import losses as L
 from priorlib.experiments.ch03_profile import Ch03Profile, PROFILES, make_profile  # noqa: F401  (profiles live there)
 
 CHAPTER = "ch03"
@@ -338,93 +337,36 @@ def srl_correlations(rec: Any, seed: int) -> str:
     return text_table(("objective", "PC", "x", "y", "theta", "dist"), rows, ("", "d", ".2f", ".2f", ".2f", ".2f"))
 
 
-# ---- claims --------------------------------------------------------------------------------------
-def prior_checks() -> dict[str, bool]:
-    """Each prior and MDP loss against a value computed by hand on a two-sample batch (the 3.priors setup row)."""
-    s = th.tensor([[0.0, 0.0], [1.0, 0.0]])
-    s2 = th.tensor([[0.0, 1.0], [1.0, 2.0]])
-    pairs = th.tensor([[0, 1]])
-    return {
-        "temporal coherence (3.25)": bool(np.isclose(float(L.temporal_coherence(s, s2)), (1.0 + 4.0) / 2)),
-        "causality (3.26)": bool(np.isclose(float(L.causality(s, pairs)), np.exp(-1.0))),
-        "proportionality (3.27)": bool(np.isclose(float(L.proportionality(s, s2, pairs)), (1.0 - 2.0) ** 2)),
-        "repeatability": bool(np.isclose(float(L.repeatability(s, s2, pairs)), np.exp(-1.0) * 1.0)),
-        "auto-encoder (3.20)": bool(np.isclose(float(L.reconstruction(s, s2)), 2.5)),
-        "forward model (3.21)": bool(np.isclose(float(L.forward_model(s2, s)), 2.5)),
-        "reward model (3.23)": bool(np.isclose(float(L.reward_model(th.tensor([1.0, 0.0]), th.tensor([0.0, 0.0]))),
-                                               0.5)),
-        "pair rules (same action, causality: different reward)": _pair_rules_hold(),
-    }
+# ---- departures from the thesis ------------------------------------------------------------------
+#: Where this chapter departs from the thesis, declared once, by the claim each concerns: the notebook's settings
+#: text and the rows of ``claims.json`` render from it.
+DEVIATIONS: tuple[tuple[str, str], ...] = (
+    ("3.ex3.3", "the grid of Fig. 3.13 is not in the text: ours is a 6 x 6 grid with two walls, start and target at "
+                "opposite corners 18 moves apart, deterministic moves"),
+    ("3.ex3.3", "dense reward: the sparse terms (+10 at the target, -1 for a blocked move) minus 0.1 x the Manhattan "
+                "distance from the next cell to the target (the thesis: the negative Manhattan distance)"),
+    ("3.ex3.3", "the learners (tabular Q-learning, SB3 DQN), their hyperparameters and budgets are our choices (the "
+                "thesis names none); learning speed is measured as episodes until the greedy path is a shortest path "
+                "for good"),
+    ("3.priors", "SRL data come from our 2-D navigation world (chapter 4's Env-1, LiDAR + camera, random policy) "
+                 "instead of Gazebo; its flat-shaded camera has fewer distracting textures, which may favour the "
+                 "auto-encoder"),
+    ("3.priors", "the priors objective adds Jonschkowski & Brock's repeatability prior to Eq. 3.28's three terms, "
+                 "all weighted 1; LRE (held-out MSE of a linear map from the learned state to (x, y)) is our "
+                 "definition, the thesis gives none"),
+    ("3.sb3_vs_zoo", "a peer check, not a thesis row: RL-Zoo's benchmark protocol with fewer evaluation episodes "
+                     "per seed (RL-Zoo evaluates one model for 150k steps)"),
+)
 
 
-def _pair_rules_hold() -> bool:
-    rng = np.random.default_rng(0)
-    groups = np.array([0, 0, 1, 1, 0, 2])
-    rewards = np.array([1.0, 1.0, 0.0, 2.0, 3.0, 5.0])
-    p = L.sample_pairs(groups, rewards, 200, rng)
-    c = L.sample_pairs(groups, rewards, 200, rng, different_reward=True)
-    return bool(len(p) and len(c) and (groups[p[:, 0]] == groups[p[:, 1]]).all() and (p[:, 0] != p[:, 1]).all()
-                and (rewards[c[:, 0]] != rewards[c[:, 1]]).all() and (groups[c[:, 0]] == groups[c[:, 1]]).all())
+def deviations(claim_id: str | None = None) -> list[str]:
+    """The departures from the thesis (of one claim, or all)."""
+    return [text for cid, text in DEVIATIONS if claim_id is None or cid == claim_id]
 
 
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("3.ex3.1", "setup", "a 2-D navigation task discretised into 25 tiers per dimension has 625 states", 625,
-              "the 25 x 25 grid-world we build has exactly 625 states"),
-    ClaimRule("3.ex3.3", "result", "on a grid-world, a dense reward (negative Manhattan distance to the target) learns "
-              "faster than a sparse reward (Fig. 3.13)", "dense learns faster (qualitative)",
-              "for tabular Q-learning and for DQN, the IQM over seeds of episodes-to-convergence (greedy path a "
-              "shortest path from then on; never = episodes + 1) is lower with the dense reward; reproduced if for "
-              "both learners, partial if for one; whether the 95 % CIs separate and P(dense faster) are reported",
-              precondition="each learner converges on at least half of its seeds with at least one of the two "
-                           "rewards (otherwise the budget cannot show which reward is faster)"),
-    ClaimRule("3.priors", "setup", "robotics priors of Jonschkowski & Brock: temporal coherence (3.25), causality "
-              "(3.26), proportionality (3.27), combined (3.28); AE (3.20); forward/inverse/reward model losses "
-              "(3.21-3.24)", "setup",
-              "every loss equals its hand-computed value on a two-sample batch and pairs obey the rules; the metrics "
-              "table is reported beside it, not judged (the thesis gives no numbers here)"),
-    ClaimRule("3.sb3_vs_zoo", "result", "our SB3 glue with RL-Zoo's hyperparameters reaches RL-Zoo's published "
-              "scores (deterministic policy; DQN and PPO on CartPole-v1, DDPG and TD3 on Pendulum-v1; a peer check, "
-              "not a thesis row)",
-              {a: f"{z['mean']} ± {z['std']} ({z['env']}, {z['n_timesteps'] // 1000}k steps, RL-Zoo benchmark.md)"
-               for a, z in ZOO_PUBLISHED.items()},
-              "per algorithm, RL-Zoo's published mean lies at or below the upper end of the 95 % CI of our IQM over "
-              "seeds of the deterministic evaluation return (we cannot rule out matching its single run); "
-              "reproduced if all four match, partial if some",
-              precondition="every algorithm's IQM evaluation return beats the random policy's mean return on the "
-                           "same evaluation episodes"),
-)}
-
-
-def claim_ex3_1(ex31: dict[str, Any], prof: Ch03Profile) -> Claim:
-    """3.ex3.1: the discretised area's state count."""
-    return CLAIM_RULES["3.ex3.1"].judge(ex31["states"], {"625 states": ex31["states"] == 625},
-                                        "priorlib/experiments/ch03.py (discretisation)", prof.name)
-
-
-def claim_ex3_3(shaping: ExperimentRecord, prof: Ch03Profile, evidence: str) -> Claim:
-    """3.ex3.3: dense converges in fewer episodes than sparse, for Q-learning and for DQN (IQM over seeds)."""
-    checks, pre, ours = {}, {}, {}
-    for lr in GRID_LEARNERS:
-        conv = {k: np.asarray(convergence_episodes(shaping, lr, k)) for k in GRID_REWARDS}
-        converged = [c is not None for k in GRID_REWARDS for c in shaping.per_seed(condition(lr, k),
-                                                                                  "episodes_to_convergence")]
-        n = len(prof.seeds)
-        per_seed_any = [converged[i] or converged[n + i] for i in range(n)]
-        pre[f"{lr} converges on >= half the seeds"] = sum(per_seed_any) >= n / 2
-        cmp = compare(conv["dense"], conv["sparse"], higher_is_better=False)
-        checks[f"{lr}: dense IQM < sparse IQM"] = bool(cmp["ordered"])
-        ours[lr] = {"episodes to convergence, IQM [95% CI]": {k: str(aggregate(conv[k])) for k in GRID_REWARDS},
-                    "per seed": {k: conv[k].tolist() for k in GRID_REWARDS},
-                    "CIs separate": cmp["separated"],
-                    "P(dense faster) [95% CI]": str(Interval(**cmp["probability_of_improvement"]))}
-    return CLAIM_RULES["3.ex3.3"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
-
-
-def claim_priors(srl: ExperimentRecord, prof: Ch03Profile, evidence: str) -> Claim:
-    """3.priors: every loss against its hand value; the SRL metrics beside it."""
-    pc = prior_checks()
-    return CLAIM_RULES["3.priors"].judge({"checks": pc, "srl_metrics": srl.summary}, pc, evidence, prof.name,
-                                         prof.seeds)
+def deviations_text() -> str:
+    """The chapter's departures from the thesis as a bulleted list, by claim (the notebook prints it)."""
+    return "\n".join(f"- {cid}: {text}" for cid, text in DEVIATIONS)
 
 
 def zoo_rows(control: ExperimentRecord) -> dict[str, dict[str, Any]]:
@@ -436,31 +378,9 @@ def zoo_rows(control: ExperimentRecord) -> dict[str, dict[str, Any]]:
         rows[algo] = {"env": z["env"], "zoo_mean": z["mean"], "zoo_std": z["std"], "zoo_steps": z["n_timesteps"],
                       "our_steps": control.metrics(UnitKey(algo, control.seeds[0]))["steps"],
                       "ours_iqm": iqm, "ours_per_seed": ev.tolist(),
-                      "random": float(np.mean(control.per_seed(algo, "eval_random_mean_return"))),
-                      "matches": bool(z["mean"] <= iqm.high)}
+                      "random_per_seed": [float(x) for x in control.per_seed(algo, "eval_random_mean_return")],
+                      "random": float(np.mean(control.per_seed(algo, "eval_random_mean_return")))}
     return rows
-
-
-def claim_sb3_vs_zoo(control: ExperimentRecord, prof: Ch03Profile, evidence: str) -> Claim:
-    """3.sb3_vs_zoo: our trained agents' deterministic evaluation beside RL-Zoo's published numbers."""
-    rows = zoo_rows(control)
-    pre = {f"{a} beats the random policy ({r['ours_iqm'].point:.1f} > {r['random']:.1f})": r["ours_iqm"].point > r["random"]
-           for a, r in rows.items()}
-    checks = {f"{a}: zoo {r['zoo_mean']:.1f} <= our CI top {r['ours_iqm'].high:.1f}": r["matches"]
-              for a, r in rows.items()}
-    ours = {a: {"IQM [95% CI]": str(r["ours_iqm"]), "per seed (collapsed seeds shown)": [round(x, 1) for x in
-                                                                                          r["ours_per_seed"]],
-                "steps": r["our_steps"], "random policy": round(r["random"], 1)} for a, r in rows.items()}
-    return CLAIM_RULES["3.sb3_vs_zoo"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
-
-
-def evaluate_claims(store: ResultStore, prof: Ch03Profile, ex31: dict[str, Any], shaping: ExperimentRecord,
-                    control: ExperimentRecord, srl: ExperimentRecord, evidence: dict[str, str]) -> list[Claim]:
-    """The chapter's four claims, into ``claims.json``."""
-    claims = [claim_ex3_1(ex31, prof), claim_ex3_3(shaping, prof, evidence["shaping"]),
-              claim_priors(srl, prof, evidence["srl"]), claim_sb3_vs_zoo(control, prof, evidence["control"])]
-    store.write_claims(claims)
-    return claims
 
 
 FIGURE_NAMES = {"shaping": "fig3.13_dense_vs_sparse.png", "control": "sb3_learning_curves.png",

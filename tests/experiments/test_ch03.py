@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from priorlib.experiments import ch03
+from priorlib.experiments import ch03, ch03_claims
+from priorlib.experiments.contract import evaluate
 from priorlib.report import ResultStore
 
 
@@ -50,15 +51,17 @@ def test_smoke_chapter_writes_claims(tmp_path):
     shaping = ch03.run_reward_shaping(store, prof)
     control = ch03.run_control(store, prof)
     srl = ch03.run_srl(store, prof)
-    claims = ch03.evaluate_claims(store, prof, ch03.discretisation(25), shaping, control, srl,
-                                  {"shaping": "x.png", "srl": "y.png", "control": "z.png"})
+    claims = evaluate(ch03_claims, store, prof, {"shaping": "x.png", "srl": "y.png", "control": "z.png"},
+                      ex31=ch03.discretisation(25), shaping=shaping, control=control, srl=srl)
     ids = {c.id: c for c in claims}
     assert set(ids) == {"3.ex3.1", "3.ex3.3", "3.priors", "3.sb3_vs_zoo"}
     assert ids["3.ex3.1"].verdict == "reproduced" and ids["3.priors"].verdict == "reproduced"
     assert ids["3.ex3.1"].kind == ids["3.priors"].kind == "setup"
     # smoke budgets teach nothing: both learning claims say they could not be tested, and why
     for cid in ("3.ex3.3", "3.sb3_vs_zoo"):
-        assert ids[cid].verdict == "inconclusive" and ids[cid].reason.startswith("precondition failed")
+        assert ids[cid].verdict == "inconclusive" and ids[cid].reason.startswith("precondition not established")
+    assert all(c["outcome"] != "undetermined" or c["seeds_needed"] is not None or c["n"] in ([1], [1, 1])
+               for c in ids["3.sb3_vs_zoo"].checks)
     assert (tmp_path / "ch03" / "smoke" / "claims.json").exists()
     assert set(srl.summary) == set(ch03.SRL_METHODS)
     assert "priors" in ch03.srl_table(srl) and "q_learning" in ch03.shaping_table(shaping)
@@ -78,15 +81,61 @@ class FakeControl:
         return {"steps": 50_000}
 
 
-def test_zoo_rule_matches_within_our_interval_and_shows_collapsed_seeds():
-    good = FakeControl({"dqn": [500.0, 15.7, 500.0], "ppo": [500.0] * 3, "ddpg": [-150.0, -160.0, -140.0],
+def test_zoo_rule_is_graded_and_shows_collapsed_seeds():
+    default = ch03.PROFILES["default"]
+    good = FakeControl({"dqn": [500.0] * 3, "ppo": [500.0] * 3, "ddpg": [-150.0, -160.0, -140.0],
                         "td3": [-149.0, -155.0, -151.0]})
-    claim = ch03.claim_sb3_vs_zoo(good, ch03.PROFILES["default"], "e")
+    claim = ch03_claims.claim_sb3_vs_zoo(good, default, "e")
     assert claim.verdict == "reproduced", claim.reason
+    # a collapsed seed is shown, and the wide interval it opens leaves the check undetermined, with the seeds needed
+    collapsed = FakeControl({**good.evals, "dqn": [500.0, 15.7, 500.0]})
+    claim = ch03_claims.claim_sb3_vs_zoo(collapsed, default, "e")
     assert claim.ours["dqn"]["per seed (collapsed seeds shown)"] == [500.0, 15.7, 500.0]
+    dqn = {c["key"]: c for c in claim.checks}["reaches_zoo.dqn"]
+    assert dqn["outcome"] == "undetermined" and dqn["seeds_needed"] > 3
+    assert claim.verdict == "inconclusive" and "seeds" in claim.reason
     bad = FakeControl({"dqn": [200.0, 210.0, 190.0], "ppo": [500.0] * 3, "ddpg": [-400.0, -420.0, -380.0],
                        "td3": [-149.0, -155.0, -151.0]})
-    assert ch03.claim_sb3_vs_zoo(bad, ch03.PROFILES["default"], "e").verdict == "partial"
+    assert ch03_claims.claim_sb3_vs_zoo(bad, default, "e").verdict == "partial"
+    assert ch03_claims.zoo_bar(ch03.ZOO_PUBLISHED["dqn"]) == 495.0      # 1 % below a published spread of 0
+
+
+def test_zoo_rule_needs_every_learner_above_the_random_policy():
+    weak = FakeControl({"dqn": [19.0, 21.0, 20.5], "ppo": [500.0] * 3, "ddpg": [-150.0, -160.0, -140.0],
+                        "td3": [-149.0, -155.0, -151.0]})
+    claim = ch03_claims.claim_sb3_vs_zoo(weak, ch03.PROFILES["default"], "e")
+    assert claim.verdict == "inconclusive" and "learned.dqn" in claim.reason
+
+
+class FakeShaping:
+    def __init__(self, conv):
+        self.conv = conv
+
+    def per_seed(self, cond, metric):
+        learner, kind = cond.split("/")
+        return self.conv[learner][kind] if metric == "episodes_to_convergence" else [300] * 3
+
+
+def test_shaping_rule_grades_each_learner_and_needs_convergence():
+    clear = {"q_learning": {"dense": [27, 27, 28], "sparse": [150, 160, 155]},
+             "dqn": {"dense": [35, 40, 44], "sparse": [155, 151, 151]}}
+    claim = ch03_claims.claim_ex3_3(FakeShaping(clear), ch03.PROFILES["default"], "e")
+    assert claim.verdict == "reproduced", claim.reason
+    wide = {**clear, "q_learning": {"dense": [27, 27, 28], "sparse": [161, 95, None]}}   # a seed never converged
+    claim = ch03_claims.claim_ex3_3(FakeShaping(wide), ch03.PROFILES["default"], "e")
+    assert claim.ours["q_learning"]["per seed"]["sparse"][2] == 301.0
+    never = {**clear, "dqn": {"dense": [None] * 3, "sparse": [None] * 3}}
+    claim = ch03_claims.claim_ex3_3(FakeShaping(never), ch03.PROFILES["default"], "e")
+    assert claim.verdict == "inconclusive" and "converged.dqn" in claim.reason
+    slower = {**clear, "dqn": {"dense": [155, 151, 151], "sparse": [35, 40, 44]}}
+    assert ch03_claims.claim_ex3_3(FakeShaping(slower), ch03.PROFILES["default"], "e").verdict == "partial"
+
+
+def test_prior_losses_match_their_hand_values():
+    checks = ch03_claims.prior_checks()
+    assert len(checks) == 8 and all(c.outcome == "holds" for c in checks)
+
+
 def test_profiles_validate():
     with pytest.raises(ValueError, match="srl_steps"):
         ch03.make_profile("smoke", srl_steps=0)
