@@ -17,6 +17,10 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   transitions, 4 epochs, lr 1e-3, batch 256; the replay buffer re-encoded after each update;
 * DQN: Q-network 64-64, Adam 1e-3, γ 0.99, batch 64, buffer 50 000, learning from 1000 steps, target network
   copied every 1000 steps, ε = 0.1 constant over training.
+
+Where a run departs from the thesis (the 2-D world and its pybullet twin for Gazebo and the lab, the budgets a
+profile cuts) is declared once, in :func:`priorlib.experiments.ch04_profile.deviations`: the notebook's settings
+text and the 4.setup row print it. The claim rules live in :mod:`priorlib.experiments.ch04_claims`.
 """
 
 from __future__ import annotations
@@ -27,8 +31,9 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch04_profile import CONDITIONS, Ch04Profile, PROFILES, make_profile  # noqa: F401
-from priorlib.report.claims import ClaimRule
+from priorlib.experiments.ch04_profile import (CONDITIONS, Ch04Profile, PROFILES, deviations,  # noqa: F401
+                                              deviations_text, make_profile)
+from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
@@ -162,8 +167,8 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     outcomes = arr["outcomes"][: spec.episodes]
     metrics = {"condition": spec.condition, "seed": spec.seed, "episodes": int(len(outcomes)),
                "env_steps": int(model.num_timesteps), "srl_updates": online,
-               "crash_ratio": float(np.mean(outcomes == 1)), "success_ratio": float(np.mean(outcomes == 0)),
-               "final_success_ratio": float(np.mean(outcomes[-200:] == 0))}
+               "crash_ratio": share(outcomes, "crashed"), "success_ratio": share(outcomes, "reached"),
+               "final_success_ratio": final_share(outcomes, "reached", LAST)}
     curves = {"episode_return": arr["returns"][: spec.episodes], "episode_outcome": outcomes,
               "episode_length": arr["lengths"][: spec.episodes],
               "episode_end_step": arr["end_steps"][: spec.episodes]}
@@ -421,102 +426,23 @@ def run_analysis(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     return rec
 
 
-
-
-# ---- claims ---------------------------------------------------------------------------------------------
-
-LEARN_MARGIN = 0.2          # a learner "learned" when its last-200-episode success ratio beats random's by this
+# ---- curve bookkeeping the figures, the tables and the claims share ------------------------------------------
 WINDOW = 50                 # episodes per window of the training curves
 THRESHOLD_SHARE = 0.8       # "converged": the windowed success ratio first reaches 80 % of the reference's final
 LAST = 200                  # the final success ratio: over the last 200 training episodes
-
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("4.setup", "setup", "TurtleBot3 Waffle Pi, camera FOV 60°, 2-D LiDAR 360°; 3 actions; rewards 4.6 and "
-              "4.7; priors 4.1–4.4 with weights 3, 15, 15, 15 and L2 3; State-Net updated at episodes 200 and 400; "
-              "constant ε", "setup",
-              "every prior loss equals its hand-computed value; pairs obey the Δr / r thresholds without an action "
-              "condition; rewards 4.6 / 4.7 equal their formulas; the sensors, actions and weights are the thesis's; "
-              "ε is constant; the main run's State-Net was retrained at exactly the configured episodes"),
-    ClaimRule("4.fig4.5", "result", "camera + LiDAR gives a lower crash ratio and faster convergence than camera only "
-              "or LiDAR only (Fig. 4.5)", "fusion: lower crash ratio and faster convergence",
-              "over the episodes every run trained (the shorter window), for fusion vs camera and fusion vs LiDAR: (a) "
-              "IQM over seeds of the crash ratio lower, (b) IQM of the episodes until the 50-episode success ratio "
-              "first reaches 80 % of the best condition's final success ratio (never: window + 1) lower; reproduced if "
-              "all four hold, partial if some",
-              precondition=f"SRL+DQN with both sensors learned: its last-{LAST}-episode success ratio beats the random "
-                           f"policy's by {LEARN_MARGIN}"),
-    ClaimRule("4.fig4.6", "result", "the new (reward-shaped) priors give a lower crash ratio and lower variance than "
-              "the original priors [63] (Fig. 4.6)", "new priors: lower mean crash ratio and variance",
-              "over the common window: (a) IQM over seeds of the crash ratio lower for the new priors; (b) the "
-              "across-seed standard deviation of the 50-episode crash ratio, averaged over windows, lower; reproduced "
-              "if both, partial if one",
-              precondition=f"SRL+DQN with the new priors learned (success beats random by {LEARN_MARGIN})"),
-    ClaimRule("4.fig4.7", "result", "crash ratio vs state dimension: 2 and 3 too small, 100 too large (slower), an "
-              "intermediate size best (Fig. 4.7)", "dims 2, 3 too small; 100 too large",
-              "(a) the crash ratio over training of n = 2 and of n = 3 each above that of the best intermediate n "
-              "(the run sizes between 3 and 100; 10 at default); (b) n = 100 slower than the best intermediate: more "
-              "episodes to the 80 % threshold, or a higher crash ratio; reproduced if all three hold, partial if some",
-              precondition=f"the best intermediate size learned (success beats random by {LEARN_MARGIN})"),
-    ClaimRule("4.fig4.8", "result", "DQN on the true pose converges fastest; SRL+DQN converges at a similar rate after "
-              "the State-Net updates; end-to-end DQN does not converge within 1200 episodes (Fig. 4.8)",
-              "true pose fastest; SRL similar after updates; end-to-end not converged in 1200 episodes",
-              "(a) the true pose reaches 80 % of its final success ratio in fewer episodes (IQM over seeds) than "
-              "SRL+DQN and end-to-end; (b) SRL+DQN's final success ratio is at least the true pose's − 0.1; (c, "
-              "negative) end-to-end's final success ratio is below half of SRL+DQN's — counted only if SRL+DQN "
-              "learned (positive control)",
-              precondition=f"DQN on the true pose learned (success beats random by {LEARN_MARGIN})"),
-    ClaimRule("4.table4.1", "result", "PCA of a 10-D learned state: 4 uncorrelated components in Env-1, 2, 4, 5; 5 in "
-              "Env-3 (obstacle on the optimal path) (Table 4.1)", {"Env-1": 4, "Env-2": 4, "Env-3": 5, "Env-4": 4,
-                                                                    "Env-5": 4},
-              "components for 95 % of the variance (our rule; the thesis does not define its count), median over "
-              "seeds: Env-3's count above the median of the other four, and the other four within ±1 of each other; "
-              "reproduced if both, partial if one; the absolute counts are reported",
-              precondition="no State-Net collapsed: every held-out state set varies (total variance > 1e-8)"),
-    ClaimRule("4.table4.2", "result", "correlation of principal components with true properties in Env-1: PC1–x "
-              "0.86; PC2–y 0.68, PC2–orientation 0.7, PC2–distance 0.8 (Table 4.2)",
-              {"PC1": {"x": 0.86, "y": 0.24, "orientation": 0.18, "distance": -0.14},
-               "PC2": {"x": -0.28, "y": 0.68, "orientation": 0.7, "distance": 0.8},
-               "PC3": {"x": -0.32, "y": -0.17, "orientation": -0.37, "distance": 0.22},
-               "PC4": {"x": -0.1, "y": 0.19, "orientation": -0.09, "distance": 0.13}},
-              "the pattern, on |corr| (PC signs are arbitrary), per seed: the PC most correlated with x differs from "
-              "the PC most correlated with the distance, and that distance PC also has |corr| >= 0.5 with y or the "
-              "orientation; reproduced if it holds on the majority of seeds, partial if on some",
-              precondition="the Env-1 State-Net did not collapse (total variance > 1e-8)"),
-    ClaimRule("4.fig4.9", "result", "t-SNE: with the distance reward states cluster by distance to the target; with "
-              "the orientation reward, by orientation (Fig. 4.9)", "distance reward → distance; orientation reward → "
-              "orientation",
-              "in the learned space (not the t-SNE map, which is drawn), the KNN error (k = 20) of the standardised "
-              "property, mean over seeds: (a) under reward 4.6 distance's error is below the heading error's; (b) the "
-              "heading error's KNN error is lower under reward 4.7 than under 4.6; reproduced if both, partial if one",
-              precondition="neither State-Net collapsed (total variance > 1e-8)"),
-    ClaimRule("4.fig4.10", "result", "two-target task: the learned states separate by target (Fig. 4.10)",
-              "states separate by target",
-              "a logistic regression from the learned state to the episode's target, fitted on half of the held-out "
-              "states, classifies the other half with accuracy >= 0.9 on every seed (the target enters the State-Net's "
-              "last layer, so separation is expected by construction unless the net learns to ignore it)",
-              precondition="the two-target State-Net did not collapse (total variance > 1e-8)"),
-    ClaimRule("4.transfer", "result", "policy and representation trained in simulation drive the robot to the target; "
-              "with the lights off it searches without crashing and reaches the target once they are back (Fig. 4.11)",
-              "10 real-robot runs reach the target; lights off: searching without crashing, then reaching",
-              "the Env-4 policy run unchanged in the pybullet twin from jittered starts: lights on, >= 7 of 10 runs "
-              "reach the target; lights off for 4 s then on: >= 8 of 10 do not crash while dark and >= 7 of 10 reach "
-              "the target; reproduced if all three hold, partial if some",
-              precondition="the policy reaches the target in >= 7 of the same 10 runs in the 2-D world it was trained "
-                           "in (otherwise there is nothing to transfer)"),
-)}
+COLLAPSE = 1e-8             # a State-Net "collapsed" when its held-out states' total variance is at most this
 
 
-def windowed(outcomes: np.ndarray, code: int, window: int = WINDOW) -> np.ndarray:
-    """Share of episodes with outcome ``code`` in each trailing window (the first window - 1 episodes: so far)."""
-    from priorlib.plotting import smooth
-    return smooth((np.asarray(outcomes) == code).astype(float), window)
+def windowed(outcomes: np.ndarray, outcome: str, window: int = WINDOW) -> np.ndarray:
+    """Share of episodes with ``outcome`` (a name of :data:`~priorlib.agents.outcomes.OUTCOME_CODES`) in each
+    trailing window (the first window - 1 episodes: so far)."""
+    return trailing_share(outcomes, outcome, window)
 
 
 def episodes_to(outcomes: np.ndarray, threshold: float, window: int = WINDOW) -> int:
     """Episodes until the trailing-window success ratio first reaches ``threshold`` (never: episodes + 1)."""
-    w = windowed(outcomes, 0, window)
-    idx = np.flatnonzero((w >= threshold) & (np.arange(len(w)) >= window - 1))
-    return int(idx[0] + 1) if len(idx) else len(w) + 1
+    at = first_reaching(outcomes, "reached", threshold, window)
+    return len(outcomes) + 1 if at is None else at
 
 
 def _outcomes(rl: Any, cond: str, seed: int, n: int | None = None) -> np.ndarray:
@@ -524,24 +450,18 @@ def _outcomes(rl: Any, cond: str, seed: int, n: int | None = None) -> np.ndarray
     return o if n is None else o[:n]
 
 
-def final_success(rl: Any, cond: str, seeds: Any) -> np.ndarray:
-    """Per seed, the success ratio over the last :data:`LAST` training episodes."""
-    return np.array([float(np.mean(_outcomes(rl, cond, s)[-LAST:] == 0)) for s in seeds])
+def final_success(rl: Any, cond: str, seeds: Any, n: int | None = None) -> np.ndarray:
+    """Per seed, the success ratio over the last :data:`LAST` training episodes (of the first ``n``: all)."""
+    return np.array([final_share(_outcomes(rl, cond, s, n), "reached", LAST) for s in seeds])
 
 
 def random_success(rnd: Any, map_name: str = "ch4_env1") -> float:
     return float(np.mean(rnd.per_seed(map_name, "success_ratio")))
 
 
-def learned(rl: Any, rnd: Any, cond: str, seeds: Any, map_name: str = "ch4_env1") -> tuple[bool, str]:
-    """Whether ``cond`` beat the random policy by :data:`LEARN_MARGIN`, and the sentence saying so."""
-    fin = float(np.mean(final_success(rl, cond, seeds)))
-    r = random_success(rnd, map_name)
-    return fin >= r + LEARN_MARGIN, f"{cond} learned: final success {fin:.2f} >= random {r:.2f} + {LEARN_MARGIN}"
-
-
 def crash_ratios(rl: Any, cond: str, seeds: Any, n: int) -> np.ndarray:
-    return np.array([float(np.mean(_outcomes(rl, cond, s, n) == 1)) for s in seeds])
+    """Per seed, the crash ratio over the first ``n`` training episodes."""
+    return np.array([share(_outcomes(rl, cond, s, n), "crashed") for s in seeds])
 
 
 def _iqm(x: np.ndarray) -> Any:
@@ -551,51 +471,6 @@ def _iqm(x: np.ndarray) -> Any:
 
 def _common(prof: Ch04Profile, conds: Any) -> int:
     return min(prof.episodes_of(c) for c in conds)
-
-
-def claim_fig4_5(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.fig4.5"]
-    conds = [c for c in ("srl_fusion", "srl_camera", "srl_lidar") if c in prof.conditions]
-    seeds = prof.seeds
-    ok, why = learned(rl, rnd, "srl_fusion", seeds)
-    missing = [c for c in ("srl_camera", "srl_lidar") if c not in conds]
-    n = _common(prof, conds)
-    best = max(float(np.mean([np.mean(_outcomes(rl, c, s, n)[-LAST:] == 0) for s in seeds])) for c in conds)
-    thr = THRESHOLD_SHARE * best
-    crash = {c: crash_ratios(rl, c, seeds, n) for c in conds}
-    speed = {c: np.array([episodes_to(_outcomes(rl, c, s, n), thr) for s in seeds], float) for c in conds}
-    checks = {}
-    for c in conds[1:]:
-        checks[f"crash ratio: fusion {_iqm(crash['srl_fusion']).point:.3f} < {c} {_iqm(crash[c]).point:.3f}"] = \
-            _iqm(crash["srl_fusion"]).point < _iqm(crash[c]).point
-        checks[f"episodes to {thr:.2f} success: fusion {_iqm(speed['srl_fusion']).point:.0f} < {c} "
-               f"{_iqm(speed[c]).point:.0f}"] = _iqm(speed["srl_fusion"]).point < _iqm(speed[c]).point
-    ours = {"window_episodes": n, "threshold": round(thr, 3),
-            "crash_ratio IQM [95% CI]": {c: str(_iqm(crash[c])) for c in conds},
-            "episodes_to_threshold IQM [95% CI]": {c: str(_iqm(speed[c])) for c in conds},
-            "per seed": {c: {"crash": crash[c].round(3).tolist(), "episodes": speed[c].tolist()} for c in conds}}
-    return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions={why: ok}, untested=missing)
-
-
-def claim_fig4_6(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.fig4.6"]
-    seeds = prof.seeds
-    ok, why = learned(rl, rnd, "srl_fusion", seeds)
-    if "srl_original" not in prof.conditions:
-        return rule.judge("not run", {}, evidence, prof.name, seeds, preconditions={why: ok},
-                          untested=["the original priors (srl_original) did not run at this profile"])
-    n = _common(prof, ("srl_fusion", "srl_original"))
-    crash = {c: crash_ratios(rl, c, seeds, n) for c in ("srl_fusion", "srl_original")}
-    spread = {c: float(np.mean(np.std([windowed(_outcomes(rl, c, s, n), 1) for s in seeds], axis=0)))
-              for c in crash}
-    checks = {f"crash ratio IQM: new {_iqm(crash['srl_fusion']).point:.3f} < original "
-              f"{_iqm(crash['srl_original']).point:.3f}": _iqm(crash["srl_fusion"]).point < _iqm(crash["srl_original"]).point,
-              f"across-seed std of the windowed crash ratio: new {spread['srl_fusion']:.3f} < original "
-              f"{spread['srl_original']:.3f}": spread["srl_fusion"] < spread["srl_original"]}
-    ours = {"window_episodes": n, "crash_ratio IQM [95% CI]": {c: str(_iqm(v)) for c, v in crash.items()},
-            "windowed crash-ratio std across seeds": {c: round(v, 4) for c, v in spread.items()},
-            "per seed crash ratio": {c: v.round(3).tolist() for c, v in crash.items()}}
-    return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions={why: ok})
 
 
 def _dims(prof: Ch04Profile) -> dict[int, str]:
@@ -610,228 +485,12 @@ def dim_seeds(prof: Ch04Profile) -> tuple[int, ...]:
     return min((prof.seeds_of(c) for c in _dims(prof).values()), key=len)
 
 
-def claim_fig4_7(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.fig4.7"]
-    dims = _dims(prof)
-    seeds = dim_seeds(prof)
-    inter = {d: c for d, c in dims.items() if 3 < d < 100}
-    n = _common(prof, dims.values())
-    crash = {d: crash_ratios(rl, c, seeds, n) for d, c in dims.items()}
-    fin = {d: float(np.mean([np.mean(_outcomes(rl, c, s, n)[-LAST:] == 0) for s in seeds])) for d, c in dims.items()}
-    best = min(inter, key=lambda d: _iqm(crash[d]).point)
-    ok, why = learned(rl, rnd, inter[best], seeds)
-    thr = THRESHOLD_SHARE * max(fin.values())
-    speed = {d: np.array([episodes_to(_outcomes(rl, c, s, n), thr) for s in seeds], float) for d, c in dims.items()}
-    checks, untested = {}, []
-    for d in (2, 3):
-        if d in dims:
-            checks[f"n={d} crash {_iqm(crash[d]).point:.3f} > best intermediate n={best} "
-                   f"{_iqm(crash[best]).point:.3f}"] = _iqm(crash[d]).point > _iqm(crash[best]).point
-        else:
-            untested.append(f"n={d} not run")
-    if 100 in dims:
-        slower = _iqm(speed[100]).point > _iqm(speed[best]).point or _iqm(crash[100]).point > _iqm(crash[best]).point
-        checks[f"n=100 slower than n={best}: episodes {_iqm(speed[100]).point:.0f} vs {_iqm(speed[best]).point:.0f}, "
-               f"crash {_iqm(crash[100]).point:.3f} vs {_iqm(crash[best]).point:.3f}"] = bool(slower)
-    else:
-        untested.append("n=100 not run")
-    ours = {"window_episodes": n, "best_intermediate": best,
-            "crash_ratio IQM [95% CI]": {str(d): str(_iqm(v)) for d, v in crash.items()},
-            "episodes_to_threshold IQM": {str(d): float(_iqm(v).point) for d, v in speed.items()},
-            "final_success": {str(d): round(v, 3) for d, v in fin.items()}}
-    return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions={why: ok}, untested=untested)
-
-
-def claim_fig4_8(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.fig4.8"]
-    seeds = prof.seeds
-    ok, why = learned(rl, rnd, "true_pose", seeds)
-    conds = [c for c in ("true_pose", "srl_fusion", "end_to_end") if c in prof.conditions]
-    fin = {c: final_success(rl, c, prof.seeds_of(c)) for c in conds}
-    thr = THRESHOLD_SHARE * float(np.mean(fin["true_pose"]))
-    speed = {c: np.array([episodes_to(_outcomes(rl, c, s), thr) for s in prof.seeds_of(c)], float) for c in conds}
-    checks = {}
-    others = [c for c in conds if c != "true_pose"]
-    checks[f"true pose first to {thr:.2f} success: {_iqm(speed['true_pose']).point:.0f} episodes vs " +
-           ", ".join(f"{c} {_iqm(speed[c]).point:.0f}" for c in others)] = \
-        all(_iqm(speed["true_pose"]).point < _iqm(speed[c]).point for c in others)
-    checks[f"SRL final success {np.mean(fin['srl_fusion']):.2f} >= true pose {np.mean(fin['true_pose']):.2f} - 0.1"] = \
-        bool(np.mean(fin["srl_fusion"]) >= np.mean(fin["true_pose"]) - 0.1)
-    negative, untested = {}, []
-    srl_ok, srl_why = learned(rl, rnd, "srl_fusion", seeds)
-    if "end_to_end" in conds:
-        negative[f"end-to-end final success {np.mean(fin['end_to_end']):.2f} < half of SRL's "
-                 f"{np.mean(fin['srl_fusion']):.2f}"] = bool(np.mean(fin["end_to_end"]) < 0.5 * np.mean(fin["srl_fusion"]))
-    else:
-        untested.append("end_to_end not run")
-    ours = {"threshold": round(thr, 3), "final_success per seed": {c: v.round(3).tolist() for c, v in fin.items()},
-            "episodes_to_threshold per seed": {c: v.tolist() for c, v in speed.items()},
-            "episodes": {c: prof.episodes_of(c) for c in conds},
-            "end_to_end seeds": list(prof.seeds_of("end_to_end"))}
-    return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions={why: ok}, negative=negative,
-                      controls={srl_why: srl_ok}, untested=untested)
-
-
-COLLAPSE = 1e-8
-
-
-def _varies(rep: Any, cond: str, seeds: Any) -> tuple[bool, str]:
-    v = [rep.metrics(UnitKey(cond, s))["total_variance"] for s in seeds]
-    return min(v) > COLLAPSE, f"{cond}: held-out states vary (smallest total variance {min(v):.3g} > {COLLAPSE:g})"
-
-
-def claim_table4_1(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.table4.1"]
-    counts = {m: int(np.median([rep.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"] for s in prof.seeds]))
-              for m in ANALYSIS_MAPS}
-    pre = {why: ok for ok, why in (_varies(rep, condition("pca", m), prof.seeds) for m in ANALYSIS_MAPS)}
-    others = [counts[m] for m in ANALYSIS_MAPS if m != "ch4_env3"]
-    checks = {f"Env-3's {counts['ch4_env3']} > median of the others {np.median(others):g}":
-              counts["ch4_env3"] > np.median(others),
-              f"the others {others} within ±1 of each other": max(others) - min(others) <= 2}
-    ours = {"components (median over seeds)": {m.replace("ch4_env", "Env-"): c for m, c in counts.items()},
-            "per seed": {m: [rep.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"] for s in prof.seeds]
-                         for m in ANALYSIS_MAPS}}
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
-
-
 def table_4_2(rep: Any, seed: int) -> dict[str, dict[str, float]]:
     """PC × property correlations of the Env-1 State-Net of ``seed`` (PC1..PC4 rows)."""
     corr = rep.metrics(UnitKey(condition("pca", "ch4_env1"), seed))["correlations"]
     props = ("x", "y", "orientation", "distance")
     n = len(corr[props[0]])
     return {f"PC{i + 1}": {p: round(float(corr[p][i]), 2) for p in props} for i in range(n)}
-
-
-def pattern_holds(table: dict[str, dict[str, float]]) -> bool:
-    """Table 4.2's pattern on |corr|: x and distance peak on different PCs, and the distance PC also follows y or
-    the orientation (|corr| >= 0.5)."""
-    pcs = list(table)
-    best_x = max(pcs, key=lambda p: abs(table[p]["x"]))
-    best_d = max(pcs, key=lambda p: abs(table[p]["distance"]))
-    return best_x != best_d and max(abs(table[best_d]["y"]), abs(table[best_d]["orientation"])) >= 0.5
-
-
-def claim_table4_2(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.table4.2"]
-    ok, why = _varies(rep, condition("pca", "ch4_env1"), prof.seeds)
-    tables = {s: table_4_2(rep, s) for s in prof.seeds}
-    held = [pattern_holds(t) for t in tables.values()]
-    checks = {f"pattern holds on {sum(held)} of {len(held)} seeds (majority)": sum(held) > len(held) / 2}
-    if 0 < sum(held) <= len(held) / 2:          # some seeds but not most: partial
-        checks["pattern holds on some seed"] = True
-    ours = {"seed tables": {str(s): t for s, t in tables.items()}, "pattern per seed": held}
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions={why: ok})
-
-
-def claim_fig4_9(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.fig4.9"]
-    pre = dict((why, ok) for ok, why in (_varies(rep, condition("pca", "ch4_env1"), prof.seeds),
-                                         _varies(rep, condition("orientation", "ch4_env1"), prof.seeds)))
-    m = lambda c, k: float(np.mean(rep.per_seed(c, k)))  # noqa: E731
-    dist_d, dist_o = m(condition("pca", "ch4_env1"), "knn_distance"), m(condition("pca", "ch4_env1"), "knn_orientation")
-    ori_o = m(condition("orientation", "ch4_env1"), "knn_orientation")
-    checks = {f"reward 4.6: distance KNN error {dist_d:.3f} < orientation's {dist_o:.3f}": dist_d < dist_o,
-              f"orientation KNN error under 4.7 {ori_o:.3f} < under 4.6 {dist_o:.3f}": ori_o < dist_o}
-    ours = {"knn (k=20, standardised) under reward 4.6": {"distance": round(dist_d, 4), "orientation": round(dist_o, 4)},
-            "knn under reward 4.7": {"distance": round(m(condition("orientation", "ch4_env1"), "knn_distance"), 4),
-                                     "orientation": round(ori_o, 4)}}
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre)
-
-
-def claim_fig4_10(rep: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.fig4.10"]
-    ok, why = _varies(rep, condition("two_targets", "ch4_env1"), prof.seeds)
-    acc = rep.per_seed(condition("two_targets", "ch4_env1"), "target_accuracy")
-    checks = {f"held-out target accuracy >= 0.9 on every seed: {acc}": all(a is not None and a >= 0.9 for a in acc)}
-    return rule.judge({"target_accuracy per seed": acc}, checks, evidence, prof.name, prof.seeds,
-                      preconditions={why: ok})
-
-
-def claim_transfer(rl: Any, rnd: Any, prof: Ch04Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["4.transfer"]
-    seed = prof.seeds_of("transfer_env4")[0]
-    if "transfer_env4" not in prof.conditions:
-        return rule.judge("not run", {}, evidence, prof.name, [], preconditions={"transfer_env4 ran": False})
-    m = rl.metrics(UnitKey("transfer_env4", seed))
-    flat, twin = m["transfer_2d"], m["transfer_pybullet"]
-    n = prof.twin_runs
-    need = int(np.ceil(0.7 * n))
-    pre = {f"2-D world, lights on: {flat['lights_on']['reached']} of {n} reach (>= {need})":
-           flat["lights_on"]["reached"] >= need}
-    on, off = twin["lights_on"], twin["lights_off_on"]
-    safe = n - off["crashed_in_dark"]
-    checks = {f"twin, lights on: {on['reached']} of {n} reach (>= {need})": on["reached"] >= need,
-              f"twin, lights off then on: {safe} of {n} do not crash in the dark (>= {int(np.ceil(0.8 * n))})":
-                  safe >= int(np.ceil(0.8 * n)),
-              f"twin, lights off then on: {off['reached']} of {n} reach (>= {need})": off["reached"] >= need}
-    ours = {"2-D world": flat, "pybullet twin": twin, "seed": seed,
-            "training final success": m["final_success_ratio"],
-            "Env-4 incentives (Eq. 4.6)": reward_incentives(prof, "ch4_env4")}
-    return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre)
-
-
-def setup_checks(rl: Any, prof: Ch04Profile) -> dict[str, bool]:
-    """The 4.setup row: losses on a hand-computed batch, pair rules, rewards, sensors, weights, ε, update episodes."""
-    from priorlib.envs.task import ACTION_SETS, NavConfig
-    from priorlib.rewards.navigation import RewardInputs, make_reward
-    from priorlib.srl import losses as L
-
-    s = th.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0]])
-    s2 = th.tensor([[0.0, 1.0], [1.0, 2.0], [0.0, 2.0]])
-    rng = np.random.default_rng(0)
-    similar = th.as_tensor(L.threshold_pairs(np.array([0.0, 0.01, 1.0]), 50, rng, 0.05, similar=True))
-    differ = th.as_tensor(L.threshold_pairs(np.array([0.0, 0.1, 1.0]), 50, rng, 0.5, similar=False))
-    caus = {(0, 2): np.exp(-4), (2, 0): np.exp(-4), (1, 2): np.exp(-5), (2, 1): np.exp(-5)}
-    v = rng.normal(0, 0.1, 300)
-    p_sim, p_dif = L.threshold_pairs(v, 200, rng, 0.05), L.threshold_pairs(v, 200, rng, 0.05, similar=False)
-    cfg = NavConfig.from_kwargs(**task_kwargs(prof))
-    f = np.array([False])
-    inp = RewardInputs(d=np.array([2.0]), d_prev=np.array([2.1]), heading=np.array([0.5]),
-                       min_range=np.array([np.inf]), reached=f, crashed=f, timeout=f)
-    r46 = make_reward(REWARD_DISTANCE).shaping(inp)[0]
-    r47 = make_reward(REWARD_ORIENTATION).shaping(inp)[0]
-    dqn = dqn_config(prof, CONDITION_SPECS["srl_fusion"])
-    updates = [[u["episode"] for u in rl.metrics(UnitKey("srl_fusion", sd))["srl_updates"] if not u.get("skipped")]
-               for sd in prof.seeds]
-    return {
-        "temporal coherence (4.1) = 5/3": bool(np.isclose(float(L.temporal_coherence(s, s2)), 5 / 3)),
-        "reward proportionality (4.2) on the Δr-similar pair = 1": bool(np.isclose(float(L.proportionality(s, s2, similar)), 1.0)),
-        "causality (4.3) over r-different pairs = mean of e^-4 / e^-5": bool(np.isclose(
-            float(L.causality(s, differ)), np.mean([caus[tuple(p)] for p in differ.tolist()]))),
-        "reward repeatability (4.4) = e^-1": bool(np.isclose(float(L.repeatability(s, s2, similar)), np.exp(-1))),
-        "pairs obey |Δr| < 0.05 / |r| > 0.05": bool((np.abs(v[p_sim[:, 0]] - v[p_sim[:, 1]]) < 0.05).all()
-                                                    and (np.abs(v[p_dif[:, 0]] - v[p_dif[:, 1]]) > 0.05).all()),
-        "reward pairs need no equal action (3 different actions still pair)": len(similar) > 0,
-        "reward 4.6 = 1 − e^(0.18 d)": bool(np.isclose(r46, 1 - np.exp(0.18 * 2.0))),
-        "reward 4.7 = 1 − e^(0.5 θ)": bool(np.isclose(r47, 1 - np.exp(0.5 * 0.5))),
-        "camera FOV 60°, LiDAR 360°, TurtleBot3 Waffle Pi": cfg.camera_fov_deg == 60 and cfg.lidar_fov_deg == 360
-        and cfg.robot == "turtlebot3_waffle_pi",
-        "3 actions: forward, turn left, turn right": ACTION_SETS[cfg.actions].tolist() == [[1, 0], [0, 1], [0, -1]],
-        "weights 3, 15, 15, 15 and L2 3 (x 1e-3)": NEW_PRIORS == {"temporal": 3.0, "proportionality": 15.0,
-                                                             "causality": 15.0, "repeatability": 15.0} and L2 == 3e-3,
-        "ε constant (0.1 from the first step to the last)": dqn.extra.get("exploration_initial_eps") ==
-        dqn.exploration_final_eps == 0.1,
-        f"State-Net retrained at episodes {list(prof.srl_update_episodes)} on every seed": all(
-            u == list(prof.srl_update_episodes) for u in updates),
-    }
-
-
-def claim_setup(rl: Any, prof: Ch04Profile) -> Any:
-    checks = setup_checks(rl, prof)
-    return CLAIM_RULES["4.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch04.py (setup_checks)",
-                                        prof.name, prof.seeds)
-
-
-def evaluate_claims(store: Any, prof: Ch04Profile, rl: Any, rnd: Any, rep: Any, evidence: dict[str, str]) -> list:
-    """The chapter's ten claims, into ``claims.json``."""
-    claims = [claim_setup(rl, prof), claim_fig4_5(rl, rnd, prof, evidence["fig4.5"]),
-              claim_fig4_6(rl, rnd, prof, evidence["fig4.6"]), claim_fig4_7(rl, rnd, prof, evidence["fig4.7"]),
-              claim_fig4_8(rl, rnd, prof, evidence["fig4.8"]), claim_table4_1(rep, prof, evidence["table4.1"]),
-              claim_table4_2(rep, prof, evidence["table4.2"]), claim_fig4_9(rep, prof, evidence["fig4.9"]),
-              claim_fig4_10(rep, prof, evidence["fig4.10"]), claim_transfer(rl, rnd, prof, evidence["fig4.11"])]
-    store.write_claims(claims)
-    return claims
 
 
 FIGURE_NAMES = {"fig4.5": "fig4.5_sensor_modalities.png", "fig4.6": "fig4.6_new_vs_original_priors.png",
@@ -844,6 +503,11 @@ FIGURE_SOURCES = {"fig4.5": ("rl",), "fig4.6": ("rl",), "fig4.7": ("rl",), "fig4
 
 # ---- tables for the notebook ----------------------------------------------------------------------------
 THESIS_TABLE_4_1 = {"ch4_env1": 4, "ch4_env2": 4, "ch4_env3": 5, "ch4_env4": 4, "ch4_env5": 4}
+#: Table 4.2 of the thesis (l. 6124-6129): Pearson correlation of PC1-4 with the true properties in Env-1.
+THESIS_TABLE_4_2 = {"PC1": {"x": 0.86, "y": 0.24, "orientation": 0.18, "distance": -0.14},
+                    "PC2": {"x": -0.28, "y": 0.68, "orientation": 0.7, "distance": 0.8},
+                    "PC3": {"x": -0.32, "y": -0.17, "orientation": -0.37, "distance": 0.22},
+                    "PC4": {"x": -0.1, "y": 0.19, "orientation": -0.09, "distance": 0.13}}
 
 
 def training_text(rl: Any, rnd: Any, prof: Ch04Profile) -> str:
@@ -878,7 +542,7 @@ def table_4_1_text(rep: Any, prof: Ch04Profile) -> str:
 def table_4_2_text(rep: Any, prof: Ch04Profile) -> str:
     """Table 4.2 beside ours (seed 0): Pearson correlation of PC1-4 with x, y, orientation, distance."""
     from priorlib.report.text import text_table
-    thesis = CLAIM_RULES["4.table4.2"].thesis
+    thesis = THESIS_TABLE_4_2
     ours = table_4_2(rep, prof.seeds[0])
     props = ("x", "y", "orientation", "distance")
     rows = [(pc, *(f"{thesis[pc][p]:+.2f} / {ours[pc][p]:+.2f}" if pc in ours else f"{thesis[pc][p]:+.2f} / -"

@@ -19,22 +19,23 @@ LABELS = {"srl_fusion": "SRL+DQN, camera + LiDAR", "srl_camera": "SRL+DQN, camer
           "true_pose": "DQN on the true pose", "end_to_end": "end-to-end DQN (raw camera + LiDAR)"}
 
 
-def _curves(rl: Any, cond: str, prof: Any, code: int | None, n: int | None = None) -> np.ndarray:
-    """Per seed, the 50-episode windowed outcome ratio (``code``) or return (None), first ``n`` episodes."""
+def _curves(rl: Any, cond: str, prof: Any, outcome: str | None, n: int | None = None) -> np.ndarray:
+    """Per seed, the 50-episode windowed share of ``outcome`` (a name: "reached", "crashed") or the return (None),
+    first ``n`` episodes."""
     out = []
     for s in prof.seeds_of(cond):
         key = UnitKey(cond, s)
-        if code is None:
+        if outcome is None:
             out.append(smooth(rl.curve(key, "episode_return")[:n], ch04.WINDOW))
         else:
-            out.append(ch04.windowed(rl.curve(key, "episode_outcome")[:n], code))
+            out.append(ch04.windowed(rl.curve(key, "episode_outcome")[:n], outcome))
     m = min(len(c) for c in out)
     return np.array([c[:m] for c in out])
 
 
-def _band(ax: Any, rl: Any, cond: str, prof: Any, code: int | None, colour: str, n: int | None = None,
+def _band(ax: Any, rl: Any, cond: str, prof: Any, outcome: str | None, colour: str, n: int | None = None,
           label: str | None = None) -> None:
-    arr = _curves(rl, cond, prof, code, n)
+    arr = _curves(rl, cond, prof, outcome, n)
     x = np.arange(1, arr.shape[1] + 1)
     if len(arr) > 1:
         plot_band(ax, x, arr, f"{label or LABELS.get(cond, cond)} ({len(arr)} seeds)", colour)
@@ -49,11 +50,11 @@ def _updates(ax: Any, prof: Any) -> None:
 
 def _two_panels(path: Path, rl: Any, prof: Any, conds: list[str], number: str, panels: tuple, n: int | None,
                 colours: dict[str, str]) -> plt.Figure:
-    """Fig. ``number``'s two panels, each a windowed outcome ratio (a code) or the return (None) per condition."""
+    """Fig. ``number``'s two panels, each a windowed outcome share (a name) or the return (None) per condition."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
-    for ax, (code, ylab, title) in zip(axes, panels):
+    for ax, (outcome, ylab, title) in zip(axes, panels):
         for c in conds:
-            _band(ax, rl, c, prof, code, colours[c], n)
+            _band(ax, rl, c, prof, outcome, colours[c], n)
         _updates(ax, prof)
         ax.set_xlabel("training episode")
         ax.set_ylabel(ylab)
@@ -72,7 +73,7 @@ def fig4_5(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 4.5: crash ratio (a) and return (b) during training for both sensors, camera only, LiDAR only."""
     use_house_style()
     conds = [c for c in ("srl_fusion", "srl_camera", "srl_lidar") if c in prof.conditions]
-    return _two_panels(path, rl, prof, conds, "4.5", ((1, "crash ratio (50-episode window)", "(a) crash ratio"),
+    return _two_panels(path, rl, prof, conds, "4.5", (("crashed", "crash ratio (50-episode window)", "(a) crash ratio"),
                                                       RETURN_PANEL), ch04._common(prof, conds),
                        {c: PALETTE[k] for k, c in enumerate(conds)})
 
@@ -85,8 +86,8 @@ def fig4_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
     labels = {"srl_fusion": "new reward-shaped priors (Eqs 4.1–4.5)", "srl_original": "original priors [63]"}
     for k, c in enumerate(conds):
-        _band(axes[0], rl, c, prof, 1, PALETTE[k], n, labels[c])
-        for j, curve in enumerate(_curves(rl, c, prof, 1, n)):
+        _band(axes[0], rl, c, prof, "crashed", PALETTE[k], n, labels[c])
+        for j, curve in enumerate(_curves(rl, c, prof, "crashed", n)):
             axes[1].plot(np.arange(1, len(curve) + 1), curve, color=PALETTE[k], lw=0.9, alpha=0.8,
                          label=f"{labels[c]}, one line per seed" if j == 0 else None)
     for ax, t in ((axes[0], f"mean, band {band_label(len(prof.seeds))}"), (axes[1], "each seed (the spread is Fig. 4.6's variance)")):
@@ -134,7 +135,7 @@ def fig4_8(path: Path, rl: Any, prof: Any) -> plt.Figure:
     use_house_style()
     conds = [c for c in ("true_pose", "srl_fusion", "end_to_end") if c in prof.conditions]
     colours = {"true_pose": PALETTE[0], "srl_fusion": PALETTE[1], "end_to_end": PALETTE[2]}
-    return _two_panels(path, rl, prof, conds, "4.8", ((0, "success ratio (50-episode window)", "(a) success ratio"),
+    return _two_panels(path, rl, prof, conds, "4.8", (("reached", "success ratio (50-episode window)", "(a) success ratio"),
                                                       RETURN_PANEL), None, colours)
 
 

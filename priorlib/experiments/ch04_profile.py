@@ -104,6 +104,57 @@ PROFILES = {
 }
 
 
+#: The thesis's budgets the deviations are measured against: 1200 training episodes (Fig. 4.8), one robot and one
+#: gradient step per env step (l. 5796-5798: "we normally train the Q-net at each training step"), ten runs with
+#: the lights on and ten off then on (Fig. 4.11, l. 6228).
+THESIS_EPISODES, THESIS_TWIN_RUNS = 1200, 10
+
+#: Departures from the thesis that every profile makes (the profile's own budget cuts: :func:`deviations`).
+DEVIATIONS = (
+    "the robot drives in this project's 2-D world (a ray-cast 32 × 24 camera, a 40-beam LiDAR, 10 Hz control), not "
+    "ROS/Gazebo, in rooms reconstructed from the thesis's pictures: absolute crash ratios and episode counts differ",
+    "the \"real robot\" of Fig. 4.11 is the pybullet twin of Env-4 (its own physics with wheel slip, its own camera), "
+    "not the lab's TurtleBot3; lights off is 5 % light from 2 s to 6 s into the episode",
+)
+
+
+def deviations(prof: Ch04Profile) -> tuple[str, ...]:
+    """Every departure of ``prof`` from the thesis: :data:`DEVIATIONS` and the budgets the profile cuts. The one
+    declaration the module docstring, the notebook's settings text and the 4.setup row render."""
+    out = list(DEVIATIONS)
+    out.append(f"Tables 4.1 / 4.2 and Figs 4.9 / 4.10 analyse State-Nets trained on random-exploration data "
+               f"({prof.analysis_steps} transitions from random starts, {prof.analysis_epochs} epoch(s)), not on the "
+               "agent's own experience")
+    if prof.n_envs != 1 or prof.replay_ratio != 1:
+        out.append(f"{prof.n_envs} robots stepped together with {prof.replay_ratio:g} gradient steps per env step "
+                   f"(the thesis: one robot, one step per env step), so every run gets {prof.replay_ratio:g} of the "
+                   "thesis's updates per episode")
+    if prof.episodes != THESIS_EPISODES:
+        out.append(f"{prof.episodes} training episodes per run (the thesis: {THESIS_EPISODES})")
+    short = [c for c in prof.conditions if prof.episodes_of(c) < prof.episodes]
+    if short:
+        out.append(f"{', '.join(short)} train {prof.short_episodes} episodes, not {prof.episodes}")
+    for n, name in ((1, "one seed"), (2, "two seeds")):
+        few = [c for c in prof.conditions if len(prof.seeds_of(c)) == n < len(prof.seeds)]
+        if few:
+            out.append(f"{', '.join(few)} on {name} (the others on {len(prof.seeds)})")
+    dims = sorted({10} | {int(c.removeprefix("srl_dim")) for c in prof.conditions if c.startswith("srl_dim")})
+    every = sorted({10} | {int(c.removeprefix("srl_dim")) for c in CONDITIONS if c.startswith("srl_dim")})
+    if dims != every:
+        out.append(f"state sizes {dims} of the sweep {every}")
+    missing = [c for c in CONDITIONS if c not in prof.conditions and not c.startswith("srl_dim")]
+    if missing:
+        out.append(f"not run: {', '.join(missing)}")
+    if prof.twin_runs != THESIS_TWIN_RUNS:
+        out.append(f"{prof.twin_runs} twin run(s) per light mode (the thesis: {THESIS_TWIN_RUNS})")
+    return tuple(out)
+
+
+def deviations_text(prof: Ch04Profile) -> str:
+    """:func:`deviations` as a bulleted list, for the notebook."""
+    return "\n".join(f"* {d}" for d in deviations(prof))
+
+
 def make_profile(profile: str, seeds: list[int] | None = None, episodes: int | None = None) -> Ch04Profile:
     """The named profile with the notebook's overrides (None keeps the profile's value)."""
     return override(select_profile(PROFILES, profile), seeds=seeds_override(seeds), episodes=episodes)
