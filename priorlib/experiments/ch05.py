@@ -18,13 +18,15 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   ‖a_t1 − a_t2‖ < 0.05 (every pair of a batch compared), causality also |r_t1 − r_t2| > 0.5;
 * [12]: chapter 4's reward-shaped priors (3, 15, 15, 15; |Δr| similarity 0.05, reward difference 0.5) on Eq. 5.6's
   rewards, L2 3e-3 (ω5 = 3);
-* [83]: not run — the thesis names it without its priors (the sentence describing it is cut in our text) and no
-  faithful version can be written from the chapter; its Table 5.1 row is printed from the thesis only;
 * the auto-encoder: latent 20, 200 epochs, a decoder per modality;
 * every method: the State-Net of Fig. 5.2 (chapter 4's: a CNN for the camera, a 1-D convolution for the LiDAR, a
   mixing layer) with state dimension 5 (the AE 20), Adam 5e-4, batch 256, 20 epochs, L2 1e-3 (ω5 = 1);
 * Table 5.1's metrics on the held-out states against the true (x, y) in metres: mean GTC, KNN-MSE with k = 20
   (m²), LRE (held-out linear-regression MSE, m²; the thesis does not define it); (x, y, θ) GTC beside them.
+
+The chapter's departures from the thesis ([83] not run, our simulator and twin, and each profile's budgets) are data,
+stated once: :func:`priorlib.experiments.ch05_profile.deviations`. The claim rules live in
+:mod:`priorlib.experiments.ch05_claims`.
 """
 
 from __future__ import annotations
@@ -35,9 +37,10 @@ from typing import Any
 import numpy as np
 import torch as th
 
+from priorlib.agents.outcomes import final_share, share
 from priorlib.experiments.ch05_profile import (METHODS, PROFILES, RL_AGENTS, RL_MAPS, SEQUENCE_MAPS,  # noqa: F401
-                                               Ch05Profile, make_profile)
-from priorlib.report.claims import ClaimRule
+                                               Ch05Profile, deviations, deviations_text, make_profile,
+                                               sequence_maps)
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
@@ -370,10 +373,10 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     test = greedy_on_pairs(model, test_env, pairs)
     test_env.close()
     outcomes = arr["outcomes"]
-    last = outcomes[-max(1, len(outcomes) // 5):]
     metrics = {"agent": spec.agent, "map": spec.map, "seed": spec.seed, "env_steps": int(model.num_timesteps),
-               "episodes": int(len(outcomes)), "success_ratio": float(np.mean(outcomes == 0)),
-               "final_success_ratio": float(np.mean(last == 0)), "crash_ratio": float(np.mean(outcomes == 1)),
+               "episodes": int(len(outcomes)), "success_ratio": share(outcomes, "reached"),
+               "final_success_ratio": final_share(outcomes, "reached", max(1, len(outcomes) // 5)),
+               "crash_ratio": share(outcomes, "crashed"),
                "test_success": test["success"], "test_crashed": test["crashed_ratio"],
                "test_timeout": test["timeout_ratio"]}
     curves = {"episode_outcome": outcomes, "episode_return": arr["returns"], "episode_length": arr["lengths"],
@@ -401,12 +404,6 @@ def _rl_params(prof: Ch05Profile) -> dict[str, Any]:
             if prof.transfer else None}
 
 
-def sequence_maps(prof: Ch05Profile) -> list[str]:
-    """The maps where ours' policy follows Fig. 5.7's sequence: those of rl_maps (when ours is one of its agents) and
-    the profile's sequence_maps."""
-    return [m for m in SEQUENCES if (m in prof.rl_maps and "ours" in prof.rl_agents) or m in prof.sequence_maps]
-
-
 def seeds_on(prof: Ch05Profile, map_name: str) -> tuple[int, ...]:
     """The RL seeds an agent runs on ``map_name``: every RL seed on rl_maps, the first elsewhere (Fig. 5.7's
     ours-only maps, the transfer map)."""
@@ -416,6 +413,13 @@ def seeds_on(prof: Ch05Profile, map_name: str) -> tuple[int, ...]:
 def trained_maps(prof: Ch05Profile) -> list[str]:
     """The maps any agent trains on: rl_maps, then Fig. 5.7's other maps (ours alone)."""
     return list(prof.rl_maps) + [m for m in sequence_maps(prof) if m not in prof.rl_maps]
+
+
+def baseline_maps(prof: Ch05Profile) -> list[str]:
+    """The maps the random policy is tested on: every trained map, and the transfer map (its policy's "learned"
+    bar)."""
+    maps = trained_maps(prof)
+    return maps + [prof.transfer_map] if prof.transfer and prof.transfer_map not in maps else maps
 
 
 def agent_maps(prof: Ch05Profile) -> list[tuple[str, str]]:
@@ -468,81 +472,15 @@ def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]
 def run_random(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     rec = store.experiment("random_policy", {"task": TASK, "eval_pairs": prof.eval_pairs},
                            seeds=list(prof.rl_seeds))
-    maps = trained_maps(prof)
+    maps = baseline_maps(prof)
     store.run_units(rec, [RandomUnit(m, s, prof) for m in maps for s in seeds_on(prof, m)], random_run)
     rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in maps})
     return rec
 
 
-# ---- claims: rules written before the first default run ---------------------------------------------------
-COLLAPSE = 1e-8
-LEARN_MARGIN = 0.2      # an agent "learned" when its greedy test success beats the random policy's by this
-CLOSE_TO_POSE = 0.1     # "close to the true pose": final success within this of the true-pose agent's
-
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("5.setup", "setup", "camera 32x24x3, LiDAR 40 points / 360°; reward 5.6; priors 5.1–5.4 with weights 1, "
-              "1, 1, 2 and L2 1; state dimension 5; SRL 20 epochs on random trajectories (AE: 20-D, 200 epochs); RL "
-              "state [learned state, target (x, y), previous action]; actor / critic 3 × 512", "setup",
-              "every prior loss equals its hand-computed value; the weights, reward, sensors, state sizes, epochs and "
-              "RL state are the thesis's; the networks are 3 × 512 and the DDPG Table 8.1's in full (a smaller network or "
-              "other DDPG settings at default are stated deviations: partial)"),
-    ClaimRule("5.table5.1", "result", "Env-1: ours has the highest mean GTC and the lowest mean LRE, and the third "
-              "best KNN (Table 5.1)", {m: dict(zip(("GTC", "KNN", "LRE"), v)) for m, v in THESIS_TABLE_5_1.items()},
-              "on the held-out states against the true (x, y), mean over seeds: (a) ours' mean GTC above every "
-              "baseline run ([63] adapted, [12], AE); (b) ours' mean LRE below every baseline's; reproduced if both, "
-              "partial if one; the KNN order is reported, not judged; [83] not run",
-              precondition="every representation varies on the held-out data (a collapsed state scores nothing)"),
-    ClaimRule("5.fig5.6", "result", "success ratio over training in Env-1..3: ours above all baselines, close to (or "
-              "above) the true-pose agent (Fig. 5.6)", "ours above every baseline; about the true pose",
-              "per map run: ours' final training success ratio (last 20 % of its episodes, mean over seeds) >= every "
-              "learned-state baseline's ([63] adapted, [12], AE); reproduced if it holds on every map run, partial on "
-              "some (and when Env-2 / Env-3 were not run); 'close to the true pose' (within 0.1) is reported, not "
-              "judged",
-              precondition=f"on each map, at least one learned-state agent learned (greedy test success beats the "
-                           f"random policy's by {LEARN_MARGIN}): with none, there is no order to judge"),
-    ClaimRule("5.fig5.7", "result", "the trained agent reaches a labelled sequence of targets in Env-2 and Env-3 "
-              "without collisions (Fig. 5.7)", "every target of the sequence reached, no collision",
-              "ours' policy trained in each map follows that map's fixed sequence of targets from 5 seeded starts "
-              "(follow_targets: no reset of the robot between targets); reproduced if >= 4 of 5 reach the whole "
-              "sequence without a collision in both maps, partial if in one",
-              precondition="the map's ours agent learned (greedy test success beats random by 0.2)"),
-    ClaimRule("5.transfer", "result", "transfer to the 'real' robot works with lighting changes and a suddenly "
-              "appearing moving obstacle", "robust transfer (video only)",
-              "ours' Env-4 policy in the pybullet twin, 20 seeded episodes each: nominal, lights dimmed to 0.3 mid-"
-              "episode and back, and a box appearing across the path (obstacle_on_path_at); reproduced if the success "
-              "under each disturbance is >= 70 % of the nominal success, partial if under one (and at best partial "
-              "when the profile's policy trains in another map than Env-4)",
-              precondition="the nominal twin success is >= 0.5 (a policy that does not transfer has nothing to "
-                           "disturb)"),
-)}
-
-
-def _per_seed(rec: Any, method: str, key: str, seeds: Any) -> np.ndarray:
+def per_seed(rec: Any, method: str, key: str, seeds: Any) -> np.ndarray:
+    """``key`` of ``method``'s units over ``seeds``, as floats."""
     return np.array([rec.metrics(UnitKey(method, s))[key] for s in seeds], dtype=float)
-
-
-def claim_table5_1(rec: Any, prof: Ch05Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["5.table5.1"]
-    base = [m for m in prof.methods if m != "ours"]
-    mean = {m: {k: float(np.mean(_per_seed(rec, m, k, prof.seeds))) for k in TABLE_METRICS} for m in prof.methods}
-    pre = {}
-    for m in prof.methods:
-        v = _per_seed(rec, m, "total_variance", prof.seeds)
-        pre[f"{m}: held-out states vary (smallest total variance {v.min():.3g} > {COLLAPSE:g})"] = v.min() > COLLAPSE
-    checks = {}
-    if base:
-        best_gtc = max(base, key=lambda m: mean[m]["gtc_xy"])
-        best_lre = min(base, key=lambda m: mean[m]["lre_xy"])
-        checks[f"ours' GTC {mean['ours']['gtc_xy']:.3f} > best baseline's ({best_gtc}: "
-               f"{mean[best_gtc]['gtc_xy']:.3f})"] = mean["ours"]["gtc_xy"] > mean[best_gtc]["gtc_xy"]
-        checks[f"ours' LRE {mean['ours']['lre_xy']:.3f} m² < best baseline's ({best_lre}: "
-               f"{mean[best_lre]['lre_xy']:.3f} m²)"] = mean["ours"]["lre_xy"] < mean[best_lre]["lre_xy"]
-    knn_order = sorted(prof.methods, key=lambda m: mean[m]["knn_mse_xy"])
-    ours = {"mean over seeds": mean, "KNN order (best first)": knn_order,
-            "per seed": {m: {k: _per_seed(rec, m, k, prof.seeds).tolist() for k in TABLE_METRICS} for m in prof.methods}}
-    untested = ["[83]: its priors are not in the thesis"] + [f"{m}: not run at this profile"
-                                                            for m in METHODS if m not in prof.methods]
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, untested=untested)
 
 
 def table_5_1_text(rec: Any, prof: Ch05Profile) -> str:
@@ -554,7 +492,7 @@ def table_5_1_text(rec: Any, prof: Ch05Profile) -> str:
     for m in list(prof.methods) + ["priors83"]:
         thesis = THESIS_TABLE_5_1[m]
         if m in prof.methods:
-            ours = [str(aggregate(_per_seed(rec, m, k, prof.seeds), "mean")) for k in ("gtc_xy", "knn_mse_xy", "lre_xy")]
+            ours = [str(aggregate(per_seed(rec, m, k, prof.seeds), "mean")) for k in ("gtc_xy", "knn_mse_xy", "lre_xy")]
         else:
             ours = ["not run"] * 3
         rows.append((LABELS[m], f"{thesis[0]:.4f}", ours[0], f"{thesis[1]:.4f}", ours[1], f"{thesis[2]:.4f}", ours[2]))
@@ -562,142 +500,6 @@ def table_5_1_text(rec: Any, prof: Ch05Profile) -> str:
                        "LRE thesis", "LRE ours (m²) ↓"), rows) + \
         f"\nours: mean [95 % Student-t CI] over {len(prof.seeds)} seeds, held-out states vs the true (x, y); the " \
         "thesis's rooms and simulator differ, so compare orderings, not magnitudes"
-
-
-def learned_on(rl: Any, rnd: Any, agent: str, map_name: str, seeds: Any) -> tuple[bool, str]:
-    """Whether ``agent`` learned ``map_name``: its greedy test success (mean over seeds) beats the random policy's by
-    :data:`LEARN_MARGIN`."""
-    ours = float(np.mean([rl.metrics(UnitKey(condition(agent, map_name), s))["test_success"] for s in seeds]))
-    bar = float(np.mean([rnd.metrics(UnitKey(map_name, s))["test_success"] for s in seeds]))
-    return ours >= bar + LEARN_MARGIN, f"{agent} in {map_name}: test success {ours:.2f} vs random {bar:.2f} + {LEARN_MARGIN}"
-
-
-def claim_fig5_6(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["5.fig5.6"]
-    seeds = prof.rl_seeds
-    final = {a: {m: float(np.mean([rl.metrics(UnitKey(condition(a, m), s))["final_success_ratio"] for s in seeds]))
-                 for m in prof.rl_maps} for a in prof.rl_agents}
-    pre, checks = {}, {}
-    for m in prof.rl_maps:
-        ok = [learned_on(rl, rnd, a, m, seeds) for a in prof.rl_agents if a != "true_pose"]
-        pre[" or ".join(w for _, w in ok)] = any(o for o, _ in ok)
-        base = [a for a in prof.rl_agents if a not in ("ours", "true_pose")]
-        if base:                # one check per map, as the rule reads: ours at or above every baseline there
-            others = ", ".join(f"{a} {final[a][m]:.2f}" for a in base)
-            checks[f"{m}: ours {final['ours'][m]:.2f} >= every baseline ({others})"] = \
-                all(final["ours"][m] >= final[a][m] for a in base)
-    close = {m: abs(final["ours"][m] - final["true_pose"][m]) <= CLOSE_TO_POSE
-             for m in prof.rl_maps} if "true_pose" in prof.rl_agents else {}
-    ours = {"final success ratio (mean over seeds)": final, "within 0.1 of the true pose": close,
-            "greedy test success": {a: {m: float(np.mean([rl.metrics(UnitKey(condition(a, m), s))["test_success"]
-                                                          for s in seeds])) for m in prof.rl_maps}
-                                    for a in prof.rl_agents}}
-    untested = [f"{m}: not run at this profile" for m in RL_MAPS if m not in prof.rl_maps] + \
-        [f"{a}: not run at this profile" for a in RL_AGENTS if a not in prof.rl_agents] + \
-        ["[83]: its priors are not in the thesis"]
-    return rule.judge(ours, checks, evidence, prof.name, seeds, preconditions=pre, untested=untested)
-
-
-def claim_fig5_7(rl: Any, rnd: Any, prof: Ch05Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["5.fig5.7"]
-    seed = prof.rl_seeds[0]
-    maps = sequence_maps(prof)
-    pre, checks, ours = {}, {}, {}
-    need = int(np.ceil(0.8 * SEQUENCE_ATTEMPTS))
-    for m in maps:
-        ok, why = learned_on(rl, rnd, "ours", m, seeds_on(prof, m))
-        pre[why] = ok
-        seq = rl.metrics(UnitKey(condition("ours", m), seed))["sequence"]
-        whole = sum(seq["completed"])
-        checks[f"{m}: {whole} of {SEQUENCE_ATTEMPTS} attempts reach all {seq['targets']} targets (>= {need})"] = \
-            whole >= need
-        ours[m] = seq
-    if not maps:
-        pre["ours trained in Env-2 / Env-3 at this profile (its sequence maps)"] = False
-    untested = [f"{m}: not run at this profile" for m in SEQUENCES if m not in maps]
-    return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre, untested=untested)
-
-
-def claim_transfer(rl: Any, prof: Ch05Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["5.transfer"]
-    seed = prof.rl_seeds[0]
-    if not prof.transfer:
-        return rule.judge("not run", {}, evidence, prof.name, [], preconditions={"the transfer unit ran": False})
-    tr = rl.metrics(UnitKey(condition("ours", prof.transfer_map), seed))["transfer"]
-    share = {k: v["reached"] / v["runs"] for k, v in tr.items()}
-    nominal = share["pybullet/nominal"]
-    pre = {f"twin nominal success {nominal:.2f} >= 0.5": nominal >= 0.5}
-    checks = {f"twin, {mode}: success {share[f'pybullet/{mode}']:.2f} >= 0.7 × nominal ({0.7 * nominal:.2f})":
-              share[f"pybullet/{mode}"] >= 0.7 * nominal for mode in ("lights", "obstacle")}
-    untested = [] if prof.transfer_map == TRANSFER_MAP else \
-        [f"the thesis's Env-4 policy: this profile's is trained in {prof.transfer_map} and run in its twin"]
-    return rule.judge({"success share": share, "counts": tr, "seed": seed, "map": prof.transfer_map}, checks,
-                      evidence, prof.name, [seed], preconditions=pre, untested=untested)
-
-
-def setup_checks(prof: Ch05Profile) -> dict[str, bool]:
-    """The 5.setup row: Eqs 5.1–5.4 on a hand-computed batch, the weights, the RL state, the sensors, the networks."""
-    from priorlib.envs.task import NavConfig
-    from priorlib.rewards.navigation import RewardInputs, make_reward
-    from priorlib.srl import losses as L
-
-    s = th.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0]])
-    s2 = th.tensor([[0.0, 1.0], [1.0, 2.0], [0.0, 2.0]])
-    a = th.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 0.5]])
-    pairs = th.tensor([[0, 1], [1, 2]])
-    k = np.exp(-np.array([1.0, 1.25]))                     # β = 1
-    cfg = NavConfig.from_kwargs(**TASK)
-    f = np.array([False])
-    inp = RewardInputs(d=np.array([2.0]), d_prev=np.array([2.1]), heading=np.array([0.5]),
-                       min_range=np.array([np.inf]), reached=f, crashed=f, timeout=f)
-    ours = srl_config("ours", prof, 0)
-    ddpg = ddpg_config(prof)
-    full = ddpg_config(PROFILES["full"])
-    return {
-        "temporal coherence (5.1) = (1 + 4 e^-4) / 3 at α = 2": bool(np.isclose(
-            float(L.kernel_temporal_coherence(s, s2, a, 2.0)), (1 + 4 * np.exp(-4)) / 3)),
-        "proportionality (5.2) = (e^-1 + 4 e^-1.25) / 2 at β = 1": bool(np.isclose(
-            float(L.kernel_proportionality(s, s2, a, pairs, 1.0)), (k[0] + 4 * k[1]) / 2)),
-        "repeatability (5.3) = (e^-1 e^-1 + 4 e^-5 e^-1.25) / 2": bool(np.isclose(
-            float(L.kernel_repeatability(s, s2, a, pairs, 1.0)), (np.exp(-1) * k[0] + 4 * np.exp(-5) * k[1]) / 2)),
-        "causality (5.4) = (e^-1 e^-1 + e^-5 e^-1.25) / 2": bool(np.isclose(
-            float(L.kernel_causality(s, a, pairs, 1.0)), (np.exp(-1) * k[0] + np.exp(-5) * k[1]) / 2)),
-        "weights 1, 1, 1, 2 and L2 1 (x 1e-3)": ours.loss_weights == {"temporal": 1.0, "proportionality": 1.0,
-                                                                   "repeatability": 1.0, "causality": 2.0}
-        and ours.l2 == 1e-3,
-        "reward 5.6 = −ζ (d_t − d_t−1), ζ = 10": bool(np.isclose(make_reward(REWARD).shaping(inp)[0], 1.0)),
-        "camera 32 × 24 × 3, LiDAR 40 beams over 360°": (cfg.camera_width, cfg.camera_height, cfg.lidar_beams,
-                                                         cfg.lidar_fov_deg) == (32, 24, 40, 360.0),
-        "state dimension 5 (AE 20); SRL 20 epochs (AE 200) in full": ours.state_dim == 5 and (
-            PROFILES["full"].srl_epochs, PROFILES["full"].ae_dim, PROFILES["full"].ae_epochs) == (20, 20, 200),
-        "RL state = [learned state, target (x, y), previous action] (9-D)": STATE_DIM + 2 + 2 == 9
-        and EXTRAS == ("target", "prev_action"),
-        "actor / critic 3 × 512 in full, the action at the critic's second layer": full.net_arch == (512, 512, 512)
-        and full.critic_action_layer == ddpg.critic_action_layer == 1,
-    }
-
-
-def claim_setup(prof: Ch05Profile) -> Any:
-    checks = setup_checks(prof)
-    deviation = [] if tuple(prof.net_arch) == (512, 512, 512) else \
-        [f"actor / critic {'-'.join(map(str, prof.net_arch))} at this profile instead of 3 × 512"]
-    if (prof.srl_epochs, prof.ae_epochs) != (20, 200):
-        deviation.append(f"SRL {prof.srl_epochs} epochs, the AE {prof.ae_epochs}, instead of 20 and 200")
-    if prof.ddpg != "table8.1":
-        deviation.append("DDPG with the learning presets' settings (τ 0.005, batch 256, Gaussian noise, one learning "
-                         "rate, no critic L2) instead of Table 8.1's, which did not learn the task in 60k steps")
-    return CLAIM_RULES["5.setup"].judge({"checks": checks, "networks": list(prof.net_arch)}, checks,
-                                        "priorlib/experiments/ch05.py (setup_checks)", prof.name, prof.seeds,
-                                        untested=deviation)
-
-
-def evaluate_claims(store: Any, prof: Ch05Profile, table: Any, rl: Any, rnd: Any, evidence: dict[str, str]) -> list:
-    """The chapter's five claims, into ``claims.json``."""
-    claims = [claim_setup(prof), claim_table5_1(table, prof, evidence["table5.1"]),
-              claim_fig5_6(rl, rnd, prof, evidence["fig5.6"]), claim_fig5_7(rl, rnd, prof, evidence["fig5.7"]),
-              claim_transfer(rl, prof, evidence["transfer"])]
-    store.write_claims(claims)
-    return claims
 
 
 FIGURE_NAMES = {"fig5.5": "fig5.5_learned_states_pca.png", "fig5.6": "fig5.6_success_over_training.png",

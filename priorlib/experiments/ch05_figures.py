@@ -9,6 +9,7 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 
+from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch05
 from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
 from priorlib.report.store import UnitKey, condition
@@ -45,12 +46,11 @@ def fig5_5(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figu
 
 
 def success_on_grid(outcomes: np.ndarray, end_steps: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """The 50-episode windowed success ratio (``outcomes == 0``) at each env step of ``grid`` (NaN before the first
+    """The 50-episode windowed success ratio (outcome "reached") at each env step of ``grid`` (NaN before the first
     window is full)."""
-    ok = (np.asarray(outcomes) == 0).astype(float)
-    if len(ok) < WINDOW:
+    win = sliding_share(outcomes, "reached", WINDOW)                   # window ending at episode WINDOW-1+i
+    if len(win) == 0:
         return np.full(len(grid), np.nan)
-    win = np.convolve(ok, np.ones(WINDOW) / WINDOW, mode="valid")      # window ending at episode WINDOW-1+i
     at = np.asarray(end_steps)[WINDOW - 1:]
     out = np.interp(grid, at, win)
     out[grid < at[0]] = np.nan

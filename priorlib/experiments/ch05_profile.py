@@ -7,6 +7,7 @@ without loading torch, gymnasium or the simulators.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
 
@@ -112,7 +113,7 @@ PROFILES = {
     #   steps/s; at 256-256 and 60k: test 0.78 (seed 1: 0.66) at 165-200 steps/s: 128-128 learns as well, 1.45x faster;
     # * Fig. 5.7's maps: ours at 40k (256-256) did not learn Env-2 (test 0.04) and barely Env-3 (0.26): not run here
     #   (the sequence claim is inconclusive at default; full trains every agent there);
-    # * the transfer: ours at 40k did not learn Env-4 (6 x 5 m, tables and columns; test 0.06, twin nominal 1/20):
+    # * the transfer: ours at 40k did not learn Env-4 (6 × 5 m, tables and columns; test 0.06, twin nominal 1/20):
     #   default transfers ours' Env-1 policy (seed 0, the Fig. 5.6 unit) to the Env-1 twin, a stated deviation;
     # * the AE's 200 epochs cost ~340 s a unit; default trains it 100 (Table 5.1 and Fig. 5.6 alike).
     "default": Ch05Profile("default", seeds=(0, 1, 2), ae_epochs=100, rl_seeds=(0, 1), rl_steps=40_000,
@@ -128,3 +129,87 @@ PROFILES = {
 def make_profile(profile: str, seeds: list[int] | None = None) -> Ch05Profile:
     """The named profile with the notebook's overrides (None keeps the profile's value)."""
     return override(select_profile(PROFILES, profile), seeds=seeds_override(seeds))
+
+
+def sequence_maps(prof: Ch05Profile) -> list[str]:
+    """The maps where ours' policy follows Fig. 5.7's sequence: those of rl_maps (when ours is one of its agents) and
+    the profile's sequence_maps."""
+    return [m for m in SEQUENCE_MAPS if (m in prof.rl_maps and "ours" in prof.rl_agents) or m in prof.sequence_maps]
+
+
+# ---- the chapter's departures from the thesis, stated once ---------------------------------------------------
+class Deviation(NamedTuple):
+    """One departure from the thesis: what differs (and why), and the claim rows whose part it leaves untested
+    (none: stated only, the claims judge what ran)."""
+
+    text: str
+    claims: tuple[str, ...] = ()
+
+
+_ENV = {"ch4_env1": "Env-1", "ch4_env2": "Env-2", "ch4_env3": "Env-3", "ch4_env4": "Env-4"}
+#: Departures at every profile.
+DEVIATIONS = (
+    Deviation("[83]'s priors are not run: the thesis names the method without its priors (the sentence that "
+              "describes it is cut in our text) and no faithful version can be written from the chapter; its Table 5.1 "
+              "row is printed from the thesis only", ("5.table5.1", "5.fig5.6")),
+    Deviation("the robot lives in our 2-D world (32 × 24 camera, 40-beam LiDAR, 10 Hz) instead of ROS-Gazebo, in "
+              "reconstructed rooms, so absolute GTC / KNN / LRE values and success ratios differ from the thesis's: "
+              "the claims are orderings"),
+    Deviation("the 'real robot' of the transfer is the pybullet twin of the training room (its own physics and "
+              "renderer), not a TurtleBot3; the lights and the moving box are the twin's"),
+)
+
+
+def deviations(prof: Ch05Profile) -> tuple[Deviation, ...]:
+    """Every departure from the thesis at ``prof``: :data:`DEVIATIONS`, then the profile's own (budgets, maps, the
+    DDPG settings), each with the measurement that made it necessary where one did."""
+    out = list(DEVIATIONS)
+    if tuple(prof.net_arch) != (512, 512, 512):
+        out.append(Deviation(f"actor / critic {'-'.join(map(str, prof.net_arch))} at this profile instead of 3 × 512 "
+                             "(default: ours in Env-1 at 128-128 and 40k steps learned as well as at 256-256, 1.45x "
+                             "faster; full keeps 3 × 512)", ("5.setup",)))
+    if (prof.srl_epochs, prof.ae_epochs) != (20, 200):
+        out.append(Deviation(f"SRL {prof.srl_epochs} epochs, the AE {prof.ae_epochs}, instead of 20 and 200 (the AE's "
+                             "200 epochs cost ~340 s a unit)", ("5.setup",)))
+    if prof.ddpg != "table8.1":
+        out.append(Deviation("DDPG with the learning presets' settings (τ 0.005, batch 256, Gaussian noise σ 0.2, one "
+                             "learning rate 1e-3, no critic L2) instead of Table 8.1's, which did not learn the task in "
+                             "60k env steps even on the true pose (greedy test 0 of 50 pairs)", ("5.setup",)))
+    if (prof.n_envs, prof.replay_ratio) != (1, 1.0):
+        out.append(Deviation(f"{prof.n_envs} robots step together, {prof.replay_ratio:g} gradient steps per env step, "
+                             "instead of one robot and one gradient step per env step (Table 8.1), to fit the budget",
+                             ("5.setup",)))
+    out += [Deviation(f"{m}: not run at this profile (Table 5.1)", ("5.table5.1",))
+            for m in METHODS if m not in prof.methods]
+    missing = [m for m in RL_MAPS if m not in prof.rl_maps]
+    if missing:
+        out.append(Deviation(f"Fig. 5.6 in {', '.join(_ENV[m] for m in prof.rl_maps)} only: "
+                             f"{', '.join(_ENV[m] for m in missing)} not run at this profile", ("5.fig5.6",)))
+    out += [Deviation(f"{a}: not run at this profile (Fig. 5.6)", ("5.fig5.6",))
+            for a in RL_AGENTS if a not in prof.rl_agents]
+    seq = sequence_maps(prof)
+    if not seq:
+        out.append(Deviation("Fig. 5.7 is not run: no target-sequence map (Env-2, Env-3) is trained at this profile "
+                             "(default: ours at 40k steps did not learn Env-2, test 0.04, and barely Env-3, 0.26, so a "
+                             "sequence run would test nothing)", ("5.fig5.7",)))
+    elif len(seq) < len(SEQUENCE_MAPS):
+        out += [Deviation(f"Fig. 5.7 in {_ENV[m]}: not run at this profile", ("5.fig5.7",))
+                for m in SEQUENCE_MAPS if m not in seq]
+    if not prof.transfer:
+        out.append(Deviation("the transfer is not run at this profile", ("5.transfer",)))
+    elif prof.transfer_map != "ch4_env4":
+        out.append(Deviation(f"the transfer policy is ours' {_ENV[prof.transfer_map]} policy (first RL seed), run in "
+                             f"the {_ENV[prof.transfer_map]} twin, not the thesis's Env-4 policy (default: ours at 40k "
+                             "steps did not learn Env-4, 6 × 5 m with tables and columns: test 0.06, twin nominal 1 of "
+                             "20)", ("5.transfer",)))
+    return tuple(out)
+
+
+def deviations_for(prof: Ch05Profile, claim: str) -> list[str]:
+    """The departures at ``prof`` that leave part of ``claim`` untested."""
+    return [d.text for d in deviations(prof) if claim in d.claims]
+
+
+def deviations_text(prof: Ch05Profile) -> str:
+    """The departures at ``prof`` as a list, each with the claim rows it leaves partly untested."""
+    return "\n".join(f"* {d.text}" + (f" [{', '.join(d.claims)}]" if d.claims else "") for d in deviations(prof))

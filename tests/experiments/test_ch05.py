@@ -1,5 +1,5 @@
-"""Chapter 5 experiments (Table 5.1 part): profiles, the methods as the trainer runs them, the data set, the claim
-rule on hand-made records, and one smoke unit end to end."""
+"""Chapter 5 experiments: profiles, the methods as the trainer runs them, the data set, the RL units, the figures on
+hand-made records, and smoke units end to end (the claim rules: test_ch05_claims.py)."""
 
 from dataclasses import replace
 
@@ -76,21 +76,6 @@ def _record(tmp_path, values: dict[str, tuple[float, float, float]], variance: f
 
 
 PROF2 = replace(ch05.PROFILES["default"], seeds=(0, 1))
-
-
-def test_table_5_1_rule_on_hand_made_records(tmp_path):
-    best = {"ours": (0.8, 0.30, 0.10), "priors63": (0.6, 0.20, 0.20), "priors12": (0.7, 0.40, 0.15),
-            "ae": (0.5, 0.25, 0.30)}
-    c = ch05.claim_table5_1(_record(tmp_path / "a", best), PROF2, "table")
-    assert c.verdict == "partial"                           # both checks hold, but [83] was not tested
-    assert "[83]" in c.reason and c.ours["KNN order (best first)"] == ["priors63", "ae", "ours", "priors12"]
-    gtc_only = dict(best, priors12=(0.7, 0.40, 0.05))
-    c = ch05.claim_table5_1(_record(tmp_path / "b", gtc_only), PROF2, "table")
-    assert c.verdict == "partial" and "LRE" in c.reason
-    neither = dict(best, ae=(0.9, 0.25, 0.01))
-    assert ch05.claim_table5_1(_record(tmp_path / "c", neither), PROF2, "table").verdict == "not_reproduced"
-    flat = ch05.claim_table5_1(_record(tmp_path / "d", best, variance=0.0), PROF2, "table")
-    assert flat.verdict == "inconclusive" and "vary" in flat.reason
 
 
 def test_table_text_prints_the_thesis_beside_ours(tmp_path):
@@ -183,25 +168,6 @@ def _rl_records(tmp_path, final: dict[str, float], test: dict[str, float], rando
     return rl, rnd
 
 
-def test_fig_5_6_rule_on_hand_made_records(tmp_path):
-    final = {"ours": 0.8, "priors63": 0.5, "priors12": 0.6, "ae": 0.4, "true_pose": 0.85}
-    test = {"ours": 0.7, "priors63": 0.3, "priors12": 0.3, "ae": 0.2, "true_pose": 0.9}
-    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "a", final, test), RL_PROF, "fig")
-    assert c.verdict == "partial" and "ch4_env2: not run" in c.reason        # Env-1 only: at best partial
-    assert c.ours["within 0.1 of the true pose"] == {"ch4_env1": True}
-    # one baseline above ours on the only map run: the map's check fails, so nothing is reproduced (the rule is per
-    # map, not per baseline: beating two of three baselines is no partial reproduction)
-    worse = dict(final, priors12=0.9)
-    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "b", worse, test), RL_PROF, "fig")
-    assert c.verdict == "not_reproduced" and "priors12 0.90" in c.reason
-    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "c", final, {a: 0.1 for a in test}), RL_PROF, "fig")
-    assert c.verdict == "inconclusive" and "random" in c.reason
-    # only the true pose learned: every learned state at 0 gives no order to judge (0 >= 0 is no reproduction)
-    pose_only = {a: (0.9 if a == "true_pose" else 0.1) for a in test}
-    c = ch05.claim_fig5_6(*_rl_records(tmp_path / "d", {a: 0.0 for a in final}, pose_only), RL_PROF, "fig")
-    assert c.verdict == "inconclusive"
-
-
 def test_the_figures_draw_from_hand_made_records(tmp_path):
     from priorlib.experiments import ch05_figures as figs
 
@@ -251,49 +217,6 @@ def test_a_smoke_transfer_unit_runs_in_both_worlds_and_every_mode():
     assert [u.map for u in ch05.rl_units(SMOKE)].count(ch05.TRANSFER_MAP) == 1
 
 
-def test_setup_checks_hold_and_a_smaller_network_is_a_stated_deviation():
-    checks = ch05.setup_checks(ch05.PROFILES["default"])
-    assert all(checks.values()), [k for k, v in checks.items() if not v]
-    assert ch05.claim_setup(ch05.PROFILES["full"]).verdict == "reproduced"
-    c = ch05.claim_setup(ch05.PROFILES["default"])
-    assert c.verdict == "partial" and "128-128" in c.reason and "Table 8.1" in c.reason and "AE 100" in c.reason
-
-
-def _seq_records(tmp_path, completed: dict[str, int], test_success: float = 0.7, seed1_test: float | None = None):
-    from priorlib.report.store import condition
-
-    store = ResultStore("ch05", "smoke", root=tmp_path)
-    rl = store.experiment("rl", {}, seeds=[0, 1])
-    rnd = store.experiment("random_policy", {}, seeds=[0, 1])
-    for m in ("ch4_env2", "ch4_env3"):
-        for s in (0, 1):
-            rnd.add(UnitKey(m, s), {"test_success": 0.0})
-            met = {"test_success": test_success if s == 0 or seed1_test is None else seed1_test}
-            if s == 0:
-                met["sequence"] = {"completed": [True] * completed[m] + [False] * (5 - completed[m]), "targets": 5,
-                                   "reached": [5] * completed[m] + [1] * (5 - completed[m]), "outcomes": []}
-            rl.add(UnitKey(condition("ours", m), s), met)
-    return rl, rnd
-
-
-def test_fig_5_7_rule_on_hand_made_records(tmp_path):
-    prof = replace(RL_PROF, rl_maps=("ch4_env1", "ch4_env2", "ch4_env3"))
-    assert ch05.claim_fig5_7(*_seq_records(tmp_path / "a", {"ch4_env2": 5, "ch4_env3": 4}), prof, "f").verdict \
-        == "reproduced"
-    assert ch05.claim_fig5_7(*_seq_records(tmp_path / "b", {"ch4_env2": 5, "ch4_env3": 3}), prof, "f").verdict \
-        == "partial"
-    assert ch05.claim_fig5_7(*_seq_records(tmp_path / "c", {"ch4_env2": 5, "ch4_env3": 5}, 0.1), prof,
-                             "f").verdict == "inconclusive"
-    env1 = replace(RL_PROF, sequence_maps=())                     # the default: Fig. 5.7 not run
-    only1 = ch05.claim_fig5_7(*_seq_records(tmp_path / "d", {"ch4_env2": 5, "ch4_env3": 5}), env1, "f")
-    assert only1.verdict == "inconclusive" and "Env-2 / Env-3" in only1.reason
-    # default: Env-1 for Fig. 5.6, ours alone in Env-2 / Env-3 on the first seed; seed 1's failed test is not read
-    rl, rnd = _seq_records(tmp_path / "e", {"ch4_env2": 5, "ch4_env3": 4}, test_success=0.3, seed1_test=0.0)
-    seq_only = replace(RL_PROF, sequence_maps=ch05.SEQUENCE_MAPS)
-    assert ch05.claim_fig5_7(rl, rnd, seq_only, "f").verdict == "reproduced"   # seed 0's test 0.3 >= 0 + 0.2
-    assert ch05.claim_fig5_7(rl, rnd, prof, "f").verdict == "inconclusive"      # both seeds read: mean 0.15
-
-
 def test_ours_alone_runs_the_sequence_maps_on_the_first_seed():
     prof = replace(ch05.PROFILES["default"], rl_seeds=(3, 4), sequence_maps=ch05.SEQUENCE_MAPS)
     units = ch05.rl_units(prof)
@@ -314,26 +237,21 @@ def test_ours_alone_runs_the_sequence_maps_on_the_first_seed():
         replace(prof, sequence_maps=("ch4_env1",))
 
 
-def test_transfer_rule_on_hand_made_records(tmp_path):
-    from priorlib.report.store import condition
+def test_the_random_policy_also_runs_in_the_transfer_room():
+    full, d = ch05.PROFILES["full"], ch05.PROFILES["default"]
+    assert ch05.baseline_maps(full) == ch05.trained_maps(full) + [ch05.TRANSFER_MAP]     # Env-4's "learned" bar
+    assert ch05.baseline_maps(d) == ch05.trained_maps(d) == ["ch4_env1"]               # the default's units as they were
+    assert ch05.baseline_maps(replace(full, transfer=False)) == ch05.trained_maps(full)
 
-    def rec(name, nominal, lights, obstacle, map_name=ch05.TRANSFER_MAP):
-        store = ResultStore("ch05", "smoke", root=tmp_path / name)
-        rl = store.experiment("rl", {}, seeds=[0])
-        tr = {k: {"runs": 20, "reached": v, "crashed": 20 - v, "timeout": 0}
-              for k, v in (("2d/nominal", 20), ("2d/lights", 20), ("pybullet/nominal", nominal),
-                           ("pybullet/lights", lights), ("pybullet/obstacle", obstacle))}
-        rl.add(UnitKey(condition("ours", map_name), 0), {"transfer": tr})
-        return rl
 
-    env4 = replace(RL_PROF, transfer_map=ch05.TRANSFER_MAP)
-    assert ch05.claim_transfer(rec("a", 16, 12, 12), env4, "t").verdict == "reproduced"    # 12 >= 0.7 × 16
-    assert ch05.claim_transfer(rec("b", 16, 12, 11), env4, "t").verdict == "partial"
-    assert ch05.claim_transfer(rec("c", 8, 8, 8), env4, "t").verdict == "inconclusive"      # 0.4 < 0.5
-    assert ch05.claim_transfer(rec("d", 16, 1, 1), replace(env4, transfer=False), "t").verdict == "inconclusive"
-    # another room than the thesis's Env-4 (the default's Env-1): at best partial, the deviation named
-    c = ch05.claim_transfer(rec("e", 16, 12, 12, "ch4_env1"), RL_PROF, "t")
-    assert RL_PROF.transfer_map == "ch4_env1" and c.verdict == "partial" and "Env-4" in c.reason
+def test_the_training_shares_count_outcomes_by_name():
+    from priorlib.agents.outcomes import OUTCOME_CODES
+
+    o = np.array([OUTCOME_CODES[n] for n in ["crashed"] * 6 + ["reached"] * 3 + ["timeout"] + ["reached"] * 2])
+    from priorlib.agents.outcomes import final_share, share
+
+    assert share(o, "reached") == 5 / 12 and share(o, "crashed") == 0.5
+    assert final_share(o, "reached", max(1, len(o) // 5)) == 1.0                      # the last 2 episodes
 
 
 def test_the_sequence_and_transfer_figures_draw_from_smoke_units(tmp_path):
