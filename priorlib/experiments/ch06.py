@@ -37,8 +37,7 @@ import numpy as np
 import torch as th
 
 from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
-                                               Ch06Profile, make_profile)
-from priorlib.report.claims import ClaimRule
+                                               Ch06Profile, deviations, make_profile)
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 
 CHAPTER = "ch06"
@@ -360,80 +359,12 @@ def rl_env(algo: str, env_name: str, model, distractors: int | None = None, shif
     return env
 
 
-# ---- claims of E1: rules written before any default run (spec §7) ---------------------------------------------
-
-T_MIN, RHO_MIN = 0.90, 0.80          # "recovers the grid": trustworthiness and rank correlation, mean over seeds
-COLLAPSE = 1e-6
-ACTION_BARS = {"decoder_accuracy": (">=", 0.99), "silhouette_actions": (">=", 0.5),
-               "silhouette_transitions": (">=", 0.5), "procrustes_disparity": ("<=", 0.10)}
-
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("6.fig6.10", "result", "PCA of latent states (14x14): ours and MDP-H recover the grid; DeepMDP "
-              "partially; JSAE fails, also with the contrastive loss (Fig. 6.10)",
-              "ours and MDP-H recover the grid; D-MDP partially; JSAE and JSAE-C do not",
-              f"G14, held-out observations, each method's trustworthiness T (cell means, 4 neighbours) and Spearman ρ "
-              f"of pairwise distances averaged over the seeds; 'recovers' = T >= {T_MIN} and ρ >= {RHO_MIN}: (1) ours "
-              f"recovers, (2) MDP-H recovers, (3) T(D-MDP) < min(T(ours), T(MDP-H)); negative, counted only when "
-              f"MDP-H or ours recovers (positive control): (4) JSAE does not, (5) JSAE-C does not; reproduced if all, "
-              f"partial if some",
-              precondition="all five methods ran on G14 and ours' and MDP-H's latents are not collapsed (spread > "
-                           f"{COLLAPSE:g})"),
-    ClaimRule("6.fig6.11", "result", "learned latent actions and latent transitions resemble the true grid moves "
-              "(Fig. 6.11)", "latent actions and transitions resemble the true moves",
-              "G14, ours, over every cell × action, mean over the seeds: (1) decoder accuracy >= 0.99, (2) silhouette "
-              "of ψe(s̄, a) by action >= 0.5, (3) silhouette of ΔT̄ by action >= 0.5, (4) Procrustes disparity of the "
-              "per-action mean ΔT̄ (own 2-PC projection) against the true (dx, dy) <= 0.10; reproduced if all, partial "
-              "if some",
-              precondition="ours ran on G14"),
-)}
+# ---- what the claims and the figures share (the rules themselves: ch06_claims) ------------------------------
+T_MIN, RHO_MIN = 0.90, 0.80          # "recovers the grid": trustworthiness and rank correlation (spec §7)
 
 
 def _e1_key(method: str, env_name: str, seed: int) -> Any:
     return UnitKey(condition(method, env_name), seed)
-
-
-def _mean_over_seeds(rec: Any, method: str, env_name: str, key: str, seeds: Any) -> float:
-    return float(np.mean([rec.metrics(_e1_key(method, env_name, s))[key] for s in seeds]))
-
-
-def claim_fig6_10(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
-    """6.fig6.10 from the E1 record."""
-    rule = CLAIM_RULES["6.fig6.10"]
-    if "g14" not in prof.envs:
-        return rule.judge("not run", {}, evidence, prof.name, prof.seeds, preconditions={"G14 ran": False})
-    seeds = prof.seeds
-    score = {m: {k: _mean_over_seeds(rec, m, "g14", k, seeds) for k in ("trustworthiness", "rank_correlation",
-                                                                        "spread")} for m in METHODS}
-    rec_ok = {m: score[m]["trustworthiness"] >= T_MIN and score[m]["rank_correlation"] >= RHO_MIN for m in METHODS}
-    pre = {f"{m} not collapsed (spread {score[m]['spread']:.3g} > {COLLAPSE:g})": score[m]["spread"] > COLLAPSE
-           for m in ("ours", "mdp_h")}
-
-    def line(m: str) -> str:
-        return f"{m} (T {score[m]['trustworthiness']:.3f}, ρ {score[m]['rank_correlation']:.3f})"
-
-    checks = {f"ours recovers the grid: {line('ours')}": rec_ok["ours"],
-              f"MDP-H recovers the grid: {line('mdp_h')}": rec_ok["mdp_h"],
-              f"T(D-MDP) {score['d_mdp']['trustworthiness']:.3f} < min(ours, MDP-H) "
-              f"{min(score['ours']['trustworthiness'], score['mdp_h']['trustworthiness']):.3f}":
-              score["d_mdp"]["trustworthiness"] < min(score["ours"]["trustworthiness"],
-                                                      score["mdp_h"]["trustworthiness"])}
-    negative = {f"JSAE does not recover: {line('jsae')}": not rec_ok["jsae"],
-                f"JSAE-C does not recover: {line('jsae_c')}": not rec_ok["jsae_c"]}
-    controls = {"ours or MDP-H recovers the grid": rec_ok["ours"] or rec_ok["mdp_h"]}
-    return rule.judge({"mean over seeds": score, "recovers": rec_ok}, checks, evidence, prof.name, seeds,
-                      preconditions=pre, negative=negative, controls=controls)
-
-
-def claim_fig6_11(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
-    """6.fig6.11 from the E1 record (ours on G14)."""
-    rule = CLAIM_RULES["6.fig6.11"]
-    if "g14" not in prof.envs:
-        return rule.judge("not run", {}, evidence, prof.name, prof.seeds, preconditions={"ours ran on G14": False})
-    score = {k: _mean_over_seeds(rec, "ours", "g14", k, prof.seeds) for k in ACTION_BARS}
-    checks = {f"{k} {score[k]:.3f} {op} {bar}": (score[k] >= bar if op == ">=" else score[k] <= bar)
-              for k, (op, bar) in ACTION_BARS.items()}
-    return rule.judge({"mean over seeds": score}, checks, evidence, prof.name, prof.seeds,
-                      preconditions={"ours ran on G14": True})
 
 
 #: Fig. 6.13's axis ranges (PC1, PC2, PC3) per method, read off the thesis's tick labels (spec §6).
@@ -441,55 +372,9 @@ THESIS_PC_RANGES = {"ours": ((-30, 30), (-7.5, 12.5), (-3, 4)), "mdp_h": ((-30, 
                     "d_mdp": ((-2, 3), (-0.75, 0.75), (-0.6, 0.8)), "jsae": ((-0.06, 0.08), (-0.03, 0.04),
                                                                             (-0.02, 0.02)),
                     "jsae_c": ((-40, 60), (-4, 6), (-2, 4))}
-CONTRASTIVE, NON_CONTRASTIVE = ("ours", "mdp_h", "jsae_c"), ("d_mdp", "jsae")
-NEAR_COLLAPSE = 0.1      # JSAE's spread below this share of ours' (Fig. 6.13d)
-
-CLAIM_RULES["6.fig6.13"] = ClaimRule(
-    "6.fig6.13", "result", "robot navigation (3 actions), first 3 PCs of the learned states: ours is smooth and "
-    "follows the reward; the contrastive-loss methods (ours, MDP-H, JSAE-C) learn better representations, JSAE nearly "
-    "collapses (Fig. 6.13; no row of claims.md)",
-    "contrastive methods better; JSAE near-collapsed (PC ranges ±0.06 against ours' ±30)",
-    f"arena, 3 actions, held-out observations, mean over the seeds: (1) mean KNN-MSE of (x, y) (k = {KNN_K}) of "
-    f"ours, MDP-H and JSAE-C < that of D-MDP and JSAE, (2) spread(JSAE) < {NEAR_COLLAPSE} × spread(ours), "
-    "(3) GTC of (x, y, θ) of ours >= D-MDP's; reproduced if all, partial if some; the first three PCs' ranges are "
-    "reported beside the thesis's",
-    precondition=f"all five methods ran on the 3-action arena and ours' latents are not collapsed (spread > "
-                 f"{COLLAPSE:g})")
-
-
-def knn_chance(xy: np.ndarray) -> float:
-    """KNN-MSE's chance level: the mean squared distance between two random held-out positions, 2 Σ var."""
-    return float(2 * np.asarray(xy, float).var(axis=0).sum())
-
-
-def claim_fig6_13(rec: Any, prof: Ch06Profile, evidence: str) -> Any:
-    """6.fig6.13 from the E1 record (the 3-action arena)."""
-    rule = CLAIM_RULES["6.fig6.13"]
-    if "arena3" not in prof.envs:
-        return rule.judge("not run", {}, evidence, prof.name, prof.seeds, preconditions={"arena3 ran": False})
-    score = {m: {k: _mean_over_seeds(rec, m, "arena3", k, prof.seeds) for k in ("knn_mse_xy", "gtc_pose", "spread")}
-             for m in METHODS}
-    ranges = {m: np.mean([rec.metrics(_e1_key(m, "arena3", s))["pc_ranges"] for s in prof.seeds], axis=0).tolist()
-              for m in METHODS}
-    knn_c = float(np.mean([score[m]["knn_mse_xy"] for m in CONTRASTIVE]))
-    knn_n = float(np.mean([score[m]["knn_mse_xy"] for m in NON_CONTRASTIVE]))
-    sj, so = score["jsae"]["spread"], score["ours"]["spread"]
-    checks = {f"KNN-MSE(x, y): contrastive {knn_c:.3f} < others {knn_n:.3f} m²": knn_c < knn_n,
-              f"JSAE near-collapsed: spread {sj:.3g} < {NEAR_COLLAPSE} × ours' {so:.3g}": sj < NEAR_COLLAPSE * so,
-              f"GTC(pose): ours {score['ours']['gtc_pose']:.3f} >= D-MDP {score['d_mdp']['gtc_pose']:.3f}":
-              score["ours"]["gtc_pose"] >= score["d_mdp"]["gtc_pose"]}
-    pre = {f"ours not collapsed (spread {so:.3g} > {COLLAPSE:g})": so > COLLAPSE}
-    chance = float(np.mean([knn_chance(rec.curve(_e1_key("ours", "arena3", s), "true_states")[:, :2])
-                            for s in prof.seeds]))
-    return rule.judge({"mean over seeds": score, "knn_mse_chance_m2": chance, "pc_ranges": ranges,
-                       "thesis_pc_ranges": {m: [list(r) for r in v] for m, v in THESIS_PC_RANGES.items()}},
-                      checks, evidence, prof.name, prof.seeds, preconditions=pre)
-
-
 # ---- E2: latent TD3 against DQN (Figs 6.12, 6.14) -------------------------------------------------------------
 CURVE_BINS = 50          # env-step bins of the training curves (spec §7)
 EVAL_SEED = 10_000       # the final greedy tests' starts: reset(seed=EVAL_SEED + i)
-LEARN_MARGIN = 0.2       # a learner "learned" when its greedy success beats the random policy's by this
 
 
 def representation_seed(prof: Ch06Profile, rl_seed: int) -> int:
@@ -630,12 +515,14 @@ def binned_curve(values: np.ndarray, end_steps: np.ndarray, total: int, bins: in
 
 def seed_curves(rec: Any, algo: str, env_name: str, prof: Ch06Profile) -> np.ndarray:
     """(seeds, bins): mean episode length per bin on the grids, the share of episodes reaching the target in the
-    arena."""
+    arena (outcome ``"reached"``, :func:`priorlib.agents.outcomes.outcome_mask`)."""
+    from priorlib.agents.outcomes import outcome_mask
+
     rows = []
     for s in prof.rl_seeds:
         key = UnitKey(condition(algo, env_name), s)
         v = rec.curve(key, "episode_length") if is_grid(env_name) else \
-            (np.asarray(rec.curve(key, "episode_outcome")) == 0).astype(float)
+            outcome_mask(rec.curve(key, "episode_outcome"), "reached").astype(float)
         rows.append(binned_curve(v, rec.curve(key, "episode_end_step"), prof.steps_for(env_name)))
     return np.array(rows)
 
@@ -649,32 +536,6 @@ def best_k(scores: np.ndarray, k: int, lower_is_better: bool) -> np.ndarray:
     """Indices of the ``k`` best seeds by ``scores`` (the thesis's best-3 protocol, spec D15)."""
     order = np.argsort(scores if lower_is_better else -scores, kind="stable")
     return order[:k]
-
-
-# ---- claims of E2: rules written before any default run (spec §7) ---------------------------------------------
-G5_OPTIMAL_STEPS = 4.17      # mean shortest path from a uniform start in the 5 × 5 grid (4 moves)
-ROBUST_SUCCESS, ROBUST_STEPS = 0.95, 1.25
-
-CLAIM_RULES |= {r.id: r for r in (
-    ClaimRule("6.fig6.12", "result", "steps to goal over training: latent TD3 policy converges faster than DQN once "
-              "the maze and action set grow (14x14, 8 actions); robust to distractors (Fig. 6.12)",
-              "TD3 faster than DQN on 14 × 14; robust to distractors",
-              "training-episode length in 50 env-step bins by end step (a bin where no episode ended takes the value "
-              "of the episode spanning it), each seed scored by its mean (AUC, lower is better): "
-              "(1) G14: TD3's best-3 mean AUC < DQN's, (2) G14: TD3's median AUC over all seeds < DQN's, (3) G5D: at "
-              f"least 2 of TD3's best 3 seeds reach the target greedily from >= {ROBUST_SUCCESS:.0%} of 50 random "
-              f"starts with the three distractors, in <= {ROBUST_STEPS} × the optimal mean {G5_OPTIMAL_STEPS} steps; "
-              "reproduced if all, partial if some; G6 is reported, not judged (the thesis claims nothing there)",
-              precondition=f"on G14 and G5D at least one agent learned (greedy success, mean over seeds, beats the "
-                           f"random policy's by {LEARN_MARGIN})"),
-    ClaimRule("6.fig6.14", "result", "robot navigation (3 and 8 actions): latent policy above DQN in success ratio "
-              "(Fig. 6.14)", "latent TD3 above DQN with 3 and 8 actions",
-              "share of training episodes reaching the target in 50 env-step bins (filled as Fig. 6.12's), each seed "
-              "scored by its mean (AUC, higher is better): with 3 and with 8 actions, (1) TD3's best-3 mean AUC > DQN's, (2) TD3's median AUC "
-              "over all seeds > DQN's; reproduced if all four hold, partial if some",
-              precondition=f"in each arena at least one agent learned (greedy success, mean over seeds, beats the "
-                           f"random policy's by {LEARN_MARGIN})"),
-)}
 
 
 def auc_summary(rl: Any, env_name: str, prof: Ch06Profile) -> dict[str, Any]:
@@ -695,141 +556,6 @@ def auc_summary(rl: Any, env_name: str, prof: Ch06Profile) -> dict[str, Any]:
     out["p_td3_better"] = str(probability_of_improvement(sign * np.asarray(out["td3_latent"]["auc"]),
                                                          sign * np.asarray(out["dqn_mdph"]["auc"])))
     return out
-
-
-def learned_in(rl: Any, rnd: Any, env_name: str, prof: Ch06Profile) -> tuple[bool, str]:
-    """Whether at least one agent learned ``env_name``: its mean greedy success beats the random policy's."""
-    bar = rnd.metrics(UnitKey(env_name, 0))["test_success"]
-    got = {a: float(np.mean([rl.metrics(UnitKey(condition(a, env_name), s))["test_success"] for s in prof.rl_seeds]))
-           for a in RL_ALGOS}
-    text = f"{env_name}: greedy success " + ", ".join(f"{a} {v:.2f}" for a, v in got.items()) + \
-        f" vs random {bar:.2f} + {LEARN_MARGIN}"
-    return max(got.values()) >= bar + LEARN_MARGIN, text
-
-
-def e2_preconditions(rl: Any, rnd: Any, prof: Ch06Profile, envs: tuple[str, ...]) -> tuple[bool, dict[str, bool]]:
-    """Whether an E2 claim's environments ran, and its preconditions: they ran, and in each at least one agent
-    learned."""
-    missing = [e for e in envs if e not in prof.rl_envs]
-    if missing:
-        return False, {f"the agents ran in {', '.join(missing)} (not at the {prof.name} profile)": False}
-    return True, dict(learned_in(rl, rnd, e, prof)[::-1] for e in envs)
-
-
-def claim_fig6_12(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["6.fig6.12"]
-    ran, pre = e2_preconditions(rl, rnd, prof, ("g14", "g5d"))
-    if not ran:
-        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds, preconditions=pre)
-    s = {e: auc_summary(rl, e, prof) for e in prof.rl_envs if is_grid(e)}
-    g14 = s["g14"]
-    checks = {f"G14 best-{prof.best_k} AUC: TD3 {g14['td3_latent']['best_mean']:.2f} < DQN "
-              f"{g14['dqn_mdph']['best_mean']:.2f} steps": g14["td3_latent"]["best_mean"] < g14["dqn_mdph"]["best_mean"],
-              f"G14 median AUC: TD3 {g14['td3_latent']['median']:.2f} < DQN {g14['dqn_mdph']['median']:.2f} steps":
-              g14["td3_latent"]["median"] < g14["dqn_mdph"]["median"]}
-    robust = []
-    for seed in s["g5d"]["td3_latent"]["best_seeds"]:
-        m = rl.metrics(UnitKey(condition("td3_latent", "g5d"), seed))
-        robust.append(m["test_success"] >= ROBUST_SUCCESS and
-                      m["test_mean_steps"] <= ROBUST_STEPS * G5_OPTIMAL_STEPS)
-    need_k = min(2, prof.best_k)
-    checks[f"G5D with distractors: {sum(robust)} of TD3's best {prof.best_k} seeds robust (>= {need_k})"] = \
-        sum(robust) >= need_k
-    return rule.judge({"auc": s, "g5d_robust_seeds": robust}, checks, evidence, prof.name, prof.rl_seeds,
-                      preconditions=pre)
-
-
-def claim_fig6_14(rl: Any, rnd: Any, prof: Ch06Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["6.fig6.14"]
-    ran, pre = e2_preconditions(rl, rnd, prof, ("arena3", "arena8"))
-    if not ran:
-        return rule.judge("not run", {}, evidence, prof.name, prof.rl_seeds, preconditions=pre)
-    s = {e: auc_summary(rl, e, prof) for e in ("arena3", "arena8")}
-    checks = {}
-    for e, v in s.items():
-        td3, dqn = v["td3_latent"], v["dqn_mdph"]
-        checks[f"{e} best-{prof.best_k} AUC: TD3 {td3['best_mean']:.2f} > DQN {dqn['best_mean']:.2f}"] = \
-            td3["best_mean"] > dqn["best_mean"]
-        checks[f"{e} median AUC: TD3 {td3['median']:.2f} > DQN {dqn['median']:.2f}"] = td3["median"] > dqn["median"]
-    return rule.judge({"auc": s}, checks, evidence, prof.name, prof.rl_seeds, preconditions=pre)
-
-
-# ---- 6.setup ---------------------------------------------------------------------------------------------------
-CLAIM_RULES["6.setup"] = ClaimRule(
-    "6.setup", "setup", "RGB 50x50 observations; mazes 6x6/4 actions, 14x14/8 actions, 5x5/4 actions with up to 3 "
-    "moving distractors; reward 6.13 (bonus at goal, -eta * normalised Manhattan distance); latent state 10, latent "
-    "action 5; lr 5e-4, batch 256, 100 epochs, Adam; robot nav: camera 48x48, 3 and 8 discrete actions, reward 6.14",
-    "setup", "every construction check holds; 100 epochs (and the rest of Table 6.1) in full; fewer epochs, a "
-    "narrower encoder or fewer environments at another profile are stated deviations (partial)")
-
-
-def setup_checks(prof: Ch06Profile) -> dict[str, bool]:
-    """The 6.setup row: the grids, Eq. 6.13 at hand-picked cells, the arena, Eq. 6.14 on hand-made cases, Tables 6.1
-    and 6.2."""
-    from priorlib.rewards.navigation import RewardInputs, make_reward
-
-    grids = {e: make_env(e) for e in GRID_ENVS}
-    shapes = all(g.observation_space["image"].shape == (50, 50, 3) and g.observation_space["image"].dtype == np.uint8
-                 for g in grids.values())
-    g6 = grids["g6"]
-    g6.reset(options={"cell": (0, 5)})
-    _, r_move, *_ = g6.step(3)                                         # right to (1, 5): −(4 + 5) / 10
-    g6.reset(options={"cell": (4, 0)})
-    _, r_goal, term, _, info = g6.step(3)                              # right onto the target (5, 0)
-    arenas = {e: make_env(e) for e in ("arena3", "arena8")}
-    f, t = np.array([False]), np.array([True])
-    rew = make_reward(NAV_REWARD)
-
-    def r(**kw: Any) -> float:
-        base = dict(d=np.array([2.0]), d_prev=np.array([2.1]), heading=np.zeros(1), min_range=np.array([np.inf]),
-                    reached=f, crashed=f, timeout=f)
-        return float(rew(RewardInputs(**{**base, **kw}))[0])
-
-    cfg = srl_config(PROFILES["full"], "ours", "g14", 0)
-    td3, dqn = agent_config("td3_latent"), agent_config("dqn_mdph")
-    return {
-        "grids: 50 × 50 × 3 uint8 images": shapes,
-        "actions: 4 (6 × 6), 8 (14 × 14), 4 (5 × 5)": [grids[e].action_space.n for e in GRID_ENVS] == [4, 8, 4],
-        "5 × 5: 3 moving distractors in RL, none in the representation data":
-            grids["g5d"].cfg.distractors == 3 and data_env(prof, "g5d").cfg.distractors == 0,
-        "Eq. 6.13: −0.9 for (0, 5) → (1, 5) in 6 × 6; +1 and the end on the target":
-            bool(np.isclose(r_move, -0.9)) and r_goal == 1.0 and term and info.get("outcome") == "reached",
-        "arena: 48 × 48 × 3 camera, 3 and 8 actions": all(a.observation_space["camera"].shape == (48, 48, 3)
-                                                          for a in arenas.values())
-        and [arenas[e].action_space.n for e in ("arena3", "arena8")] == [3, 8],
-        "Eq. 6.14: +1 reached, −10 crashed, −0.05 · d otherwise": (r(reached=t), r(crashed=t), r()) == (1.0, -10.0,
-                                                                                                   -0.1),
-        "latent state 10, latent action 5; Adam 5e-4, batch 256, 100 epochs in full":
-            (cfg.state_dim, cfg.action_dim, cfg.learning_rate, cfg.batch_size, cfg.epochs) == (10, 5, 5e-4, 256, 100),
-        "TD3: 2 × 256, lr 5e-4 / 5e-4, batch 64, σ 0.35": (td3.net_arch, td3.learning_rate, td3.critic_learning_rate,
-                                                            td3.batch_size, td3.noise_sigma) ==
-        ((256, 256), 5e-4, 5e-4, 64, 0.35),
-        "DQN: lr 5e-4, batch 64, ε 0.25 throughout": (dqn.learning_rate, dqn.batch_size, dqn.exploration_final_eps,
-                                                      dqn.extra.get("exploration_initial_eps")) == (5e-4, 64, 0.25, 0.25),
-    }
-
-
-def claim_setup(prof: Ch06Profile) -> Any:
-    checks = setup_checks(prof)
-    epochs = {e: prof.epochs_for(e) for e in prof.envs}
-    deviation = [] if set(epochs.values()) == {100} else \
-        ["representation epochs " + ", ".join(f"{e} {n}" for e, n in epochs.items()) + " instead of 100"]
-    if set(prof.envs) != set(ENVS) or set(prof.rl_envs) != set(ENVS):
-        deviation.append(f"representations in {', '.join(prof.envs)} and agents in {', '.join(prof.rl_envs)} only")
-    if tuple(prof.channels) != (32, 64):
-        deviation.append(f"φe's convolutions {prof.channels[0]} / {prof.channels[1]} instead of 32 / 64")
-    return CLAIM_RULES["6.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch06.py (setup_checks)",
-                                        prof.name, prof.seeds, untested=deviation)
-
-
-# ---- the chapter's claims, figures and printed tables ----------------------------------------------------------
-def evaluate_claims(store: Any, prof: Ch06Profile, srl: Any, rl: Any, rnd: Any, evidence: dict[str, str]) -> list:
-    """The chapter's six claims, into ``claims.json``."""
-    claims = [claim_setup(prof), claim_fig6_10(srl, prof, evidence["fig6.10"]),
-              claim_fig6_11(srl, prof, evidence["fig6.11"]), claim_fig6_12(rl, rnd, prof, evidence["fig6.12"]),
-              claim_fig6_13(srl, prof, evidence["fig6.13"]), claim_fig6_14(rl, rnd, prof, evidence["fig6.14"])]
-    store.write_claims(claims)
-    return claims
 
 
 FIGURE_NAMES = {"fig6.8": "fig6.8_observations.png", "fig6.10": "fig6.10_latent_states_14x14.png",
@@ -905,5 +631,9 @@ def settings_text(prof: Ch06Profile) -> str:
            ("batch", "64", f"{td3.batch_size} / {dqn.batch_size}"), ("γ", "not given", GAMMA),
            ("seeds", "10 (figures: best 3)", f"{len(prof.rl_seeds)} (best {prof.best_k} and all)"),
            ("env steps", "not given", ", ".join(f"{e} {prof.steps_for(e)}" for e in prof.rl_envs))]
+    dev = deviations(prof)
+    dev_text = "\n".join(f"* {d}" for d in dev) if dev else "none: the thesis's scale"
     return ("Table 6.1 (representations)\n" + text_table(("setting", "thesis", "ours"), t61, align="<<<") +
-            "\n\nTable 6.2 (agents)\n" + text_table(("setting", "thesis", "ours"), t62, align="<<<"))
+            "\n\nTable 6.2 (agents)\n" + text_table(("setting", "thesis", "ours"), t62, align="<<<") +
+            f"\n\nDepartures from the thesis at the {prof.name} profile (ch06_profile.deviations; the 6.setup row "
+            f"states the same list)\n" + dev_text)

@@ -116,6 +116,30 @@ PROFILES = {
 }
 
 
+#: What the thesis fixes that a profile may cut (Tables 6.1 and 6.2, §6.5): its epochs, φe's convolutions, its
+#: environments and its agent seeds.
+THESIS_EPOCHS, THESIS_CHANNELS, THESIS_RL_SEEDS = 100, (32, 64), 10
+
+
+def deviations(prof: Ch06Profile) -> tuple[str, ...]:
+    """The profile's departures from the thesis, each stated once: the ``6.setup`` row and the notebook's settings
+    text (``ch06.settings_text``) render this list (empty for ``full``, which keeps the thesis's scale)."""
+    out = []
+    epochs = {e: prof.epochs_for(e) for e in prof.envs}
+    if set(epochs.values()) != {THESIS_EPOCHS}:
+        out.append("representation epochs " + ", ".join(f"{e} {n}" for e, n in epochs.items()) +
+                   f" instead of {THESIS_EPOCHS}")
+    if set(prof.envs) != set(ENVS) or set(prof.rl_envs) != set(ENVS):
+        out.append(f"representations in {', '.join(prof.envs)} and agents in {', '.join(prof.rl_envs)} only")
+    if tuple(prof.channels) != THESIS_CHANNELS:
+        out.append(f"φe's convolutions {prof.channels[0]} / {prof.channels[1]} instead of "
+                   f"{THESIS_CHANNELS[0]} / {THESIS_CHANNELS[1]}")
+    if len(prof.rl_seeds) != THESIS_RL_SEEDS:
+        out.append(f"{len(prof.rl_seeds)} agent seeds instead of {THESIS_RL_SEEDS} (best {prof.best_k} of them "
+                   f"kept for the thesis's view)")
+    return tuple(out)
+
+
 def make_profile(profile: str, seeds: list[int] | None = None) -> Ch06Profile:
     """The named profile with the notebook's overrides (None keeps the profile's value)."""
     return override(select_profile(PROFILES, profile), seeds=seeds_override(seeds))

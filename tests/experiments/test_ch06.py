@@ -1,4 +1,5 @@
-"""Chapter 6, part E1: profiles, environments, smoke representation units and the stored models."""
+"""Chapter 6: profiles, environments, smoke representation and agent units, the stored models and the E2 curves (the
+claim rules: test_ch06_claims.py)."""
 
 from __future__ import annotations
 
@@ -111,48 +112,6 @@ def test_e2_agents_are_table_6_2s_and_act_in_the_right_spaces():
         ch06.agent_config("ppo")
 
 
-def _e1_record(tmp_path, scores: dict[str, tuple[float, float]], action: dict[str, float] | None = None,
-               spread: float = 0.5):
-    from priorlib.report.store import UnitKey, condition
-
-    rec = ResultStore("ch06", "smoke", root=tmp_path).experiment("representations", {}, seeds=[0, 1])
-    for m, (t, rho) in scores.items():
-        for s in (0, 1):
-            met = {"trustworthiness": t, "rank_correlation": rho, "spread": spread}
-            if m == "ours":
-                met |= action or {"decoder_accuracy": 1.0, "silhouette_actions": 0.8, "silhouette_transitions": 0.6,
-                                  "procrustes_disparity": 0.05}
-            rec.add(UnitKey(condition(m, "g14"), s), met)
-    return rec
-
-
-THESIS_LIKE = {"ours": (0.97, 0.9), "mdp_h": (0.95, 0.85), "d_mdp": (0.9, 0.6), "jsae": (0.6, 0.2),
-               "jsae_c": (0.7, 0.4)}
-
-
-def test_fig_6_10_rule_on_synthetic_records(tmp_path):
-    prof = replace(ch06.PROFILES["default"], seeds=(0, 1))
-    assert ch06.claim_fig6_10(_e1_record(tmp_path / "a", THESIS_LIKE), prof, "f").verdict == "reproduced"
-    jsae_ok = dict(THESIS_LIKE, jsae=(0.95, 0.9))
-    c = ch06.claim_fig6_10(_e1_record(tmp_path / "b", jsae_ok), prof, "f")
-    assert c.verdict == "partial" and "JSAE does not recover" in c.reason
-    nobody = {m: (0.6, 0.3) for m in THESIS_LIKE}            # no positive control: the negative checks do not count
-    c = ch06.claim_fig6_10(_e1_record(tmp_path / "c", nobody), prof, "f")
-    assert c.verdict == "not_reproduced" and "negative checks not counted" in c.reason
-    c = ch06.claim_fig6_10(_e1_record(tmp_path / "d", THESIS_LIKE, spread=0.0), prof, "f")
-    assert c.verdict == "inconclusive" and "collapsed" in c.reason
-    assert ch06.claim_fig6_10(None, replace(prof, envs=("g6",), rl_envs=("g6",)), "f").verdict == "inconclusive"
-
-
-def test_fig_6_11_rule_on_synthetic_records(tmp_path):
-    prof = replace(ch06.PROFILES["default"], seeds=(0, 1))
-    assert ch06.claim_fig6_11(_e1_record(tmp_path / "a", THESIS_LIKE), prof, "f").verdict == "reproduced"
-    weak = {"decoder_accuracy": 1.0, "silhouette_actions": 0.8, "silhouette_transitions": 0.3,
-            "procrustes_disparity": 0.4}
-    c = ch06.claim_fig6_11(_e1_record(tmp_path / "b", THESIS_LIKE, weak), prof, "f")
-    assert c.verdict == "partial" and "procrustes_disparity 0.400 <= 0.1" in c.reason
-
-
 def test_binned_curves_auc_and_best_k():
     lengths = np.array([100.0, 80.0, 10.0, 5.0])
     end = np.array([100, 180, 190, 400])
@@ -187,104 +146,6 @@ def test_smoke_policies_train_on_the_stored_representations(tmp_path):
     assert met["representation_seed"] == 0 and ch06.representation_seed(SMOKE, 1) == 0
     rmet, _ = ch06.random_run(ch06.RandomUnit("g6", 0, prof))
     assert 0 <= rmet["test_success"] <= 1 and rmet["test_mean_steps"] <= 100
-
-
-def _rl_records(tmp_path, auc_by: dict[str, dict[str, float]], success: float = 1.0, robust: bool = True):
-    """Synthetic E2 records: every seed's training episodes all of length (grids) / reach share (arena) = its AUC."""
-    from priorlib.report.store import UnitKey, condition
-
-    store = ResultStore("ch06", "smoke", root=tmp_path)
-    rl = store.experiment("policies", {}, seeds=[0, 1, 2, 3])
-    rnd = store.experiment("random_policy", {}, seeds=[0])
-    for env_name, per_algo in auc_by.items():
-        rnd.add(UnitKey(env_name, 0), {"test_success": 0.1})
-        for algo, value in per_algo.items():
-            for s in range(4):
-                v = value + s                                          # seed s is s worse / better
-                end = np.arange(1, 51) * 200
-                if ch06.is_grid(env_name):
-                    curves = {"episode_length": np.full(50, v), "episode_outcome": np.zeros(50, int),
-                              "episode_end_step": end}
-                else:
-                    share = min(1.0, v / 10)
-                    outcome = (np.arange(50) >= share * 50).astype(int)   # the first share * 50 episodes reach
-                    curves = {"episode_length": np.full(50, 20.0), "episode_outcome": outcome, "episode_end_step": end}
-                met = {"test_success": success, "test_mean_steps": 4.5 if robust else 9.0}
-                rl.add(UnitKey(condition(algo, env_name), s), met, curves)
-    return rl, rnd
-
-
-E2_PROF = replace(ch06.PROFILES["default"], envs=ch06.ENVS, rl_envs=ch06.ENVS, rl_seeds=(0, 1, 2, 3),
-                  rl_steps=tuple((e, 10_000) for e in ch06.ENVS))
-
-
-def test_fig_6_12_rule_on_synthetic_records(tmp_path):
-    grids = {"g6": {"td3_latent": 10, "dqn_mdph": 8}, "g14": {"td3_latent": 12, "dqn_mdph": 20},
-             "g5d": {"td3_latent": 6, "dqn_mdph": 7}}
-    rl, rnd = _rl_records(tmp_path / "a", grids)
-    c = ch06.claim_fig6_12(rl, rnd, E2_PROF, "f")
-    assert c.verdict == "reproduced", c.reason
-    assert c.ours["auc"]["g14"]["td3_latent"]["best_seeds"] == [0, 1, 2]   # the lowest AUCs (shortest episodes)
-    slower = dict(grids, g14={"td3_latent": 25, "dqn_mdph": 20})
-    c = ch06.claim_fig6_12(*_rl_records(tmp_path / "b", slower), E2_PROF, "f")
-    assert c.verdict == "partial" and "G14 best-3 AUC" in c.reason
-    c = ch06.claim_fig6_12(*_rl_records(tmp_path / "c", grids, robust=False), E2_PROF, "f")
-    assert c.verdict == "partial" and "0 of TD3's best 3 seeds robust" in c.reason
-    c = ch06.claim_fig6_12(*_rl_records(tmp_path / "d", grids, success=0.2), E2_PROF, "f")
-    assert c.verdict == "inconclusive" and "random" in c.reason
-
-
-def test_fig_6_14_rule_on_synthetic_records(tmp_path):
-    arenas = {"arena3": {"td3_latent": 6, "dqn_mdph": 3}, "arena8": {"td3_latent": 5, "dqn_mdph": 2}}
-    rl, rnd = _rl_records(tmp_path / "a", arenas)
-    c = ch06.claim_fig6_14(rl, rnd, E2_PROF, "f")
-    assert c.verdict == "reproduced", c.reason
-    assert c.ours["auc"]["arena3"]["td3_latent"]["best_seeds"] == [3, 2, 1]   # the highest reach shares
-    worse = dict(arenas, arena8={"td3_latent": 2, "dqn_mdph": 5})
-    c = ch06.claim_fig6_14(*_rl_records(tmp_path / "b", worse), E2_PROF, "f")
-    assert c.verdict == "partial" and "arena8" in c.reason
-    c = ch06.claim_fig6_14(None, None, replace(E2_PROF, rl_envs=("g6",)), "f")
-    assert c.verdict == "inconclusive" and "arena3, arena8" in c.reason
-
-
-def test_setup_checks_hold_and_fewer_epochs_are_a_stated_deviation():
-    checks = ch06.setup_checks(ch06.PROFILES["default"])
-    assert all(checks.values()), [k for k, v in checks.items() if not v]
-    assert ch06.claim_setup(ch06.PROFILES["full"]).verdict == "reproduced"
-    c = ch06.claim_setup(ch06.PROFILES["default"])
-    assert c.verdict == "partial" and "representation epochs g6 25, g14 50" in c.reason
-    assert "agents in g6, g14, g5d only" in c.reason
-
-
-def _arena_record(tmp_path, knn: dict[str, float], spread: dict[str, float], gtc: dict[str, float]):
-    from priorlib.report.store import UnitKey, condition
-
-    rec = ResultStore("ch06", "smoke", root=tmp_path).experiment("representations", {}, seeds=[0, 1])
-    xy = np.random.default_rng(0).uniform(0, 5, size=(200, 3))
-    for m in ch06.METHODS:
-        for s in (0, 1):
-            met = {"knn_mse_xy": knn[m], "spread": spread.get(m, 1.0), "gtc_pose": gtc.get(m, 0.5),
-                   "pc_ranges": [[-1.0, 1.0]] * 3}
-            rec.add(UnitKey(condition(m, "arena3"), s), met, {"true_states": xy})
-    return rec
-
-
-def test_fig_6_13_rule_on_synthetic_records(tmp_path):
-    prof = replace(ch06.PROFILES["default"], seeds=(0, 1))
-    knn = {"ours": 1.0, "mdp_h": 1.5, "jsae_c": 2.0, "d_mdp": 3.0, "jsae": 4.0}
-    c = ch06.claim_fig6_13(_arena_record(tmp_path / "a", knn, {"jsae": 0.01}, {"ours": 0.8, "d_mdp": 0.4}), prof, "f")
-    assert c.verdict == "reproduced", c.reason
-    assert c.ours["thesis_pc_ranges"]["jsae"][0] == [-0.06, 0.08]
-    assert 2 * 2 * 25 / 12 * 0.8 < c.ours["knn_mse_chance_m2"] < 2 * 2 * 25 / 12 * 1.2   # 2 Σ var of U(0, 5)²
-    c = ch06.claim_fig6_13(_arena_record(tmp_path / "b", knn, {"jsae": 0.5}, {"ours": 0.8, "d_mdp": 0.4}), prof, "f")
-    assert c.verdict == "partial" and "JSAE near-collapsed" in c.reason
-    swapped = dict(knn, ours=5.0, mdp_h=5.0, jsae_c=5.0)
-    c = ch06.claim_fig6_13(_arena_record(tmp_path / "c", swapped, {"jsae": 0.5}, {"ours": 0.3, "d_mdp": 0.4}), prof,
-                           "f")
-    assert c.verdict == "not_reproduced"
-    c = ch06.claim_fig6_13(_arena_record(tmp_path / "d", knn, {"ours": 0.0}, {}), prof, "f")
-    assert c.verdict == "inconclusive" and "collapsed" in c.reason
-    assert ch06.claim_fig6_13(None, replace(prof, envs=("g6",), rl_envs=("g6",)), "f").verdict == "inconclusive"
 
 
 def test_only_the_agents_representations_keep_their_parameters_and_missing_ones_are_retrained(tmp_path):
