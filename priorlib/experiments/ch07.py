@@ -1,6 +1,7 @@
 """Chapter 7: PIRATE in pipe networks — single PPO on kinematic / visual / visual+LSTM observations
 (Fig. 7.8), hierarchical RL with pre-trained or simultaneously trained skills (Fig. 7.9), distance travelled
-in the evaluation network (Table 7.4) beside our scripted expert, and the claim rules.
+in the evaluation network (Table 7.4) beside our scripted expert. The claim rules live in
+:mod:`priorlib.experiments.ch07_claims`.
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ import numpy as np
 
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.training import NoopPolicy, RandomPolicy, evaluate
-from priorlib.experiments.contract import (ClaimRule, ExperimentRecord, Unit, UnitKey, condition, evidence_path,
-                                           beats_baseline, text_table)
-from priorlib.report import Claim, ResultStore
-from priorlib.stats import aggregate, compare
+from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, condition, text_table
+from priorlib.report import ResultStore
+from priorlib.stats import aggregate
 from priorlib.experiments.ch07_profile import (Ch07Profile, DEFAULT_PPO, FULL_PPO_STEPS_PER_S, PROFILES,  # noqa: F401
-                                             THESIS_PPO, full_estimate, make_profile, training_steps)  # (profiles live there)
+                                             THESIS_PPO, deviations, full_estimate, make_profile,
+                                             training_steps)  # (profiles live there)
 
 CHAPTER = "ch07"
 OBS_SETS = ("kinematic", "visual", "visual_lstm")
@@ -56,7 +57,7 @@ def _env(prof: Ch07Profile, **kw):
 
 def _curve(env) -> dict[str, np.ndarray]:
     """The training log of a PirateEnv: per episode its end step, distance and outcome (``OUTCOME_CODES``)."""
-    from priorlib.agents.training import OUTCOME_CODES
+    from priorlib.agents.outcomes import OUTCOME_CODES
     return {"episode_end_step": np.array([e[0] for e in env.episodes], dtype=float),
             "episode_distance": np.array([e[1] for e in env.episodes], dtype=float),
             "episode_outcome": np.array([OUTCOME_CODES[e[2]] for e in env.episodes], dtype=np.int64)}
@@ -307,241 +308,9 @@ def baseline_distances(baselines: ExperimentRecord, network: str) -> np.ndarray:
     return max(runs, key=lambda d: float(np.mean(d)))
 
 
-# ---- claims ---------------------------------------------------------------------------------------
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("7.setup", "setup", "6 joints + 6 wheels, R^12 action (Table 7.1), PPO, master over 3 skills of 30 steps, "
-              "auxiliary rewards 7.2 and 7.3, kinematic vs visual state sets, §7.5.4 hyperparameters",
-              "J1-6, w1-6; lr 1e-5, clip 0.2, lambda 0.99, entropy 0.005, batch 1000 / 300",
-              "every listed field equals the thesis's (the profile's PPO config)"),
-    ClaimRule("7.fig7.8", "result", "visual state set solves the static 3-junction pipe; kinematic alone does not; "
-              "neither solves the randomised pipe with a single PPO; LSTM gives no gain",
-              "visual solves static; kinematic fails; both fail dynamic; LSTM no gain",
-              "positive check: VISUAL completes the static network's evaluation on >= half the seeds. Negative checks "
-              "(counted only when that positive control holds; without it the verdict is at best partial): KINEMATIC "
-              "completes it on fewer seeds; no single PPO completes a randomised network; VISUAL + LSTM's final "
-              "training distance (IQM over seeds) is at most VISUAL's + 0.4 m (one robot length: no gain). A statement "
-              "whose runs the profile leaves out is listed as untested, and the verdict is then at best partial",
-              precondition="some single-PPO learner learned: the last fifth of its training episodes travels more than "
-                           "0.4 m (about one robot length) further than the stronger of two baselines of the same run in "
-                           "the same network — a no-op and a uniform random policy — (one-sided Welch t-test, p < "
-                           "0.05) on >= half its seeds"),
-    ClaimRule("7.fig7.9", "result", "in a dynamic 5-junction network both HRL agents beat single PPO; HRL with "
-              "pre-trained sub-policies consistently solves it, simultaneous training struggles",
-              "HRL VISUAL solves; HRL SIMUL struggles; both > PPO",
-              "the IQM over seeds of the final training distance orders HRL VISUAL > single PPO, HRL SIMUL > single "
-              "PPO and HRL VISUAL > HRL SIMUL (each checked only when one of its two agents learned), and HRL VISUAL "
-              "completes the evaluation network on every seed; whether each ordering holds at the 95 % CI level is "
-              "reported. An ordering with an agent the profile leaves out is listed as untested, and the verdict is "
-              "then at best partial",
-              precondition="some Fig. 7.9 agent learned: the last fifth of its training episodes travels more than 0.4 m "
-                           "further than the stronger baseline (no-op or random policy) in the randomised 5-junction "
-                           "networks (one-sided Welch t-test, p < 0.05) on >= half its seeds"),
-    ClaimRule("7.table7.4", "result", "distance travelled in the evaluation pipe: SRL VISUAL 2.02 m, HRL SIMUL 4.83 m, "
-              "HRL VISUAL 6.60 m (completes), HUMAN 4.88 m",
-              {"SRL VISUAL": 2.02, "HRL SIMUL": 4.83, "HRL VISUAL": 6.60, "HUMAN": 4.88},
-              "the thesis's ordering (IQM over seeds of the evaluation distance: SRL VISUAL < HRL SIMUL < HRL VISUAL) "
-              "over the agents the profile runs (each neighbouring pair one condition; with HRL SIMUL left out, SRL "
-              "VISUAL < HRL VISUAL) and HRL VISUAL completing on every seed; a pair with an agent left out is listed "
-              "as untested, and the verdict is then at best partial",
-              precondition="the scripted expert completes the evaluation network (it is passable in our simulator) and "
-                           "some Fig. 7.9 agent learned in training, as for 7.fig7.9 (an evaluation is one deterministic "
-                           "episode per seed: on its own it cannot show learning)"),
-)}
-
-
-def claim_setup(prof: Ch07Profile) -> Claim:
-    """7.setup: our configuration against the thesis's, field by field (code, not results)."""
-    from priorlib.envs.pirate.env import CONTROL_MODES, active_actuators
-    modes = CONTROL_MODES["full"]
-    ppo = prof.ppo
-    checks = {
-        "12-D action": len(active_actuators("full")) == 12,
-        "velocity J1,2,4,5 + wheels, position J3, J6": all(modes[j] == "velocity" for j in ("J1", "J2", "J4", "J5"))
-        and modes["J3"] == modes["J6"] == "position",
-        "3 skills, 30 steps each": len(SKILLS) == 3 and prof.option_steps == 30,
-        "PPO clip 0.2, lambda 0.99, entropy 0.005": (ppo.clip_range, ppo.gae_lambda, ppo.ent_coef) == (0.2, 0.99, 0.005),
-        "lr 1e-5, batch 1000, minibatch 300": (ppo.learning_rate, ppo.n_steps, ppo.batch_size) == (1e-5, 1000, 300),
-    }
-    return CLAIM_RULES["7.setup"].judge(dict(checks), checks, "priorlib/envs/pirate/env.py", prof.name, prof.seeds)
-
-
-#: A learner "learned" when its episodes end at least this much further than its untrained start's: about one
-#: robot length (V bars 4 x 0.09 m + middle module 0.08 m = 0.44 m, rounded down), a distance that twitching in
-#: place does not cover.
-MIN_GAIN_M = 0.4
-
-
-def steps_to_learn(end_step: np.ndarray, distance: np.ndarray, target: float) -> float | None:
-    """Training steps at which a straight line fitted to one training curve (episode distance against the step
-    at which the episode ended) reaches ``target`` m: the budget the run would have needed at its measured rate of
-    improvement (a rough guide, not a prediction: learning curves bend). The run's own length when its last fifth
-    of episodes already averages ``target``; None without an upward trend, when the line reaches the target inside
-    the run although its last fifth does not (a curve that rose and fell back), or with under 5 episodes."""
-    if len(distance) < 5:
-        return None
-    tail = distance[-max(1, len(distance) // 5):]
-    if float(np.mean(tail)) >= target:
-        return float(end_step[-1])
-    slope, icpt = np.polyfit(end_step, distance, 1)
-    if not slope > 0:
-        return None
-    at = float((target - icpt) / slope)
-    return at if at > end_step[-1] else None        # the line passes the target inside a run that did not: no trend
-
-
-def budget_estimates(rec: ExperimentRecord, conds: list[str], baselines: dict[str, np.ndarray],
-                     before: dict[str, int] | None = None) -> dict[str, Any]:
-    """Per condition, the median over seeds of :func:`steps_to_learn` for the stronger baseline + MIN_GAIN_M
-    (steps, 2 significant figures), or why there is none. ``before``: steps a condition simulated before its curve
-    starts (HRL VISUAL's skill pre-training), added so that every estimate counts all simulated steps."""
-    out: dict[str, Any] = {}
-    for c in conds:
-        target = float(np.mean(baselines[c])) + MIN_GAIN_M
-        est = [steps_to_learn(rec.curve(UnitKey(c, s), "episode_end_step"), rec.curve(UnitKey(c, s), "episode_distance"),
-                              target) for s in rec.seeds]
-        ok = [e + (before or {}).get(c, 0) for e in est if e is not None]
-        key = f"budget to reach {target:.2f} m, {c} (simulated steps, linear extrapolation, median over seeds)"
-        out[key] = float(f"{np.median(ok):.2g}") if len(ok) > len(est) / 2 else \
-            f"not estimable: no upward trend on {len(est) - len(ok)} of {len(est)} seeds"
-    return out
-
-
-def learned(rec: ExperimentRecord, cond: str, baseline: np.ndarray) -> bool:
-    """Whether ``cond``'s last fifth of training episodes travels ``MIN_GAIN_M`` further than the stronger baseline
-    of the same run in the same network (one-sided Welch t-test, p < 0.05), on at least half its seeds."""
-    hits = [beats_baseline(c, baseline, MIN_GAIN_M) for c in rec.curves(cond, "episode_distance")]
-    return sum(hits) >= len(hits) / 2
-
-
-def _completions(rec: ExperimentRecord, cond: str) -> int:
-    """Seeds on which ``cond`` completed at least one evaluation run."""
-    return sum(int(x) > 0 for x in rec.per_seed(cond, "eval_completed"))
-
-
 def _iqm(rec: ExperimentRecord, cond: str, metric: str) -> Any:
+    """The IQM over seeds of ``cond``'s ``metric``, with its 95 % interval."""
     return aggregate(np.asarray(rec.per_seed(cond, metric), dtype=float))
-
-
-def _learned_text(learnt: dict[str, bool]) -> str:
-    return ", ".join(c for c, v in learnt.items() if v) or "none"
-
-
-def claim_fig78(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
-    """7.fig7.8: visual solves the static pipe, kinematic does not, nobody solves the random one, LSTM no gain.
-    A statement whose runs the profile leaves out is listed as untested (the verdict is then at best partial)."""
-    conds = {condition(o, n): n for o, n in prof.fig78_runs}
-    learnt = {c: learned(rec, c, baseline_distances(baselines, n)) for c, n in conds.items()}
-    pre = {f"some single-PPO learner beats the baselines by {MIN_GAIN_M} m ({_learned_text(learnt)})":
-           any(learnt.values())}
-    half = len(prof.seeds) / 2
-    checks: dict[str, bool] = {}
-    negative: dict[str, bool] = {}
-    untested: list[str] = []
-    vis = "visual/static3"
-    if vis in conds:
-        checks["visual solves static3 (completes on >= half the seeds)"] = _completions(rec, vis) >= half
-    else:
-        untested.append("visual solves static3")
-    if {vis, "kinematic/static3"} <= set(conds):
-        negative["kinematic completes static3 on fewer seeds than visual"] = \
-            _completions(rec, "kinematic/static3") < _completions(rec, vis)
-    else:
-        untested.append("kinematic fails static3")
-    random3 = [c for c, n in conds.items() if n == "random3"]
-    if random3:
-        negative["no single PPO solves random3"] = all(_completions(rec, c) == 0 for c in random3)
-    else:
-        untested.append("neither solves the randomised network")
-    if {vis, "visual_lstm/static3"} <= set(conds):
-        lstm, v = (_iqm(rec, c, "final_mean_distance") for c in ("visual_lstm/static3", vis))
-        negative[f"LSTM gives no gain (IQM final distance <= visual's + {MIN_GAIN_M} m)"] = \
-            lstm.point <= v.point + MIN_GAIN_M
-    else:
-        untested.append("LSTM gives no gain")
-    ours: dict[str, Any] = {f"learned (beats the stronger baseline by {MIN_GAIN_M} m)": learnt}
-    ours.update({f"final distance {c} (m), IQM [95% CI]": str(_iqm(rec, c, "final_mean_distance")) for c in conds})
-    ours.update({f"baseline distance {n} (m)": round(float(np.mean(baseline_distances(baselines, n))), 3)
-                 for n in sorted(set(conds.values()))})
-    ours.update({f"completed evaluation {c} (seeds)": _completions(rec, c) for c in conds})
-    ours.update(budget_estimates(rec, list(conds), {c: baseline_distances(baselines, n) for c, n in conds.items()}))
-    ours["checks"] = checks | negative
-    ours["not run at this profile"] = untested or "none"
-    controls = {"visual solves static3": checks["visual solves static3 (completes on >= half the seeds)"]} \
-        if vis in conds else {}                     # without the visual run there is no positive control
-    return CLAIM_RULES["7.fig7.8"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
-                                         negative=negative, controls=controls, untested=untested)
-
-
-def claim_fig79(rec: ExperimentRecord, baselines: ExperimentRecord, prof: Ch07Profile, evidence: str) -> Claim:
-    """7.fig7.9: both HRL agents beat single PPO in training; HRL VISUAL solves it consistently, SIMUL struggles.
-
-    An ordering "A > B" is checked only when A or B learned (beats the baselines): two agents that both learned
-    nothing are not ordered. An ordering with an agent the profile leaves out is listed as untested."""
-    agents = list(prof.fig79_agents)
-    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in agents}
-    pre = {f"some Fig. 7.9 agent beats the baselines by {MIN_GAIN_M} m ({_learned_text(learnt)})":
-           any(learnt.values())}
-    final = {a: rec.per_seed(a, "final_mean_distance") for a in agents}
-    pairs = {"HRL VISUAL > single PPO": ("hrl_visual", "srl_visual"), "HRL SIMUL > single PPO": ("hrl_simul", "srl_visual"),
-             "HRL VISUAL > HRL SIMUL": ("hrl_visual", "hrl_simul")}
-    untested = [k for k, (a, b) in pairs.items() if a not in agents or b not in agents]
-    cmps = {k: compare(final[a], final[b]) for k, (a, b) in pairs.items() if k not in untested}
-    checks = {k: bool(c["ordered"]) for k, c in cmps.items() if learnt[pairs[k][0]] or learnt[pairs[k][1]]}
-    if "hrl_visual" in agents:
-        checks["HRL VISUAL completes the evaluation network on every seed"] = \
-            sum(bool(x) for x in rec.per_seed("hrl_visual", "eval_completed")) == len(prof.seeds)
-    else:
-        untested.append("HRL VISUAL completes the evaluation network")
-    ours: dict[str, Any] = {f"learned (beats the stronger baseline by {MIN_GAIN_M} m)": learnt}
-    ours.update({f"final training distance {a} (m), IQM [95% CI]": str(_iqm(rec, a, "final_mean_distance"))
-                 for a in agents})
-    base = baseline_distances(baselines, "random5")
-    ours["baseline distance random5 (m)"] = round(float(np.mean(base)), 3)
-    ours.update({f"{k}: holds at the 95 % CI level": c["separated"] and c["ordered"] for k, c in cmps.items()
-                 if k in checks})
-    ours["orderings not checked (neither agent learned)"] = [k for k in cmps if k not in checks] or "none"
-    ours.update(budget_estimates(rec, agents, {a: base for a in agents}, {"hrl_visual": 3 * prof.skill_steps}))
-    ours["checks"] = checks
-    ours["not run at this profile"] = untested or "none"
-    return CLAIM_RULES["7.fig7.9"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
-                                         untested=untested)
-
-
-def claim_table74(rec: ExperimentRecord, baselines: ExperimentRecord, expert: dict[str, Any], prof: Ch07Profile,
-                  evidence: str) -> Claim:
-    """7.table7.4: distance in the evaluation network; the ordering SRL < HRL SIMUL < HRL VISUAL and HRL VISUAL done
-    (the ordering over the agents the profile runs; the others are listed as untested)."""
-    agents = [a for a in AGENTS if a in prof.fig79_agents]          # the thesis's order: SRL < SIMUL < VISUAL
-    dist = {a: _iqm(rec, a, "eval_distance") for a in agents}
-    base = float(np.mean(baseline_distances(baselines, "eval5")))
-    learnt = {a: learned(rec, a, baseline_distances(baselines, "random5")) for a in agents}
-    pre = {"the scripted expert completes the evaluation network": bool(expert["completed"]),
-           f"some Fig. 7.9 agent beats the baselines by {MIN_GAIN_M} m in training ({_learned_text(learnt)})":
-           any(learnt.values())}
-    names = {"srl_visual": "SRL VISUAL", "hrl_simul": "HRL SIMUL", "hrl_visual": "HRL VISUAL"}
-    checks = {f"{names[a]} < {names[b]}": dist[a].point < dist[b].point for a, b in zip(agents, agents[1:])}
-    untested = [f"{names[a]} < {names[b]}" for a, b in zip(AGENTS, AGENTS[1:]) if a not in agents or b not in agents]
-    if "hrl_visual" in agents:
-        checks["HRL VISUAL completes (every seed)"] = all(rec.per_seed("hrl_visual", "eval_completed"))
-    else:
-        untested.append("HRL VISUAL completes")
-    ours: dict[str, Any] = {f"{a} (m), IQM [95% CI]": str(v) for a, v in dist.items()}
-    ours["scripted expert, privileged (m)"] = round(float(expert["distance"]), 2)
-    ours["stronger baseline (no-op or random) (m)"] = round(base, 3)
-    ours["checks"] = checks
-    ours["not run at this profile"] = untested or "none"
-    return CLAIM_RULES["7.table7.4"].judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre,
-                                           untested=untested)
-
-
-def evaluate_claims(store: ResultStore, prof: Ch07Profile, fig78: ExperimentRecord, fig79: ExperimentRecord,
-                    expert: ExperimentRecord, baselines: ExperimentRecord, figs: dict[str, str]) -> list[Claim]:
-    """The chapter's four claims, into ``claims.json``."""
-    claims = [claim_setup(prof), claim_fig78(fig78, baselines, prof, figs["fig7.8"]),
-              claim_fig79(fig79, baselines, prof, figs["fig7.9"]),
-              claim_table74(fig79, baselines, expert.metrics("eval5"), prof, evidence_path(store.path("fig7.9")))]
-    store.write_claims(claims)
-    return claims
 
 
 # ---- text ------------------------------------------------------------------------------------------
@@ -597,7 +366,7 @@ def training_episodes(rec: ExperimentRecord, conds: list[str]) -> dict[str, dict
     """Per training log, over all seeds: how its episodes ended (counts per outcome) and the fastest episode's
     progress per control step (m), the check that no episode beat the actuators' bound. The logs are each
     condition's (keyed by the condition) and, for HRL VISUAL, each skill's in its own env ("hrl_visual: clamp_drive")."""
-    from priorlib.agents.training import OUTCOME_CODES
+    from priorlib.agents.outcomes import OUTCOME_CODES
     names = {v: k for k, v in OUTCOME_CODES.items()}
     out = {}
     for c in conds:

@@ -28,15 +28,18 @@ THESIS_PPO = AgentConfig(
     gamma=0.99,                  # §7.5.4 leaves it open; RLlib's default
     lstm_hidden_size=64,         # §7.5.3 (VISUAL + LSTM) leaves the size open; our choice
 )
-#: ``default``'s PPO: budgets ~10x smaller than the thesis's, so a 100x larger learning rate, a rollout of 500 steps
-#: (twice the updates per step), fewer epochs, a minibatch that divides the rollout, and a Gaussian policy that
-#: starts with std e^-1 = 0.37 instead of 1 (our choices, stated in the notebook). Measured on Clamp Drive, visual,
-#: 40k steps, seed 0 (distance per 200-step episode, first -> last fifth of training): lr 3e-4, rollout 1000, std 1:
-#: -0.03 -> -0.05 m; std 0.37: -0.03 -> 0.17 m; and lr 1e-3: -0.03 -> 0.19 m; and rollout 500: -0.02 -> 0.89 m
-#: (std 0.14 instead: 0.01 -> 0.09 m). Wheels at full speed and the joints still drive 0.61 m. And SB3's target_kl
-#: 0.03 (an update stops its epochs once its KL divergence passes 0.045; RLlib's PPO, which the thesis ran, adapts a
-#: KL penalty towards 0.01), added after HRL VISUAL seed 1's Exit Turn diverged to NaN at 27,500 steps; the cause
-#: proved to be a non-finite depth pixel from TinyRenderer (now read as out of range), and the setting was kept.
+#: Why ``default``'s PPO departs from §7.5.4 (measured; see DEFAULT_PPO).
+DEFAULT_PPO_REASON = (
+    "why default's PPO departs from §7.5.4: budgets ~10x smaller than the thesis's, so a 100x larger learning rate, "
+    "a rollout of 500 (twice the updates per step), fewer epochs, a Gaussian policy that starts with std e^-1 = 0.37, "
+    "and SB3's target_kl 0.03 (an update stops once its KL divergence passes 0.045; RLlib's PPO adapts a KL penalty "
+    "towards 0.01); measured on Clamp Drive (visual, "
+    "40k steps, seed 0; distance per 200-step episode, first -> last fifth of training): lr 3e-4, rollout 1000, std 1: "
+    "-0.03 -> -0.05 m; std 0.37: -0.03 -> 0.17 m; and lr 1e-3: -0.03 -> 0.19 m; and rollout 500: -0.02 -> 0.89 m; "
+    "target_kl was added after a skill diverged to NaN (the cause proved to be a non-finite depth pixel, "
+    "now read as out of range) and kept")
+#: ``default``'s PPO: our choices for budgets ~10x smaller than the thesis's (why: DEFAULT_PPO_REASON, which
+#: :func:`deviations` renders into the setup row and the notebook).
 DEFAULT_PPO = dataclasses.replace(THESIS_PPO, learning_rate=1e-3, n_steps=500, batch_size=250, n_epochs=10,
                                   log_std_init=-1.0, extra={"target_kl": 0.03})
 
@@ -107,6 +110,55 @@ PROFILES = {
     "full": Ch07Profile("full", seeds=(0, 1, 2, 3), fig78_steps=500_000, skill_steps=200_000, master_steps=300_000,
                         eval_max_steps=4000, ppo=THESIS_PPO),
 }
+
+
+#: What every profile departs from the thesis in (the simulator and the agents' library).
+SIMULATOR_DEVIATIONS = (
+    "our own pybullet model of PIRATE (dimensions ours, sized for a 0.1 m pipe; 20 Hz control, physics at 1/240 s), "
+    "not the thesis's V-REP model, which is not public",
+    "smooth bends of 1.5-3 D (no mitre bends or T-junctions): a clamped robot drives through any bend in its V plane, "
+    "and the hard manoeuvre is rolling the V plane into the bend plane with J3",
+    "Stable-Baselines3 PPO / RecurrentPPO, not RLlib",
+    "Table 7.4's human operator is replaced by a scripted expert with privileged knowledge of the network",
+)
+#: The PPO fields a profile may change, with their names in words.
+_PPO_FIELDS = (("learning_rate", "learning rate"), ("n_steps", "rollout (train batch)"), ("batch_size", "minibatch"),
+               ("n_epochs", "epochs (RLlib's default 30, which the thesis ran)"), ("clip_range", "clip"),
+               ("gae_lambda", "lambda"), ("ent_coef", "entropy coefficient"),
+               ("log_std_init", "initial log std of the Gaussian policy"), ("extra", "extra SB3 settings"))
+#: Seeds per curve in the thesis (§7.6.1, §7.6.2: four independent experiments).
+THESIS_SEEDS = 4
+
+
+def _value(x: object) -> str:
+    if x is None:
+        return "the library's default (log std 0: std 1)"
+    if isinstance(x, dict):
+        return ", ".join(f"{k} {v:g}" for k, v in x.items()) or "none"
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def deviations(prof: Ch07Profile) -> tuple[str, ...]:
+    """The profile's departures from the thesis, once: the simulator's, each PPO field that differs from §7.5.4,
+    the seeds, and the runs it leaves out (the setup row, the notebook and the docs render this)."""
+    out = list(SIMULATOR_DEVIATIONS)
+    ppo = [f"PPO {label} {_value(getattr(prof.ppo, f))} (thesis {_value(getattr(THESIS_PPO, f))})"
+           for f, label in _PPO_FIELDS if getattr(prof.ppo, f) != getattr(THESIS_PPO, f)]
+    out += ppo + ([DEFAULT_PPO_REASON] if ppo and prof.ppo == DEFAULT_PPO else [])
+    if len(prof.seeds) != THESIS_SEEDS:
+        out.append(f"{len(prof.seeds)} seeds per condition (thesis: {THESIS_SEEDS})")
+    left = [f"{o}/{n}" for o, n in FIG78_RUNS if (o, n) not in prof.fig78_runs]
+    if left:
+        out.append("Fig. 7.8 runs left out: " + ", ".join(left))
+    left = [a for a in FIG79_AGENTS if a not in prof.fig79_agents]
+    if left:
+        out.append("Fig. 7.9 agents left out: " + ", ".join(left))
+    return tuple(out)
+
+
+def deviations_text(prof: Ch07Profile) -> str:
+    """:func:`deviations` as a list, one departure a line."""
+    return "\n".join(f"- {d}" for d in deviations(prof))
 
 
 def make_profile(profile: str, seeds: list[int] | None = None, fig78_steps: int | None = None,
