@@ -5,11 +5,9 @@ run unchanged in the pybullet twin (Fig. 8.9's role).
 The chapter's choices the thesis leaves open are fixed here, before any result was seen (reproduction spec
 ``ch08_ch09.md`` §1, its recommended values unless said):
 
-* the task (``nav_tasks.TASKS["ch8_env1"]``): Env-1 (4.5 m × 4 m), the Husarion (v ≤ 1 m/s, ω ≤ 3 rad/s: the
-  stock model; the thesis's ω ∈ [−1, 1] is probably rad/s, A8.5), 100 LiDAR beams over 360° at 3 m, 10 Hz,
-  observation [LiDAR, target in the robot frame, previous action] (Eq. 8.15, 104 values), random start and target
-  (≥ 1 m apart) every episode, arrival within d_min = 0.3 m, 400 steps (the thesis gives no cap; the spec's 500 was
-  cut to the task's 400 that the learning probes ran);
+* the task (``nav_tasks.TASKS["ch8_env1"]``): Env-1 (4.5 m × 4 m), the Husarion, 100 LiDAR beams over 360° at 3 m,
+  10 Hz, observation [LiDAR, target in the robot frame, previous action] (Eq. 8.15, 104 values), random start and
+  target (≥ 1 m apart) every episode, arrival within d_min = 0.3 m;
 * the rewards (Eq. 8.14; no coefficient is in the thesis, A8.2): r_reached = +100, r_crashed = −100 also at a
   timeout (a terminal state, no bootstrap), λ_TD = 10 on Eq. 8.11, λ_OA = 0.05 on Eq. 8.12's 1/d² within 0.6 m,
   and for the entropy agent λ_H = 1 on r3_int, Eq. 8.13 summed over the map's interior cells and divided by their
@@ -17,20 +15,20 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   bonus that grows with the map's uncertainty, the opposite of what the text says the term does); the literal sign
   is the ``entropy_literal`` variant (``full``). No map term on the terminal step (Eq. 8.14 pays r_reached or
   r_crashed alone there);
-* the map: the entropy agent's occupancy grid (5 cm, occupancy threshold 0.65, Table 8.2) is built from the true
-  pose at the RBPF's update cadence (0.5 m / 0.25 rad) in ``default``, and by the RBPF itself (30 particles) in the
-  ``entropy_rbpf`` variant; it is reset every episode; no agent sees a map, and none is used at test time;
-* the agent: the ``ch8_env1/td3`` learning preset (TD3; 8 robots stepped together; 256-256 heads; batch 128 at
-  replay ratio 0.5; τ 0.005; Gaussian noise σ 0.2; learning rate 1e-3) with the Fig. 8.2 LiDAR convolutions (3 ×
-  Conv1d, 8 filters, kernels 5/3/3, stride 2; 88 features + target + previous action) in front of actor and critic
-  (each its own copy). Table 8.1's DDPG (``algo="ddpg"``) did not learn Env-1 greedily in our probes;
+* the map: the entropy agent's occupancy grid (5 cm, occupancy threshold 0.65, Table 8.2), reset every episode; no
+  agent sees a map, and none is used at test time; the ``entropy_rbpf`` variant maps with the RBPF (30 particles);
+* the agent: TD3 or Table 8.1's DDPG (``algo``) with the Fig. 8.2 LiDAR convolutions (3 × Conv1d, 8 filters,
+  kernels 5/3/3, stride 2; 88 features + target + previous action) in front of actor and critic (each its own copy);
 * the test sets: 100 (start, target) pairs per room, drawn once (``nav_tasks.TEST_SEED``) by the task's own sampler
   and shared by every agent and seed; greedy policy; Table 8.3's steps over the successful episodes (primary, A8.4)
   and over all episodes;
-* Fig. 8.8's target sequence (only in the thesis's figure, A8.10): :data:`SEQUENCE`, with the same arrival tolerance
-  d_min for both planners; move_base = global A* on the known, inflated map + DWA on the true pose;
-* the transfer: the Env-1 entropy policy (first seed) in the pybullet twin of Env-1 on fixed pairs (the thesis
-  trained a Jackal in Env-4 for it; we did not: a stated deviation), beside the same pairs in the 2-D world.
+* Fig. 8.8's target sequence :data:`SEQUENCE`, with the same arrival tolerance d_min for both planners; move_base =
+  global A* on the known, inflated map + DWA;
+* the transfer: the Env-1 entropy policy (first seed) in the pybullet twin of Env-1 on fixed pairs, beside the same
+  pairs in the 2-D world.
+
+The departures from the thesis are declared once, in :data:`DEVIATIONS` (and :func:`deviations`, which adds the
+profile's); the list below, the notebook's settings text and the 8.setup row's untested parts render from them.
 """
 
 from __future__ import annotations
@@ -43,7 +41,6 @@ import torch as th
 
 from priorlib.experiments.ch08_profile import (AGENTS, PROFILES, REWARDS, TEST_MAPS, VARIANTS,  # noqa: F401
                                                Ch08Profile, make_profile)
-from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
 CHAPTER = "ch08"
@@ -73,6 +70,39 @@ THESIS_TABLE_8_3 = {
                  "entropy": (84, 57.14, 40.39, 7, 9)},
 }
 THESIS_SEQUENCE = {"learned": 14.7, "move_base": 16.3}
+
+#: The chapter's departures from the thesis whatever the profile (:func:`deviations` adds the profile's own).
+DEVIATIONS = (
+    "our 2-D world instead of ROS/Gazebo: exact unicycle motion with noisy odometry, the rooms reconstructed from "
+    "Fig. 8.3 (the figure is not in our text)",
+    "the Husarion's stock limits (v ≤ 1 m/s forward only, |ω| ≤ 3 rad/s; the thesis's (v, ω) ∈ [0, 1] × [−1, 1] were "
+    "probably m/s and rad/s, A8.5); the episode cap 400 steps (the thesis gives none; the spec's 500 cut to the 400 "
+    "the learning probes ran)",
+    "Fig. 8.8's five targets are ours (the thesis's are only in its figure, A8.10); move_base's DWA runs on the true "
+    "pose (the thesis: AMCL on a prebuilt map)",
+    "the transfer: the Env-1 entropy policy (first seed) run unchanged in the pybullet twin of Env-1, not a Jackal "
+    "trained in Env-4 and driven in the real world",
+)
+
+
+def deviations(prof: Ch08Profile) -> tuple[str, ...]:
+    """The departures from the thesis of a run at ``prof``: the learner's, the map's, then :data:`DEVIATIONS`."""
+    from priorlib.agents.nav_presets import preset
+
+    out = []
+    if prof.algo == "td3":
+        out.append("the agents train the ch8_env1/td3 learning preset, not Table 8.1's DDPG (which did not learn "
+                   "Env-1 greedily in 192k steps): " + "; ".join(preset("ch8_env1/td3").deviations))
+    if not prof.conv:
+        out.append("an MLP on the flat observation instead of Fig. 8.2's convolutions")
+    out.append("the entropy agent's map from the true pose at the RBPF's update cadence (0.5 m / 0.25 rad), not the "
+               "RBPF (E8.5 measures the difference on replayed drives)" + (
+                   f"; the RBPF in the loop trains beside it on {prof.variant_seeds} seed(s)"
+                   if "entropy_rbpf" in prof.variants else "; no RBPF-in-the-loop run at this profile"))
+    return tuple(out) + DEVIATIONS
+
+
+__doc__ += "\n" + "\n".join(f"* {d};" for d in DEVIATIONS) + "\n"
 
 
 # ---- the agents ----------------------------------------------------------------------------------------------
@@ -329,7 +359,8 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from stable_baselines3.common.callbacks import CallbackList
 
     from priorlib.agents.deep import flushed_denormals, make_agent
-    from priorlib.agents.training import OUTCOME_CODES, EpisodeLogger, SlamStatMean, padded_paths
+    from priorlib.agents.outcomes import OUTCOME_CODES
+    from priorlib.agents.training import EpisodeLogger, SlamStatMean, padded_paths
 
     prof = spec.prof
     th.set_num_threads(1)
@@ -462,50 +493,9 @@ def run_baselines(store: ResultStore, prof: Ch08Profile) -> ExperimentRecord:
     return rec
 
 
-# ---- claims: rules written before the first default run ---------------------------------------------------
-LEARN_MARGIN = 0.2      # an agent "learned" a room when its greedy test success beats the random policy's by this
-COLLISION_BAR = 0.2     # Fig. 8.6: the entropy agent's collision ratio stays below this
+# ---- test numbers (the claims, in ch08_claims, and the printed tables read them) ----------------------------
+COLLISION_BAR = 0.2     # Fig. 8.6: the bar the entropy agent's collision ratio falls below (thesis l. 10540)
 WINDOW = 100            # Fig. 8.6: episodes per window of the collision ratio
-LAST_FRACTION = 0.2     # Fig. 8.6 (a): the last fifth of training
-
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("8.setup", "setup", "skid-steer robot, 10 Hz velocity control, LiDAR 360° 100 beams (3 m); state [100 "
-              "LiDAR, previous action, target]; DDPG (Table 8.1); RBPF 5 cm, 0.65; rewards 8.11–8.14; train in Env-1 "
-              "(4.5 m × 4 m), test on 100 targets in Env-1, 2, 3", "as listed (§8.4, Tables 8.1–8.2)",
-              "config equality: observation 104-D (100 beams over 360° at 3 m, previous action, target); 10 Hz; the "
-              "Fig. 8.2 convolutions give 88 + 4 features; SLAM 5 cm / 0.65; each reward term on a hand-made case "
-              "(Eq. 8.11, 8.12's 0.6 m gate, r3_int's sign and normalisation); Env-1 4.5 × 4 m; 100 test pairs per "
-              "room; Table 8.1's DDPG (the learner actually trained is stated as a deviation)"),
-    ClaimRule("8.fig8.6", "result", "collision ratio over training: Entropy+OA+TD falls below 0.2 within 3000 "
-              "episodes; TD and TD+OA struggle", "< 0.2 within 3000 episodes (Fig. 8.6)",
-              f"(a) the entropy agent's {WINDOW}-episode collision ratio (mean over seeds) stays < {COLLISION_BAR} "
-              f"over the last {LAST_FRACTION:.0%} of its training episodes; (b) its collision ratio over that last "
-              f"{LAST_FRACTION:.0%} is below both TD's and OA+TD's (mean over seeds). 'Within 3000 episodes' is "
-              "judged only where the run trains ≥ 3000 episodes; else the episode at which it first stays below "
-              "0.2 is reported",
-              precondition=f"the entropy agent learned Env-1 (greedy test success beats the random policy's by "
-                           f"{LEARN_MARGIN})"),
-    ClaimRule("8.table8.3", "result", "success and steps per room: Entropy+OA+TD > OA+TD > TD in success, fewer "
-              "steps", "Table 8.3 (Env-1 96 / 76 / 64 %, Env-2 89 / 68 / 58 %, Env-3 84 / 62 / 51 %)",
-              "per room (Env-1, 2, 3): success Entropy > OA+TD and OA+TD > TD (2 checks), steps over successful "
-              "episodes Entropy < OA+TD and OA+TD < TD (2 checks); each check on the means over seeds (success: 95 % "
-              "CIs and P(improvement) reported; steps: over the seeds with a success); a steps check is untested "
-              "when an agent has no success in that room",
-              precondition=f"in each room at least one agent learned (greedy success beats the random policy's by "
-                           f"{LEARN_MARGIN})"),
-    ClaimRule("8.fig8.7", "result", "crashes / timeouts: OA+TD crashes less and times out more than TD; the entropy "
-              "agent has the fewest failures", "Env-1 TD crash 32 % timeout 4 %, OA+TD 3 % / 21 %; Entropy lowest "
-              "crash + timeout in every room (Fig. 8.7)",
-              "Env-1: crash(OA+TD) < crash(TD) and timeout(OA+TD) > timeout(TD); every room: crash + timeout of the "
-              "entropy agent is the lowest of the three (means over seeds)",
-              precondition=f"in each room at least one agent learned (greedy success beats random by {LEARN_MARGIN})"),
-    ClaimRule("8.fig8.8", "result", "sequence of targets in Env-1: the learned planner 14.7 m vs move_base 16.3 m, "
-              "the learned path smoother", "14.7 m vs 16.3 m, both reach every target",
-              "the first seed's entropy policy and move_base (A* + DWA on the known map) drive the same 5 targets "
-              "with the same arrival tolerance: (a) both reach every target; (b) length(learned) <= length(move_base); "
-              "smoothness (mean |Δω|, total turn) reported, not judged",
-              precondition=f"that entropy agent learned Env-1 (greedy success beats random by {LEARN_MARGIN})"),
-)}
 
 
 def _test(rec: Any, agent: str, seed: int, map_name: str) -> dict[str, Any]:
@@ -513,256 +503,13 @@ def _test(rec: Any, agent: str, seed: int, map_name: str) -> dict[str, Any]:
 
 
 def per_seed(rec: Any, agent: str, prof: Ch08Profile, map_name: str, key: str) -> np.ndarray:
-    """One test number of ``agent`` in ``map_name``, one entry per seed."""
+    """One test number of ``agent`` in ``map_name``, one entry per seed (NaN where the store kept None)."""
     return np.array([_test(rec, agent, s, map_name)[key] for s in prof.seeds], dtype=float)
 
 
 def random_success(base: Any, prof: Ch08Profile, map_name: str) -> float:
     return float(np.mean([base.metrics(UnitKey(f"random/{map_name}", s))["test"]["reached_ratio"]
                           for s in prof.seeds]))
-
-
-def learned(rl: Any, base: Any, prof: Ch08Profile, agent: str, map_name: str) -> tuple[bool, str]:
-    """Whether ``agent`` learned ``map_name``: greedy success (mean over seeds) ≥ random + :data:`LEARN_MARGIN`."""
-    ours = float(per_seed(rl, agent, prof, map_name, "reached_ratio").mean())
-    bar = random_success(base, prof, map_name)
-    return ours >= bar + LEARN_MARGIN, f"{agent} in {MAP_LABELS[map_name]}: success {ours:.2f} vs random {bar:.2f} " \
-        f"+ {LEARN_MARGIN}"
-
-
-def collision_windows(outcomes: np.ndarray, window: int = WINDOW) -> np.ndarray:
-    """The collision ratio over each run of ``window`` consecutive episodes (entry i: episodes i … i + window − 1)."""
-    crashed = (np.asarray(outcomes) == 1).astype(np.int64)
-    if len(crashed) < window:
-        return np.array([])
-    return np.convolve(crashed, np.ones(window, np.int64), mode="valid") / window     # exact counts, then the ratio
-
-
-def first_below(curve: np.ndarray, bar: float, window: int = WINDOW) -> int | None:
-    """The episode (1-based, the window's last) from which the windowed curve stays below ``bar``; None if never."""
-    above = np.flatnonzero(np.asarray(curve) >= bar)
-    start = 0 if not len(above) else above[-1] + 1
-    return None if start >= len(curve) else int(start + window)
-
-
-def _ordering(rec: Any, prof: Ch08Profile, a: str, b: str, m: str, key: str, higher: bool) -> tuple[bool, dict]:
-    from priorlib.stats import compare
-
-    x, y = per_seed(rec, a, prof, m, key), per_seed(rec, b, prof, m, key)
-    c = compare(x, y, "mean", higher_is_better=higher)
-    return c["ordered"], {"a": a, "b": b, "mean_a": float(x.mean()), "mean_b": float(y.mean()),
-                          "ci_a": [c["x"]["low"], c["x"]["high"]], "ci_b": [c["y"]["low"], c["y"]["high"]],
-                          "separated": c["separated"], "p_a_better": c["probability_of_improvement"]["point"]}
-
-
-def end_aligned_tail(curves: list[np.ndarray], outcomes_lengths: list[int], fraction: float = LAST_FRACTION
-                     ) -> np.ndarray:
-    """The mean over seeds of each seed's windowed curve over the windows that end in its last ``fraction`` of
-    training episodes, aligned at the end (as many windows as the seed with the fewest there)."""
-    tails = [c[-max(1, min(len(c), int(round(fraction * n)))):] for c, n in zip(curves, outcomes_lengths)]
-    k = min(len(t) for t in tails)
-    return np.mean([t[-k:] for t in tails], axis=0)
-
-
-def claim_fig8_6(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["8.fig8.6"]
-    ok, why = learned(rl, base, prof, "entropy", TASK)
-    pre = {why: ok}
-    ends, firsts, tails = {}, {}, {}
-    for a in prof.rewards:
-        outs = [rl.curve(UnitKey(a, s), "episode_outcome") for s in prof.seeds]
-        ends[a] = float(np.mean([np.mean(o[-max(1, int(LAST_FRACTION * len(o))):] == 1) for o in outs]))
-        n = min(len(o) for o in outs)
-        if n >= WINDOW:
-            firsts[a] = first_below(np.mean([collision_windows(o[:n]) for o in outs], axis=0), COLLISION_BAR)
-            tails[a] = end_aligned_tail([collision_windows(o) for o in outs], [len(o) for o in outs])
-        else:
-            firsts[a] = None
-    checks = {}
-    if "entropy" in tails:
-        tail = tails["entropy"]
-        checks[f"(a) entropy agent's {WINDOW}-episode collision ratio over the last {LAST_FRACTION:.0%} of training "
-               f"stays < {COLLISION_BAR} (max {tail.max():.3f})"] = bool(tail.max() < COLLISION_BAR)
-    else:
-        pre[f"the entropy agent trained >= {WINDOW} episodes on every seed"] = False
-    others = [a for a in ("td", "oa_td") if a in prof.rewards]
-    if others:
-        checks["(b) entropy's collision ratio over the last fifth " + f"{ends['entropy']:.3f} < " +
-               ", ".join(f"{a} {ends[a]:.3f}" for a in others)] = all(ends["entropy"] < ends[a] for a in others)
-    episodes = {a: int(np.mean([rl.metrics(UnitKey(a, s))["episodes"] for s in prof.seeds])) for a in prof.rewards}
-    fewest = min(len(rl.curve(UnitKey("entropy", s), "episode_outcome")) for s in prof.seeds)
-    untested = []
-    if fewest >= 3000:
-        first = firsts.get("entropy")
-        checks[f"(c) below {COLLISION_BAR} to stay within 3000 episodes (from episode {first})"] = \
-            first is not None and first <= 3000
-    else:
-        untested.append(f"'within 3000 episodes': this profile trains {episodes['entropy']} episodes (the thesis "
-                        f"~3000)")
-    ours = {"collision ratio, last fifth (mean over seeds)": ends, "first episode staying below 0.2": firsts,
-            "training episodes (mean over seeds)": episodes, "checks": checks}
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, untested=untested)
-
-
-def _rooms_learned(rl: Any, base: Any, prof: Ch08Profile) -> dict[str, bool]:
-    pre = {}
-    for m in prof.test_maps:
-        res = [learned(rl, base, prof, a, m) for a in prof.rewards]
-        pre[" or ".join(w for _, w in res)] = any(o for o, _ in res)
-    return pre
-
-
-def claim_table8_3(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["8.table8.3"]
-    pre = _rooms_learned(rl, base, prof)
-    checks, detail, untested = {}, {}, []
-    pairs = [(a, b) for a, b in (("entropy", "oa_td"), ("oa_td", "td")) if a in prof.rewards and b in prof.rewards]
-    for m in prof.test_maps:
-        for a, b in pairs:
-            ok, d = _ordering(rl, prof, a, b, m, "reached_ratio", True)
-            checks[f"{MAP_LABELS[m]}: success {a} {d['mean_a']:.2f} > {b} {d['mean_b']:.2f}"] = ok
-            detail[f"{m} success {a}>{b}"] = d
-            sa, sb = per_seed(rl, a, prof, m, "steps_success_mean"), per_seed(rl, b, prof, m, "steps_success_mean")
-            sa, sb = sa[~np.isnan(sa)], sb[~np.isnan(sb)]
-            if not len(sa) or not len(sb):
-                untested.append(f"{MAP_LABELS[m]}: steps {a} vs {b} (an agent without a success in the room)")
-                continue
-            checks[f"{MAP_LABELS[m]}: steps (successes) {a} {sa.mean():.1f} < {b} {sb.mean():.1f}"] = \
-                bool(sa.mean() < sb.mean())
-            detail[f"{m} steps {a}<{b}"] = {"a": a, "b": b, "mean_a": float(sa.mean()), "mean_b": float(sb.mean()),
-                                             "seeds_with_a_success": [int(len(sa)), int(len(sb))]}
-    untested += [f"{MAP_LABELS[m]}: not run at this profile" for m in TEST_MAPS if m not in prof.test_maps]
-    return rule.judge({"orderings": detail, "table": table_numbers(rl, prof)}, checks, evidence, prof.name,
-                      prof.seeds, preconditions=pre, untested=untested)
-
-
-def claim_fig8_7(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["8.fig8.7"]
-    pre = _rooms_learned(rl, base, prof)
-    mean = {m: {a: {k: float(per_seed(rl, a, prof, m, f"{k}_ratio").mean()) for k in OUTCOMES} for a in prof.rewards}
-            for m in prof.test_maps}
-    checks = {}
-    if {"td", "oa_td"} <= set(prof.rewards):
-        e1 = mean[TASK]
-        checks[f"Env-1: crash OA+TD {e1['oa_td']['crashed']:.2f} < TD {e1['td']['crashed']:.2f}"] = \
-            e1["oa_td"]["crashed"] < e1["td"]["crashed"]
-        checks[f"Env-1: timeout OA+TD {e1['oa_td']['timeout']:.2f} > TD {e1['td']['timeout']:.2f}"] = \
-            e1["oa_td"]["timeout"] > e1["td"]["timeout"]
-    for m in prof.test_maps:
-        fail = {a: mean[m][a]["crashed"] + mean[m][a]["timeout"] for a in prof.rewards}
-        others = [a for a in prof.rewards if a != "entropy"]
-        checks[f"{MAP_LABELS[m]}: crash + timeout entropy {fail['entropy']:.2f} lowest (" +
-               ", ".join(f"{a} {fail[a]:.2f}" for a in others) + ")"] = all(fail["entropy"] < fail[a] for a in others)
-    return rule.judge({"outcome shares (mean over seeds)": mean}, checks, evidence, prof.name, prof.seeds,
-                      preconditions=pre)
-
-
-def claim_fig8_8(rl: Any, base: Any, prof: Ch08Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["8.fig8.8"]
-    seed = prof.seeds[0]
-    if not prof.sequence:
-        return rule.judge("not run", {}, evidence, prof.name, [], preconditions={"the sequence ran": False})
-    ok = _test(rl, "entropy", seed, TASK)["reached_ratio"] >= random_success(base, prof, TASK) + LEARN_MARGIN
-    pre = {f"entropy seed {seed} in Env-1: success {_test(rl, 'entropy', seed, TASK)['reached_ratio']:.2f} vs random "
-           f"{random_success(base, prof, TASK):.2f} + {LEARN_MARGIN}": ok}
-    learned_seq = rl.metrics(UnitKey("entropy", seed))["sequence"]
-    dwa = base.metrics(UnitKey(f"move_base/{TASK}", 0))["sequence"]
-    both = learned_seq["all_reached"] and dwa["all_reached"]
-    checks = {f"(a) both reach every target (learned {learned_seq['n_reached']}/{learned_seq['n_targets']}, "
-              f"move_base {dwa['n_reached']}/{dwa['n_targets']})": both}
-    if both:
-        checks[f"(b) learned {learned_seq['total_length']:.2f} m <= move_base {dwa['total_length']:.2f} m"] = \
-            learned_seq["total_length"] <= dwa["total_length"]
-    ours = {p: {k: s[k] for k in ("n_reached", "n_targets", "total_length", "total_steps", "mean_abs_dw",
-                                  "total_turn")} | {"legs": [leg["outcome"] for leg in s["legs"]]}
-            for p, s in (("learned", learned_seq), ("move_base", dwa))}
-    untested = [] if both else ["(b) path lengths: compared only when both reach every target"]
-    return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=pre, untested=untested)
-
-
-def setup_checks(prof: Ch08Profile) -> dict[str, bool]:
-    """The 8.setup row: the task's sensors and observation, the reward terms on hand-made cases, the networks, SLAM."""
-    import gymnasium as gym
-
-    from priorlib.agents.nav_tasks import task_kwargs
-    from priorlib.agents.extractors import LidarConvExtractor
-    from priorlib.envs.maps import load_map
-    from priorlib.envs.robots import CONTROL_DT
-    from priorlib.envs.task import NavConfig
-    from priorlib.rewards.navigation import RewardInputs
-    from priorlib.slam.grid import FREE, OCCUPIED, OUTSIDE, OccupancyGrid, entropy_eq_8_13_interior
-    from priorlib.slam.mapper import SlamConfig
-    from priorlib.agents.nav_presets import TABLE_8_1
-
-    cfg = NavConfig.from_kwargs(**task_kwargs(TASK))
-    env = single_env(TASK)
-    obs_dim = int(np.prod(env.observation_space.shape))
-    env.close()
-    ext = LidarConvExtractor(gym.spaces.Box(-1, 1, (obs_dim,), np.float32), lidar_beams=LIDAR_BEAMS)
-    f = np.array([False, False])
-    inp = RewardInputs(d=np.array([1.9, 1.9]), d_prev=np.array([2.0, 2.0]), heading=np.zeros(2),
-                       min_range=np.array([0.5, 0.7]), reached=f, crashed=f, timeout=f)
-    r_td, r_oa = reward("td").shaping(inp), reward("oa_td").shaping(inp)
-    grid = OccupancyGrid((0.0, 0.0), 0.05, (1, 5))  # cells: unknown, unknown, occupied 0.9, free 0.1, outside
-    grid.visits[0, 0, 2:4], grid.hits[0, 0, 2:4] = 10, (9, 1)
-    truth = np.array([[FREE, FREE, OCCUPIED, FREE, OUTSIDE]], dtype=np.int8)
-    h = float(entropy_eq_8_13_interior(grid, truth))
-    expect = (2 * 0.5 * np.log(0.5) + 0.1 * np.log(0.1) + 0.1 * np.log(0.1)) / 4   # occupied: (1 − p) ln(1 − p)
-    slam = SlamConfig.from_kwargs(**slam_config("entropy"))
-    rbpf = SlamConfig.from_kwargs(**slam_config("entropy_rbpf"))
-    ddpg = agent_config(replace(prof, algo="ddpg"))
-    spec = load_map("ch8_env1")
-    return {
-        "observation 104-D: 100 beams over 360° at 3 m + target + previous action": obs_dim == 104
-        and (cfg.lidar_beams, cfg.lidar_fov_deg, cfg.lidar_max_range) == (100, 360.0, 3.0),
-        "10 Hz control": bool(np.isclose(CONTROL_DT, 0.1)),
-        "Fig. 8.2 convolutions: 100 → 48 → 23 → 11 positions × 8 filters + 4 = 92 features":
-            ext.conv_lengths == (100, 48, 23, 11) and ext.features_dim == 92,
-        "TD (8.11) = 10 × (d_{t−1} − d_t) = 1.0": bool(np.allclose(r_td, [1.0, 1.0])),
-        "OA (8.12) = −0.05 / d² only within 0.6 m": bool(np.allclose(r_oa, [1.0 - 0.05 / 0.25, 1.0])),
-        "r3_int (8.13, interior mean) on 2 unknown, 1 occupied (0.9), 1 free (0.1) cells, ≤ 0; λ_H = +1 (penalty)":
-            bool(np.isclose(h, expect)) and h <= 0 and map_weight("entropy") == 1.0
-            and map_weight("entropy_literal") == -1.0,
-        "SLAM 5 cm cells, occupancy threshold 0.65 (both mapping modes); the RBPF variant maps with the RBPF":
-            all((c.resolution, c.occupancy_threshold) == (0.05, 0.65) for c in (slam, rbpf))
-            and (slam.mode, rbpf.mode) == ("known_pose", "rbpf"),
-        "Env-1 4.5 m × 4 m": tuple(spec.size) == (4.5, 4.0),
-        f"{prof.test_pairs} fixed test pairs per room (the thesis: 100)": prof.test_pairs == 100,
-        "algo='ddpg' trains Table 8.1's DDPG: actor 1e-3, critic 1e-4, L2 1e-2, γ 0.99, τ 1e-3, OU σ 0.2 θ 0.15, "
-        "batch 64, actor / critic 256-128":
-            (ddpg.algo, ddpg.learning_rate, ddpg.critic_learning_rate, ddpg.critic_l2, ddpg.gamma, ddpg.tau,
-             ddpg.action_noise, ddpg.noise_sigma, ddpg.noise_theta, ddpg.batch_size, tuple(ddpg.net_arch))
-            == ("ddpg", 1e-3, 1e-4, 1e-2, 0.99, 1e-3, "ou", 0.2, 0.15, 64, (256, 128))
-            and TABLE_8_1["noise_dt"] == 1.0,
-    }
-
-
-def claim_setup(prof: Ch08Profile) -> Any:
-    from priorlib.agents.nav_presets import preset
-
-    checks = setup_checks(prof)
-    deviations = []
-    if prof.algo == "td3":
-        deviations.append("the agents train the ch8_env1/td3 learning preset, not Table 8.1's DDPG (which did not "
-                          "learn Env-1 greedily in 192k steps): " + "; ".join(preset("ch8_env1/td3").deviations))
-    if not prof.conv:
-        deviations.append("an MLP on the flat observation instead of Fig. 8.2's convolutions")
-    deviations.append("the Husarion's stock limits (ω ≤ 3 rad/s); the episode cap 400 steps (not given)")
-    deviations.append("the entropy agent's map from the true pose at the RBPF cadence, not the RBPF (E8.5 measures "
-                      "the difference on replayed drives)" + (
-                          f"; the RBPF in the loop trains beside it on {prof.variant_seeds} seed(s)"
-                          if "entropy_rbpf" in prof.variants else "; no RBPF-in-the-loop run at this profile"))
-    return CLAIM_RULES["8.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch08.py (setup_checks)",
-                                        prof.name, prof.seeds, untested=deviations)
-
-
-def evaluate_claims(store: Any, prof: Ch08Profile, rl: Any, base: Any, evidence: dict[str, str]) -> list:
-    """The chapter's five claims, into ``claims.json``."""
-    claims = [claim_setup(prof), claim_fig8_6(rl, base, prof, evidence["fig8.6"]),
-              claim_table8_3(rl, base, prof, evidence["table8.3"]), claim_fig8_7(rl, base, prof, evidence["fig8.7"]),
-              claim_fig8_8(rl, base, prof, evidence["fig8.8"])]
-    store.write_claims(claims)
-    return claims
 
 
 def table_numbers(rl: Any, prof: Ch08Profile) -> dict[str, dict[str, dict[str, float]]]:
@@ -879,4 +626,5 @@ def settings_text(prof: Ch08Profile) -> str:
         f"r_timeout {R_CRASHED:+.0f}",
         f"tests: {prof.test_pairs} fixed pairs in each of {', '.join(MAP_LABELS[m] for m in prof.test_maps)}; "
         f"Fig. 8.8 {'on' if prof.sequence else 'off'}; replay {prof.replay_episodes} episodes; transfer "
-        f"{prof.transfer_episodes} pairs"])
+        f"{prof.transfer_episodes} pairs",
+        "departures from the thesis (ch08.deviations):", *(f"  - {d}" for d in deviations(prof))])

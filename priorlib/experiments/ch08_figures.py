@@ -10,6 +10,7 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 
+from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch08
 from priorlib.plotting import PALETTE, savefig, use_house_style
 from priorlib.report.store import UnitKey
@@ -40,7 +41,7 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
         n = min(len(o) for o in outs)
         if n < ch08.WINDOW:
             continue
-        arr = np.array([ch08.collision_windows(o[:n]) for o in outs])
+        arr = np.array([sliding_share(o[:n], "crashed", ch08.WINDOW) for o in outs])
         x = np.arange(ch08.WINDOW, n + 1)
         label = f"{ch08.LABELS[a]} ({n_seeds} seed{'s' if n_seeds > 1 else ''})"
         if n_seeds >= MIN_BAND_SEEDS:

@@ -1,5 +1,5 @@
-"""Chapter 8: profiles, the reward terms, the test records, the replay check, a smoke unit and the claim rules on
-synthetic records."""
+"""Chapter 8: profiles, the reward terms, the test records, the replay check and a smoke unit (the claim rules:
+``test_ch08_claims.py``)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,6 @@ import numpy as np
 import pytest
 
 from priorlib.experiments import ch08
-from priorlib.report.store import UnitKey
-from stored_records import StoredRecord
 
 SMOKE = ch08.PROFILES["smoke"]
 
@@ -37,9 +35,12 @@ def test_profiles_check_their_fields():
 
 
 def test_every_setup_check_holds_at_default():
-    checks = ch08.setup_checks(ch08.PROFILES["default"])
-    assert all(checks.values()), [k for k, v in checks.items() if not v]
-    assert not ch08.setup_checks(SMOKE)[f"{SMOKE.test_pairs} fixed test pairs per room (the thesis: 100)"]
+    from priorlib.experiments.ch08_claims import setup_checks
+
+    checks = setup_checks(ch08.PROFILES["default"])
+    assert all(c.holds for c in checks), [c.key for c in checks if not c.holds]
+    assert all(c.method.startswith("point: ") and "deterministic" in c.method for c in checks)
+    assert not {c.key: c.holds for c in setup_checks(SMOKE)}["setup.test_pairs"]
 
 
 def test_the_agents_differ_only_in_their_reward():
@@ -159,117 +160,18 @@ class Forward1(Forward):
 
 
 def test_collision_windows_and_the_first_episode_below_the_bar():
-    out = np.array([1] * 10 + [0] * 20)
-    w = ch08.collision_windows(out, window=10)
+    from priorlib.agents.outcomes import OUTCOME_CODES, sliding_share
+    from priorlib.experiments.ch08_claims import first_below, tail_peak
+
+    out = np.array([OUTCOME_CODES["crashed"]] * 10 + [OUTCOME_CODES["reached"]] * 20)
+    w = sliding_share(out, "crashed", 10)
     assert len(w) == 21 and w[0] == 1.0 and w[-1] == 0.0
-    assert ch08.first_below(w, 0.2, window=10) == 10 + 9     # windows ending at episode 19 onward hold < 2 crashes
-    assert ch08.first_below(np.array([0.5, 0.1, 0.3]), 0.2, window=1) is None
-    assert len(ch08.collision_windows(out[:5], window=10)) == 0
-
-
-# ---- the claim rules on synthetic records ------------------------------------------------------------
-def _test_block(success, crash, steps):
-    return {"reached_ratio": success, "crashed_ratio": crash, "timeout_ratio": round(1 - success - crash, 6),
-            "steps_success_mean": steps, "steps_success_std": 10.0, "steps_all_mean": steps + 20,
-            "steps_all_std": 30.0, "path_success_mean": steps / 10}
-
-
-def fake_records(prof, success, crash, steps, seq_lengths=(14.0, 16.0), outcomes=None):
-    """success / crash / steps: agent -> value in every room and seed."""
-    m, c = {}, {}
-    for a in prof.rewards:
-        for s in prof.seeds:
-            out = outcomes[a] if outcomes else np.zeros(600, int)
-            m[(a, s)] = {"episodes": len(out), "test": {r: _test_block(success[a], crash[a], steps[a])
-                                                        for r in prof.test_maps}}
-            c[(a, s)] = {"episode_outcome": out}
-    seq = {"n_reached": 5, "n_targets": 5, "all_reached": True, "total_steps": 150, "mean_abs_dw": 0.1,
-           "total_turn": 6.0, "legs": [{"outcome": "reached"}] * 5}
-    m[("entropy", prof.seeds[0])]["sequence"] = dict(seq, total_length=seq_lengths[0])
-    base = {(f"random/{r}", s): {"test": _test_block(0.05, 0.9, 30.0)} for r in prof.test_maps for s in prof.seeds}
-    base[(f"move_base/{ch08.TASK}", 0)] = {"sequence": dict(seq, total_length=seq_lengths[1])}
-    return StoredRecord(m, c), StoredRecord(base)
-
-
-PROF = replace(ch08.PROFILES["default"], seeds=(0, 1))
-
-
-def test_table_8_3_and_fig_8_7_reproduce_on_the_thesis_ordering():
-    rl, base = fake_records(PROF, {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1, "entropy": 0.05},
-                            {"td": 110.0, "oa_td": 85.0, "entropy": 60.0})
-    t = ch08.claim_table8_3(rl, base, PROF, "x")
-    assert t.verdict == "reproduced", t.reason
-    f = ch08.claim_fig8_7(rl, base, PROF, "x")        # timeouts: td 0.1, oa_td 0.2, entropy 0.05
-    assert f.verdict == "reproduced", f.reason
-
-
-def test_table_8_3_is_partial_or_not_reproduced_when_the_order_breaks():
-    rl, base = fake_records(PROF, {"td": 0.7, "oa_td": 0.5, "entropy": 0.9}, {"td": 0.1, "oa_td": 0.1, "entropy": 0.05},
-                            {"td": 60.0, "oa_td": 85.0, "entropy": 110.0})
-    assert ch08.claim_table8_3(rl, base, PROF, "x").verdict == "partial"   # only entropy > oa_td in success holds
-    rl, base = fake_records(PROF, {"td": 0.9, "oa_td": 0.7, "entropy": 0.5}, {"td": 0.0, "oa_td": 0.1, "entropy": 0.2},
-                            {"td": 60.0, "oa_td": 85.0, "entropy": 110.0})
-    assert ch08.claim_table8_3(rl, base, PROF, "x").verdict == "not_reproduced"
-    assert ch08.claim_fig8_7(rl, base, PROF, "x").verdict in ("partial", "not_reproduced")
-
-
-def test_the_claims_are_inconclusive_when_no_agent_learned():
-    rl, base = fake_records(PROF, {"td": 0.1, "oa_td": 0.1, "entropy": 0.2}, {"td": 0.9, "oa_td": 0.8, "entropy": 0.7},
-                            {"td": 60.0, "oa_td": 85.0, "entropy": 110.0})
-    for judge in (ch08.claim_table8_3, ch08.claim_fig8_7, ch08.claim_fig8_6, ch08.claim_fig8_8):
-        assert judge(rl, base, PROF, "x").verdict == "inconclusive"
-
-
-RATES = {"td": 0.5, "oa_td": 0.7, "entropy": 0.9}, {"td": 0.4, "oa_td": 0.1, "entropy": 0.05}, \
-    {"td": 110.0, "oa_td": 85.0, "entropy": 60.0}
-
-
-def _held(claim, prefix):
-    return [v for k, v in claim.ours["checks"].items() if k.startswith(prefix)]
-
-
-def test_fig_8_6_judges_the_last_fifth():
-    good = np.array([1] * 200 + [0] * 400)           # crashes early, none in the last fifth
-    bad = np.array([1, 0] * 300)
-    rl, base = fake_records(PROF, *RATES, outcomes={"td": bad, "oa_td": bad, "entropy": good})
-    c = ch08.claim_fig8_6(rl, base, PROF, "x")
-    assert _held(c, "(a)") == [True] and _held(c, "(b)") == [True] and not _held(c, "(c)")
-    assert c.verdict == "partial" and "3000 episodes" in c.reason      # 600 episodes: 'within 3000' untested
-    assert c.ours["first episode staying below 0.2"]["entropy"] == 200 + 100 - 19
-    rl, base = fake_records(PROF, *RATES, outcomes={"td": good, "oa_td": bad, "entropy": good})
-    c = ch08.claim_fig8_6(rl, base, PROF, "x")
-    assert _held(c, "(b)") == [False] and "failed: (b)" in c.reason    # TD crashes no more than entropy at the end
-    late = np.array([0] * 500 + [1, 0, 0] * 33 + [1])                   # 34 crashes in the last 100 of 600
-    rl, base = fake_records(PROF, *RATES, outcomes={"td": bad, "oa_td": bad, "entropy": late})
-    assert _held(ch08.claim_fig8_6(rl, base, PROF, "x"), "(a)") == [False]
-
-
-def test_fig_8_6_judges_within_3000_episodes_when_the_run_is_that_long():
-    fast = np.array([1] * 500 + [0] * 2600)
-    slow = np.array([1] * 2950 + [0] * 150)
-    for entropy, held in ((fast, True), (slow, False)):
-        rl, base = fake_records(PROF, *RATES, outcomes={"td": np.ones(3100, int), "oa_td": np.ones(3100, int),
-                                                        "entropy": entropy})
-        c = ch08.claim_fig8_6(rl, base, PROF, "x")
-        assert _held(c, "(c)") == [held] and "this profile trains" not in c.reason
-
-
-def test_fig_8_8_compares_the_lengths_only_when_both_reach_every_target():
-    rl, base = fake_records(PROF, *RATES)
-    assert ch08.claim_fig8_8(rl, base, PROF, "x").verdict == "reproduced"
-    rl, base = fake_records(PROF, *RATES, seq_lengths=(17.0, 16.0))
-    assert ch08.claim_fig8_8(rl, base, PROF, "x").verdict == "partial"
-
-
-def test_table_8_3_drops_seeds_without_a_success_from_the_steps():
-    rl, base = fake_records(PROF, *RATES)
-    rl._m[("td", 1)]["test"]["ch8_env2"]["steps_success_mean"] = None          # seed 1 never reached in Env-2
-    c = ch08.claim_table8_3(rl, base, PROF, "x")
-    assert c.ours["orderings"]["ch8_env2 steps oa_td<td"]["seeds_with_a_success"] == [2, 1]
-    for s in PROF.seeds:
-        rl._m[("td", s)]["test"]["ch8_env3"]["steps_success_mean"] = None
-    c = ch08.claim_table8_3(rl, base, PROF, "x")
-    assert "Env-3: steps oa_td vs td" in c.reason and c.verdict == "partial"
+    assert first_below(w, 0.2, window=10) == 10 + 9     # windows ending at episode 19 onward hold < 2 crashes
+    assert first_below(np.array([0.5, 0.1, 0.3]), 0.2, window=1) is None
+    assert len(sliding_share(out[:5], "crashed", 10)) == 0
+    # the highest window among those ending in the last fifth (episodes 24..30 of 30): crash-free
+    assert tail_peak(out, window=10) == 0.0 and tail_peak(out, window=10, fraction=0.4) == pytest.approx(0.2)
+    assert np.isnan(tail_peak(out[:5], window=10))
 
 
 def test_a_smoke_showcase_unit_runs_every_part(tmp_path):
