@@ -33,8 +33,8 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   (``full``); every test maps with the RBPF (30 particles, 5 cm, threshold 0.60);
 * the learner (A9.8): Table 9.1's DDPG crashed in 99.7 % of its episodes in our probe, so ``default`` trains TD3
   with the chapter-8 learning preset's settings (8 robots, batch 128 at replay ratio 0.5, τ 0.005, Gaussian noise
-  σ 0.2, learning rate 1e-3) on 3 × 256 heads with the action entering the critic's second layer (Table 9.1:
-  3 × 512; ``full`` keeps 512);
+  σ 0.2, learning rate 1e-3) with the action entering the critic's second layer; the widths per profile are in
+  :data:`~priorlib.experiments.ch09_profile.PROFILES` and the departures below;
 * the actor's loss carries a penalty on its pre-tanh activations (w = 1, :data:`ACTOR_PRE_TANH_PENALTY`; not in
   the thesis), **added after the first published default run**, in which no agent learned. The probes after it
   (curiosity, seed 0) showed why: the actor's velocity output saturated within ~4-5k env steps (pre-tanh −18: TD3
@@ -42,12 +42,16 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   lower actor learning rate only slowed the saturation down). With the penalty, the curiosity probe from the fixed
   start went from a flat ζ 0.45 to 0.72 in 100k env steps (``benchmarks/ch09_learning.py``'s docstring). Every
   reward's agent trains with it;
-* Table 9.2 (A9.7): the random-start agents, 4 starts × 3 runs (env seeds: LiDAR, odometry and RBPF noise) per
-  apartment; the fixed-start agents are tested beside them; the frontier explorer (explore_lite semantics, A* +
-  DWA, ``priorlib.planning.frontier``) with the same robot, LiDAR, crash rule and RBPF, stopped when no frontier is
-  left or at its step cap; its ζ and path length at its end, at 500 steps and at the first ζ ≥ 0.93 are reported;
+* Table 9.2 (A9.7): the random-start agents from each test apartment's starts, ``prof.test_runs`` runs per start
+  and seed (env seeds: LiDAR, odometry and RBPF noise; the thesis: 4 starts × 3 runs); the fixed-start agents are
+  tested beside them when ``prof.fixed_test_runs`` > 0; the frontier explorer (explore_lite semantics, A* + DWA,
+  ``priorlib.planning.frontier``) with the same robot, LiDAR, crash rule and RBPF, stopped when no frontier is left
+  or at its step cap; its ζ and path length at its end, at 500 steps and at the first ζ ≥ 0.93 are reported;
 * 9.cost (A9.15): the median wall time of one decision, SLAM excluded — the actor's ``predict`` in the test runs
   against ``FrontierExplorer.act`` (frontier search and A* when it replans, DWA every step) in the frontier runs.
+
+The departures from the thesis at ``default`` (rendered from :func:`deviations`, the list the 9.setup row and the
+notebook's settings print):
 """
 
 from __future__ import annotations
@@ -61,7 +65,6 @@ import torch as th
 
 from priorlib.experiments.ch09_profile import (PROFILES, REWARDS, STARTS, TEST_MAPS, Ch09Profile,  # noqa: F401
                                                make_profile)
-from priorlib.report.claims import ClaimRule
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
 CHAPTER = "ch09"
@@ -196,6 +199,29 @@ def agent_config(prof: Ch09Profile):
                        optimizer_foreach=True, actor_pre_tanh_penalty=ACTOR_PRE_TANH_PENALTY)
 
 
+def deviations(prof: Ch09Profile) -> tuple[str, ...]:
+    """The chapter's departures from the thesis at ``prof``, declared once: the 9.setup row's untested parts, the
+    notebook's settings text and this module's docstring are rendered from them."""
+    out = []
+    if prof.width != 512:
+        out.append(f"3 × {prof.width} hidden units, not Table 9.1's 3 × 512")
+    if prof.algo == "td3":
+        out.append("TD3 with the chapter-8 learning preset's settings, not Table 9.1's DDPG (which crashed in 99.7 % "
+                   "of its episodes in our probe)")
+    runs = prof.test_runs * len(prof.seeds)
+    if (prof.test_starts, runs, prof.frontier_seeds) != (4, 3, 3):
+        out.append(f"{prof.test_starts} starts × {runs} run(s) per learned agent and {prof.frontier_seeds} frontier "
+                   "run(s) per start, not 4 × 3")
+    if prof.train_mapping != "rbpf":
+        out.append("training maps from the true pose at the RBPF's cadence; the tests use the RBPF")
+    if ACTOR_PRE_TANH_PENALTY:
+        out.append(f"the actor's loss carries a pre-tanh penalty (w = {ACTOR_PRE_TANH_PENALTY:g}; without it the "
+                   "actor's velocity saturated at a bound within ~4-5k env steps in our probes)")
+    out.append(f"a crash at a reading ≤ {CRASH_RANGE} m (not given; the spec's 0.25 m stops even the frontier planner "
+               "in our apartments)")
+    return tuple(out)
+
+
 class TimedPolicy:
     """A policy whose every ``predict`` is timed (seconds, in ``times``): 9.cost's learned-planner decision."""
 
@@ -277,7 +303,8 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from stable_baselines3.common.callbacks import CallbackList
 
     from priorlib.agents.deep import flushed_denormals, make_agent
-    from priorlib.agents.training import OUTCOME_CODES, EpisodeLogger, EpisodeMapLogger
+    from priorlib.agents.outcomes import share
+    from priorlib.agents.training import EpisodeLogger, EpisodeMapLogger
 
     prof = spec.prof
     th.set_num_threads(1)
@@ -296,9 +323,8 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     metrics: dict[str, Any] = {"reward": spec.reward, "start": spec.start, "seed": spec.seed,
                                "env_steps": int(model.num_timesteps), "episodes": int(len(out)),
                                "train_s": round(train_s, 1), "steps_per_s": round(model.num_timesteps / train_s, 1),
-                               "completed_ratio": float(np.mean(out == OUTCOME_CODES["map_completed"]))
-                               if len(out) else 0.0,
-                               "crashed_ratio": float(np.mean(out == OUTCOME_CODES["crashed"])) if len(out) else 0.0,
+                               "completed_ratio": share(out, "map_completed") if len(out) else 0.0,
+                               "crashed_ratio": share(out, "crashed") if len(out) else 0.0,
                                "test": {}}
     curves = {"episode_outcome": out, "episode_length": arr["lengths"], "episode_return": arr["returns"],
               "episode_end_step": arr["end_steps"],
@@ -476,195 +502,34 @@ def random_completeness(base: Any, prof: Ch09Profile, start: str) -> np.ndarray:
                            for s in prof.seeds])
 
 
-# ---- claims: rules written before the first default run -----------------------------------------------------
-LEARN_MARGIN = 0.1      # ζ: an agent learned when its last fifth of training beats the random policy by this
-FINAL = 50              # Fig. 9.4: the last episodes that count as "final"
+FINAL = 50              # Fig. 9.4: the last training episodes that count as "final"
 WINDOW = 10             # Fig. 9.4: episodes per window of the curves and of the completion rate
-COMPLETION_BAR = 0.8    # Fig. 9.4 (c): the windowed completion rate to reach
-ACTIVE_BAR = 0.5        # Fig. 9.4 (b, e): agents completing at least this share of their final episodes
-CONVERGED_BY = 200      # Fig. 9.4: "curiosity converges in ~150 episodes", judged as the completion bar by 200
-FRONTIER_GAP = 0.07     # Table 9.2: curiosity within 7 points of the frontier explorer
-DECISIONS = 100         # 9.cost: fewest timed decisions of each planner for a comparison
-
-CLAIM_RULES = {r.id: r for r in (
-    ClaimRule("9.setup", "setup", "DDPG (3×512 actor and critic, the action into the critic's second layer); state "
-              "[80 LiDAR, pose estimate, previous action, map left, steps left]; rewards 9.4, 9.5, 9.6, 9.2/9.3 (k = "
-              "1.8 m, positions near walls not novel); complete at 93 %; 500 steps; LiDAR 0.2–10 m; 5 cm cells, "
-              "threshold 0.60; train in Env-1 (65 m²), test in Env-2 (68.5 m²), Env-3 (75 m²), 4 starts × 3 runs",
-              "as listed (§9.4, Table 9.1)",
-              "config equality: observation 87-D (80 beams over 360° at 0.2–10 m, the pose estimate, the previous "
-              "action, map left, steps left); 500 steps; C = 0.93; k = 1.8 m and the near-wall rule on hand-made "
-              "positions; each dense term's sign on a hand-made map change; SLAM 5 cm / 0.60; the apartments' areas; "
-              "4 starts per test apartment; the networks (the width trained is stated as a deviation where it is not "
-              "512)"),
-    ClaimRule("9.fig9.4", "result", "fixed start: curiosity converges in ~150 episodes and beats the others in "
-              "completeness and actions; random start: oracle and information gain comparable; sparse does not "
-              "converge in 400 episodes (Fig. 9.4)", "curiosity best from the fixed start; oracle / info-gain "
-              "comparable from random starts; sparse never converges",
-              f"fixed start: (a) curiosity's final-{FINAL}-episode mean ζ is the highest; (b) among agents that "
-              f"complete ≥ {ACTIVE_BAR:.0%} of their final {FINAL} episodes, curiosity's mean actions there are the "
-              f"fewest (untested if none does); (c) curiosity's {WINDOW}-episode completion rate is the first to "
-              f"reach {COMPLETION_BAR} (untested if none does). Random start: (d) oracle's and info-gain's final ζ ≥ "
-              f"curiosity's − 0.05 (2 checks); (e) among agents completing ≥ {ACTIVE_BAR:.0%} of their final "
-              f"episodes, curiosity's actions fall fastest (slope of a line fitted to actions over episodes; untested "
-              f"if curiosity is not among them); (f, negative) sparse completes < 20 % of its final {FINAL} episodes, "
-              f"counted only if another random-start agent completes ≥ {ACTIVE_BAR:.0%} of its final episodes. A "
-              "start mode whose curiosity agent did not learn leaves its checks untested; '~150 / 400 episodes' is "
-              f"judged only where every run trains ≥ 400 episodes: curiosity's fixed-start completion rate reaches "
-              f"{COMPLETION_BAR} by episode {CONVERGED_BY}, and (negative) sparse's never within 400",
-              precondition=f"the curiosity agent learned from at least one start mode: its last fifth of training "
-                           f"episodes ends with a mean ζ above the random policy's by {LEARN_MARGIN} (one-sided "
-                           "Welch t-test)"),
-    ClaimRule("9.table9.2", "result", "map completeness % / trajectory length m in Env-2 and Env-3 (Table 9.2)",
-              {m: {a: v[0][0] for a, v in d.items()} for m, d in THESIS_TABLE_9_2.items()},
-              "per test apartment (Env-2, Env-3), the random-start agents' mean final ζ over their runs: Sparse < "
-              "Oracle, Oracle < Info-gain, Info-gain < Curiosity (3 checks), and |Curiosity − Frontier| ≤ "
-              f"{FRONTIER_GAP:.2f} (1 check); IQM with 95 % CIs reported; path lengths reported, not judged (the "
-              "thesis's text and its table disagree on them)",
-              precondition=f"the random-start curiosity agent learned in training (final ζ beats the random "
-                           f"policy's by {LEARN_MARGIN})"),
-    ClaimRule("9.cost", "result", "the curiosity planner needs less computation per step than frontier-based "
-              "exploration", "curiosity actor < frontier planner per decision",
-              "the median wall time of the curiosity actor's decision (its test runs, in rl.json; SLAM excluded) is "
-              "below the frontier explorer's (FrontierExplorer.act over its test runs, in baselines.json: frontier "
-              "search and A* when it replans, DWA every step; SLAM excluded); both timed in the same chapter run",
-              precondition=f"both planners made at least {DECISIONS} timed decisions"),
-)}
 
 
-def learned(rl: Any, base: Any, prof: Ch09Profile, reward: str, start: str) -> tuple[bool, str]:
-    """Whether ``reward``'s agent from ``start`` learned to map: on every seed its last fifth of training episodes
-    ends with a ζ above the random policy's episodes by :data:`LEARN_MARGIN` (one-sided Welch t-test)."""
-    from priorlib.experiments.contract import beats_baseline
+def final_per_seed(rl: Any, prof: Ch09Profile, reward: str, start: str) -> dict[str, np.ndarray]:
+    """Per seed, over its last :data:`FINAL` training episodes: mean ζ (``completeness``), the share of episodes
+    that completed the map (``completed``) and mean actions (``actions``); the last fifth of its episodes' mean ζ
+    (``last_fifth``, what the learning precondition compares with the random policy); episodes trained."""
+    from priorlib.agents.outcomes import final_share
 
-    rnd = random_completeness(base, prof, start)
-    ends = [training_curve(rl, reward, start, s, "completeness") for s in prof.seeds]
-    ok = all(beats_baseline(z, rnd, LEARN_MARGIN) for z in ends)
-    last = np.mean([np.mean(z[-max(1, len(z) // 5):]) for z in ends])
-    return ok, (f"{reward} ({start} start) final ζ {last:.3f} beats the random policy's {np.mean(rnd):.3f} by "
-                f"{LEARN_MARGIN}")
+    out: dict[str, list[float]] = {"completeness": [], "completed": [], "actions": [], "last_fifth": [],
+                                   "episodes": []}
+    for s in prof.seeds:
+        z = training_curve(rl, reward, start, s, "completeness")
+        out["completeness"].append(float(np.mean(z[-FINAL:])) if len(z) else float("nan"))
+        outcomes = training_curve(rl, reward, start, s, "outcome")
+        out["completed"].append(final_share(outcomes, "map_completed", FINAL))
+        length = training_curve(rl, reward, start, s, "length")
+        out["actions"].append(float(np.mean(length[-FINAL:])) if len(length) else float("nan"))
+        out["last_fifth"].append(float(np.mean(z[-max(1, len(z) // 5):])) if len(z) else float("nan"))
+        out["episodes"].append(float(len(z)))
+    return {k: np.asarray(v, dtype=float) for k, v in out.items()}
 
 
 def final_stats(rl: Any, prof: Ch09Profile, reward: str, start: str) -> dict[str, float]:
     """Over the last :data:`FINAL` training episodes (mean over seeds): ζ, completion share, actions."""
-    from priorlib.agents.training import OUTCOME_CODES
-
-    z, c, a = [], [], []
-    for s in prof.seeds:
-        z.append(np.mean(training_curve(rl, reward, start, s, "completeness")[-FINAL:]))
-        c.append(np.mean(training_curve(rl, reward, start, s, "outcome")[-FINAL:] == OUTCOME_CODES["map_completed"]))
-        a.append(np.mean(training_curve(rl, reward, start, s, "length")[-FINAL:]))
-    return {"completeness": float(np.mean(z)), "completed": float(np.mean(c)), "actions": float(np.mean(a))}
-
-
-def first_completion_window(rl: Any, prof: Ch09Profile, reward: str, start: str) -> int | None:
-    """The first episode at which the :data:`WINDOW`-episode completion rate (mean over seeds) reaches
-    :data:`COMPLETION_BAR`, or None."""
-    from priorlib.agents.training import OUTCOME_CODES
-
-    curves = [training_curve(rl, reward, start, s, "outcome") == OUTCOME_CODES["map_completed"] for s in prof.seeds]
-    n = min(len(c) for c in curves)
-    if n < WINDOW:
-        return None
-    counts = np.mean([np.convolve(c[:n].astype(float), np.ones(WINDOW), mode="valid") for c in curves], axis=0)
-    hit = np.flatnonzero(counts >= COMPLETION_BAR * WINDOW - 1e-9)     # counts, not sums of 0.1s (8 × 0.1 < 0.8)
-    return int(hit[0] + WINDOW) if hit.size else None
-
-
-def action_slope(rl: Any, prof: Ch09Profile, reward: str, start: str) -> float:
-    """Actions per episode against the episode index: the slope of a least-squares line (mean over seeds)."""
-    out = []
-    for s in prof.seeds:
-        y = training_curve(rl, reward, start, s, "length")
-        out.append(float(np.polyfit(np.arange(len(y)), y, 1)[0]) if len(y) > 1 else float("nan"))
-    return float(np.mean(out))
-
-
-def claim_fig9_4(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["9.fig9.4"]
-    ok = {s: learned(rl, base, prof, "curiosity", s) for s in prof.starts}
-    checks, negative, untested = {}, {}, []
-    controls: dict[str, bool] = {}
-    stats = {s: {r: final_stats(rl, prof, r, s) for r in prof.rewards} for s in prof.starts}
-    others = [r for r in prof.rewards if r != "curiosity"]
-    if "fixed" in prof.starts and ok["fixed"][0]:
-        st = stats["fixed"]
-        checks[f"fixed: curiosity final ζ {st['curiosity']['completeness']:.3f} highest (" +
-               ", ".join(f"{r} {st[r]['completeness']:.3f}" for r in others) + ")"] = \
-            all(st["curiosity"]["completeness"] > st[r]["completeness"] for r in others)
-        active = [r for r in prof.rewards if st[r]["completed"] >= ACTIVE_BAR]
-        if active:
-            checks[f"fixed: curiosity fewest actions among agents completing ≥ {ACTIVE_BAR:.0%} (" +
-                   ", ".join(f"{r} {st[r]['actions']:.0f}" for r in active) + ")"] = \
-                "curiosity" in active and all(st["curiosity"]["actions"] <= st[r]["actions"] for r in active)
-        else:
-            untested.append(f"fixed: no agent completes ≥ {ACTIVE_BAR:.0%} of its final episodes (actions)")
-        first = {r: first_completion_window(rl, prof, r, "fixed") for r in prof.rewards}
-        if any(v is not None for v in first.values()):
-            reached = {r: v for r, v in first.items() if v is not None}
-            checks[f"fixed: curiosity first to a {WINDOW}-episode completion rate of {COMPLETION_BAR} (" +
-                   ", ".join(f"{r} episode {v}" for r, v in reached.items()) + ")"] = \
-                first["curiosity"] is not None and first["curiosity"] == min(reached.values())
-        else:
-            untested.append(f"fixed: no agent's completion rate reaches {COMPLETION_BAR}")
-    elif "fixed" in prof.starts:
-        untested.append(f"fixed-start checks: {ok['fixed'][1]} failed")
-    else:
-        untested.append("fixed-start checks: the fixed-start agents were not run")
-    if "random" in prof.starts and ok["random"][0]:
-        st = stats["random"]
-        for r in ("oracle", "infogain"):
-            if r not in prof.rewards:
-                untested.append(f"random: {r} not run")
-            else:
-                checks[f"random: {r} final ζ {st[r]['completeness']:.3f} ≥ curiosity's "
-                       f"{st['curiosity']['completeness']:.3f} − 0.05"] = \
-                    st[r]["completeness"] >= st["curiosity"]["completeness"] - 0.05
-        active = [r for r in prof.rewards if st[r]["completed"] >= ACTIVE_BAR]
-        if "curiosity" in active:
-            slopes = {r: action_slope(rl, prof, r, "random") for r in active}
-            checks["random: curiosity's actions fall fastest (slopes per episode " +
-                   ", ".join(f"{r} {v:+.3f}" for r, v in slopes.items()) + ")"] = \
-                all(slopes["curiosity"] <= v for v in slopes.values())
-        else:
-            untested.append(f"random: curiosity completes < {ACTIVE_BAR:.0%} of its final episodes (actions)")
-        if "sparse" in prof.rewards:
-            negative[f"random: sparse completes {st['sparse']['completed']:.2f} < 0.2 of its final episodes"] = \
-                st["sparse"]["completed"] < 0.2
-            can = [r for r in prof.rewards if r != "sparse" and st[r]["completed"] >= ACTIVE_BAR]
-            controls[f"random: another agent completes ≥ {ACTIVE_BAR:.0%} of its final episodes (" + ", ".join(
-                f"{r} {st[r]['completed']:.2f}" for r in prof.rewards if r != "sparse") + ")"] = bool(can)
-        else:
-            untested.append("random: sparse not run")
-    elif "random" in prof.starts:
-        untested.append(f"random-start checks: {ok['random'][1]} failed")
-    else:
-        untested.append("random-start checks: the random-start agents were not run")
-    episodes = {f"{r}/{s}": float(np.mean([rl.metrics(UnitKey(f"{r}/{s}", seed))["episodes"] for seed in prof.seeds]))
-                for s in prof.starts for r in prof.rewards}
-    if min(episodes.values()) < 400:
-        untested.append(f"'~150 episodes' / 'not in 400 episodes': the runs train {min(episodes.values()):.0f}–"
-                        f"{max(episodes.values()):.0f} episodes")
-    elif "fixed" in prof.starts and ok["fixed"][0]:
-        first = first_completion_window(rl, prof, "curiosity", "fixed")
-        checks[f"fixed: curiosity reaches a completion rate of {COMPLETION_BAR} within {CONVERGED_BY} episodes "
-               f"(episode {first})"] = first is not None and first <= CONVERGED_BY
-        if "sparse" in prof.rewards:
-            late = {s: first_completion_window(rl, prof, "sparse", s) for s in prof.starts}
-            negative["sparse never reaches that completion rate within 400 episodes (" +
-                     ", ".join(f"{s} start: {v}" for s, v in late.items()) + ")"] = \
-                all(v is None or v > 400 for v in late.values())
-    ours = {"final": {s: {r: {k: round(v, 3) for k, v in x.items()} for r, x in d.items()} for s, d in stats.items()},
-            "episodes": episodes,
-            "first_completion_window": {s: {r: first_completion_window(rl, prof, r, s) for r in prof.rewards}
-                                        for s in prof.starts},
-            "random_policy_completeness": {s: round(float(np.mean(random_completeness(base, prof, s))), 3)
-                                           for s in prof.starts}}
-    ours["checks"] = {**checks, **negative}
-    pre = {"curiosity learned from at least one start mode (" + "; ".join(v[1] for v in ok.values()) + ")":
-           any(v[0] for v in ok.values())}
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions=pre, negative=negative or None,
-                      controls=controls, untested=untested)
+    per = final_per_seed(rl, prof, reward, start)
+    return {k: float(np.mean(per[k])) for k in ("completeness", "completed", "actions")}
 
 
 def table_numbers(rl: Any, base: Any, prof: Ch09Profile, start: str = "random"
@@ -691,34 +556,6 @@ def table_numbers(rl: Any, base: Any, prof: Ch09Profile, start: str = "random"
     return out
 
 
-def claim_table9_2(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["9.table9.2"]
-    if "random" not in prof.starts:
-        return rule.judge({}, {}, evidence, prof.name, prof.seeds,
-                          preconditions={"the random-start agents were trained": False})
-    ok, why = learned(rl, base, prof, "curiosity", "random")
-    nums = table_numbers(rl, base, prof)
-    checks, untested = {}, []
-    order = [r for r in REWARDS if r in prof.rewards]
-    for m in prof.test_maps:
-        z = {a: v["completeness_mean"] for a, v in nums[m].items()}
-        for lo, hi in zip(order, order[1:]):
-            checks[f"{MAP_LABELS[m]}: {lo} ζ {z[lo]:.3f} < {hi} {z[hi]:.3f}"] = z[lo] < z[hi]
-        checks[f"{MAP_LABELS[m]}: |curiosity {z['curiosity']:.3f} − frontier {z['frontier']:.3f}| ≤ "
-               f"{FRONTIER_GAP}"] = abs(z["curiosity"] - z["frontier"]) <= FRONTIER_GAP
-    missing = [r for r in REWARDS if r not in prof.rewards]
-    if missing:
-        untested.append(f"rewards not run: {', '.join(missing)}")
-    ours = {m: {a: {"completeness %": round(100 * v["completeness_mean"], 2),
-                    "± std": round(100 * v["completeness_std"], 2), "path m": round(v["path_mean"], 2),
-                    "± path std": round(v["path_std"], 2), "runs": v["runs"], "crashed": v["crashed"],
-                    "completeness IQM [95 % CI]": {k: round(100 * v["completeness_iqm"][k], 2)
-                                                   for k in ("point", "low", "high")}}
-                for a, v in d.items()} for m, d in nums.items()}
-    ours["checks"] = checks
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions={why: ok}, untested=untested)
-
-
 def decision_times(rl: Any, base: Any, prof: Ch09Profile) -> dict[str, dict[str, Any]]:
     """9.cost: the curiosity actors' decision times (every start mode and seed pooled by their medians) and the
     frontier explorer's, per planner: median and mean (ms) and calls."""
@@ -733,103 +570,6 @@ def decision_times(rl: Any, base: Any, prof: Ch09Profile) -> dict[str, dict[str,
                 "calls": int(w.sum())}
 
     return {"curiosity": pool(cur), "frontier": pool(fr)}
-
-
-def claim_cost(rl: Any, base: Any, prof: Ch09Profile, evidence: str) -> Any:
-    rule = CLAIM_RULES["9.cost"]
-    t = decision_times(rl, base, prof)
-    enough = min(t["curiosity"]["calls"], t["frontier"]["calls"]) >= DECISIONS
-    c, f = t["curiosity"]["median_ms"], t["frontier"]["median_ms"]
-    checks = {f"median decision: curiosity actor {c:.3f} ms < frontier {f:.3f} ms": c < f}
-    ours = {k: {kk: round(vv, 4) if isinstance(vv, float) else vv for kk, vv in v.items()} for k, v in t.items()}
-    ours["frontier_over_actor_median"] = round(f / c, 1) if c > 0 else None
-    ours["checks"] = checks
-    return rule.judge(ours, checks, evidence, prof.name, prof.seeds, preconditions={
-        f"both planners made ≥ {DECISIONS} timed decisions (curiosity {t['curiosity']['calls']}, frontier "
-        f"{t['frontier']['calls']})": enough})
-
-
-def setup_checks(prof: Ch09Profile) -> dict[str, bool]:
-    """The 9.setup row: the observation, the episode, the rewards on hand-made cases, SLAM, the maps, the networks."""
-    from priorlib.envs.maps import load_map
-    from priorlib.envs.task import NavConfig
-    from priorlib.rewards.curiosity import CuriosityConfig, CuriosityReward
-    from priorlib.slam.mapper import SlamConfig
-
-    env = test_env("ch9_env2", 5)
-    obs_dim = int(np.prod(env.observation_space.shape))
-    env.close()
-    cfg = NavConfig.from_kwargs(**task_kwargs())
-    cc = CuriosityConfig()
-    cur = CuriosityReward(cc, 0)
-    cur.start(np.array([0.0, 0.0]))
-    near = cur.step(np.array([1.0, 0.0]), 2.0)[0]          # within k of the start: not novel
-    wall = cur.step(np.array([3.0, 0.0]), 0.3)[0]          # novel but near a wall: nothing, not stored
-    far = cur.step(np.array([3.0, 0.0]), 2.0)[0]           # novel: α × the mean distance to the start, 3 m
-    from types import SimpleNamespace
-
-    from priorlib.slam.wrapper import SlamWrapper
-
-    def paid(reward: str) -> float:                        # the entropy falls 10 → 8 nats, ζ rises 0.30 → 0.32
-        name, weight = map_reward(reward)
-        return weight * SlamWrapper._map_term(SimpleNamespace(map_reward=name, _prev=(10.0, 0.30), mapper=None),
-                                              8.0, 0.32)
-
-    slam = SlamConfig.from_kwargs(**slam_config("rbpf"))
-    areas = {m: load_map(m).meta.get("area_m2") for m in ("ch9_env1", "ch9_env2", "ch9_env3")}
-    a = agent_config(prof)
-    return {
-        "observation 87-D: 80 beams over 360° at 0.2–10 m, the pose estimate, the previous action, map left, steps "
-        "left": obs_dim == 87 and (cfg.lidar_beams, cfg.lidar_fov_deg, cfg.lidar_min_range, cfg.lidar_max_range)
-        == (80, 360.0, 0.2, 10.0),
-        "500 steps per episode; the map complete at ζ ≥ 0.93": cfg.max_steps == 500 and COMPLETE_AT == 0.93,
-        "curiosity: k = 1.8 m; within k pays 0; near a wall (< 0.5 m) pays 0 and is not stored; a novel position pays "
-        "α × its mean distance (3 m here)": (cc.k, cc.wall_distance) == (1.8, 0.5) and near == 0.0 and wall == 0.0
-        and bool(np.isclose(far, cc.alpha * 3.0)),
-        "on a hand-made map change (entropy 10 → 8 nats, ζ 0.30 → 0.32) oracle pays +100 Δζ = +2 and information "
-        "gain a positive 100 ΔH / (ln 2 N_interior) (Eq. 9.6's intended sign); sparse and curiosity pay no map term":
-            bool(np.isclose(paid("oracle"), 2.0)) and paid("infogain") > 0
-            and bool(np.isclose(paid("infogain"), 200.0 / (np.log(2) * interior_cells())))
-            and paid("sparse") == 0.0 and paid("curiosity") == 0.0,
-        "SLAM: RBPF 5 cm cells, occupancy threshold 0.60": (slam.mode, slam.resolution, slam.occupancy_threshold)
-        == ("rbpf", 0.05, 0.6),
-        "apartments 65 / 68.5 / 75 m²": areas == {"ch9_env1": 65.0, "ch9_env2": 68.5, "ch9_env3": 75.0},
-        "4 starts per test apartment": all(len(load_map(m).starts) == 4 for m in TEST_MAPS),
-        "actor and critic 3 hidden layers, the action into the critic's second layer": len(a.net_arch) == 3
-        and a.critic_action_layer == 1,
-    }
-
-
-def claim_setup(prof: Ch09Profile) -> Any:
-    checks = setup_checks(prof)
-    deviations = []
-    if prof.width != 512:
-        deviations.append(f"3 × {prof.width} hidden units, not Table 9.1's 3 × 512")
-    if prof.algo == "td3":
-        deviations.append("TD3 with the chapter-8 learning preset's settings, not Table 9.1's DDPG (which crashed in "
-                          "99.7 % of its episodes in our probe)")
-    runs = prof.test_runs * len(prof.seeds)
-    if (prof.test_starts, runs, prof.frontier_seeds) != (4, 3, 3):
-        deviations.append(f"{prof.test_starts} starts × {runs} run(s) per learned agent and {prof.frontier_seeds} "
-                          "frontier run(s) per start, not 4 × 3")
-    if prof.train_mapping != "rbpf":
-        deviations.append("training maps from the true pose at the RBPF's cadence; the tests use the RBPF")
-    penalty = agent_config(prof).actor_pre_tanh_penalty
-    if penalty:
-        deviations.append(f"the actor's loss carries a pre-tanh penalty (w = {penalty:g}; without it the actor's "
-                          "velocity saturated at a bound within ~4-5k env steps in our probes)")
-    deviations.append(f"a crash at a reading ≤ {CRASH_RANGE} m (not given; the spec's 0.25 m stops even the "
-                      "frontier planner in our apartments)")
-    return CLAIM_RULES["9.setup"].judge({"checks": checks}, checks, "priorlib/experiments/ch09.py (setup_checks)",
-                                        prof.name, prof.seeds, untested=deviations)
-
-
-def evaluate_claims(store: Any, prof: Ch09Profile, rl: Any, base: Any, evidence: dict[str, str]) -> list:
-    """The chapter's four claims, into ``claims.json``."""
-    claims = [claim_setup(prof), claim_fig9_4(rl, base, prof, evidence["fig9.4"]),
-              claim_table9_2(rl, base, prof, evidence["table9.2"]), claim_cost(rl, base, prof, evidence["cost"])]
-    store.write_claims(claims)
-    return claims
 
 
 FIGURE_NAMES = {"fig9.4": "fig9.4_training_curves.png", "fig9.5": "fig9.5_trajectories_env2.png",
@@ -886,13 +626,11 @@ def extras_text(rl: Any, base: Any, prof: Ch09Profile) -> str:
         for r in prof.rewards:
             ms = [rl.metrics(UnitKey(f"{r}/{s}", seed)) for seed in prof.seeds]
             st = final_stats(rl, prof, r, s)
-            ok, _ = learned(rl, base, prof, r, s)
             lines.append(f"    {LABELS[r]}: {np.mean([x['env_steps'] for x in ms]):.0f} env steps, "
                          f"{np.mean([x['episodes'] for x in ms]):.0f} episodes, "
                          f"{np.mean([x['steps_per_s'] for x in ms]):.0f} steps/s; last {FINAL} episodes: ζ "
                          f"{st['completeness']:.3f}, completed {st['completed']:.2f}, {st['actions']:.0f} actions; "
-                         f"crashed in {np.mean([x['crashed_ratio'] for x in ms]):.2f} of all episodes; "
-                         f"{'learned' if ok else 'did not learn'} (vs random)")
+                         f"crashed in {np.mean([x['crashed_ratio'] for x in ms]):.2f} of all episodes")
     t = decision_times(rl, base, prof)
     lines.append(f"decision time (SLAM excluded): curiosity actor median {t['curiosity']['median_ms']:.3f} ms (mean "
                  f"{t['curiosity']['mean_ms']:.3f}, {t['curiosity']['calls']} calls), frontier explorer median "
@@ -917,5 +655,11 @@ def settings_text(prof: Ch09Profile) -> str:
         f"{map_reward('infogain')[1]:.2e} · (H_(t−1) − H_t); curiosity k 1.8 m, α 1 / m, 50 entries, none within "
         "0.5 m of a wall, reset every episode",
         f"tests: {', '.join(MAP_LABELS[m] for m in prof.test_maps)}, {prof.test_starts} starts × "
-        f"{prof.test_runs} runs (random-start agents) / {prof.fixed_test_runs} (fixed-start), {prof.test_steps} steps, "
-        f"RBPF; frontier explorer {prof.frontier_seeds} run(s) per start, ≤ {prof.frontier_steps} steps"])
+        f"{prof.test_runs} run(s) (random-start agents) / {prof.fixed_test_runs} (fixed-start) per seed, "
+        f"{prof.test_steps} steps, RBPF; frontier explorer {prof.frontier_seeds} run(s) per start, ≤ "
+        f"{prof.frontier_steps} steps",
+        "departures from the thesis (the 9.setup row's untested parts):"] +
+        [f"  - {d}" for d in deviations(prof)])
+
+
+__doc__ = (__doc__ or "") + "\n" + "\n".join(f"* {d};" for d in deviations(PROFILES["default"])) + "\n"
