@@ -18,7 +18,7 @@ from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, condi
 from priorlib.report import ResultStore
 from priorlib.stats import aggregate
 from priorlib.experiments.ch07_profile import (Ch07Profile, DEFAULT_PPO, FULL_PPO_STEPS_PER_S, PROFILES,  # noqa: F401
-                                             THESIS_PPO, deviations, full_estimate, make_profile,
+                                             THESIS_PPO, deviations, deviations_text, full_estimate, make_profile,
                                              training_steps)  # (profiles live there)
 
 CHAPTER = "ch07"
