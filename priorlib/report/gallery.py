@@ -129,9 +129,12 @@ def build_report(profile: str = PUBLISHED_PROFILE, figures_dir: Path | None = No
         lines.append(f"| {VERDICT_MARK[v]} | {counts['result'][v]} | {counts['setup'][v]} | {counts['all'][v]} |")
     lines.append(f"| **total** | {sum(counts['result'].values())} | {sum(counts['setup'].values())} | "
                  f"{sum(counts['all'].values())} |")
-    post = [r for r in rows + own if r["claim"] and r["claim"].get("post_hoc")]
+    post = [r for r in rows if r["claim"] and r["claim"].get("post_hoc")]
+    post_own = [r for r in own if r["claim"] and r["claim"].get("post_hoc")]
     lines += ["", f"{len(post)} of the {sum(counts['result'].values())} result rows are judged *post hoc* (rules "
-              "committed after the run they judge): " + (", ".join(f"`{r['id']}`" for r in post) or "none") + "."]
+              "committed after the run they judge): " + (", ".join(f"`{r['id']}`" for r in post) or "none") + "." +
+              (f" Of our own rows, {len(post_own)}: " + ", ".join(f"`{r['id']}`" for r in post_own) + "."
+               if post_own else "")]
     if own:
         lines += ["", "Rows of our own (checks against a peer, not in the thesis): " +
                   ", ".join(f"`{r['id']}` {VERDICT_MARK[r['claim']['verdict']]}" for r in own) + "."]
