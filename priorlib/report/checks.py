@@ -292,8 +292,10 @@ def beats_baseline(key: str, learner: Any, baseline: Any, margin: float, label: 
     policy that learns nothing, in the same run) by more than ``margin``, graded like every comparison."""
     x, y = _values(f"{key}: learner", learner), _values(f"{key}: baseline", baseline)
     what = label or key
-    text = (f"{what}: {np.mean(x):.3g} vs baseline {np.mean(y):.3g} {'+' if better == 'higher' else '−'} {margin:g} "
-            f"(mean over {len(x)} and {len(y)} runs)")
+    # the statistic the interval is on (difference_interval): means when either side has fewer than 4 runs
+    stat, f = ("mean", np.mean) if min(len(x), len(y)) < 4 else ("IQM", _iqm)
+    text = (f"{what}: {stat} {f(x):.3g} vs baseline {stat} {f(y):.3g} {'+' if better == 'higher' else '−'} "
+            f"{margin:g} (over {len(x)} and {len(y)} runs)")
     return compare_check(key, text, x, y, better=better, margin=margin)
 
 
@@ -325,3 +327,16 @@ class LearnedRule:
         """The graded precondition for one learner (per-seed values) against the baseline's (per-seed or
         per-episode values)."""
         return beats_baseline(key, learner, baseline, self.margin, label=label, better=self.better)
+
+    def check_share(self, key: str, learner: Any, k: int, n: int, label: str = "") -> Check:
+        """The graded precondition against a baseline measured as a share, ``k`` of ``n`` episodes of one policy
+        (an IQM of 0/1 outcomes would trim them to 0 or 1): the learner's IQM over seeds lies beyond the end of
+        the share's Wilson 95 % interval on the claim's side, moved by the margin (a threshold check)."""
+        low, high = wilson_interval(int(k), int(n))
+        higher = _direction(self.better) > 0
+        bar = high + self.margin if higher else low - self.margin
+        x = _values(f"{key}: learner", learner)
+        text = (f"{label or key}: IQM {_iqm(x):.3g} over {len(x)} seeds vs baseline {k} of {n} "
+                f"({k / n:.3g}, Wilson 95 % {'top' if higher else 'bottom'} {high if higher else low:.3g}) "
+                f"{'+' if higher else '−'} {self.margin:g}")
+        return threshold_check(key, text, x, bar, "above" if higher else "below")

@@ -134,3 +134,13 @@ def test_learned_rule_is_a_graded_comparison_with_its_margin():
 def test_check_round_trips_through_its_dict():
     c = compare_check("k", "t", [1, 2, 3], [0, 1, 1])
     assert Check.from_dict(c.as_dict()) == c
+
+
+def test_learned_rule_against_a_share_uses_the_top_of_its_wilson_interval():
+    rule = LearnedRule(0.2, "success")
+    # 8 of 50 random starts: an IQM of its 0/1 outcomes would be 0; the bar is the Wilson top (~0.29) + 0.2
+    top = wilson_interval(8, 50)[1]
+    c = rule.check_share("learned.a", [0.9, 0.95, 1.0, 0.92, 0.97], 8, 50)
+    assert c.outcome == "holds" and c.estimate == pytest.approx((0.92 + 0.95 + 0.97) / 3 - top - 0.2, abs=1e-4)
+    assert rule.check_share("learned.a", [0.3, 0.32, 0.35, 0.31, 0.33], 8, 50).outcome == "fails"
+    assert rule.check_share("learned.a", [0.2, 0.9, 0.3, 0.8, 0.6], 8, 50).outcome == "undetermined"
