@@ -31,11 +31,12 @@ from priorlib.report.checks import (Check, LearnedRule, compare_check, count_che
 from priorlib.report.claims import Claim, ClaimRule
 from priorlib.report.store import UnitKey, condition
 
-RULES_VERSION = 2
+RULES_VERSION = 3
 
 LEARN_MARGIN = 0.2          # a learner "learned" when its last-200-episode success ratio beats random's by this
 #: The chapter's "learned" precondition, declared once.
-LEARNED = LearnedRule(LEARN_MARGIN, f"success ratio over its last {LAST} training episodes",
+LEARNED = LearnedRule(LEARN_MARGIN, f"success ratio over its last {LAST} training episodes (of the window the "
+                      "claim's comparisons use, where they use one)",
                       seeds="every seed the learner ran, against the random policy's seeds",
                       baseline="the uniform random policy on the same map (its success ratio per seed)")
 #: Table 4.2's bar for a "strong" correlation (|r|; the thesis's values are 0.68-0.86).
@@ -144,10 +145,14 @@ CLAIM_RULES = {r.id: r for r in (
 
 
 # ----------------------------------------------------------------------------- shared pieces
-def learned_check(rl: Any, rnd: Any, cond: str, seeds: Any, map_name: str = "ch4_env1") -> Check:
-    """:data:`LEARNED` for ``cond``: its per-seed final success against the random policy's per-seed success."""
-    return LEARNED.check(f"learned.{cond}", final_success(rl, cond, seeds), rnd.per_seed(map_name, "success_ratio"),
-                         label=f"{cond} success ratio, last {LAST} episodes")
+def learned_check(rl: Any, rnd: Any, cond: str, seeds: Any, n: int | None = None,
+                  map_name: str = "ch4_env1") -> Check:
+    """:data:`LEARNED` for ``cond``: its per-seed final success (the last :data:`LAST` episodes of its first ``n``,
+    the window its comparisons use; of every episode when ``n`` is None) against the random policy's per-seed
+    success."""
+    where = f"last {LAST} episodes" + (f" of the first {n}" if n is not None else "")
+    return LEARNED.check(f"learned.{cond}", final_success(rl, cond, seeds, n), rnd.per_seed(map_name, "success_ratio"),
+                         label=f"{cond} success ratio, {where}")
 
 
 def varies_check(rep: Any, cond: str, seeds: Any) -> Check:
@@ -213,7 +218,7 @@ def judge_fig4_5(inp: ClaimInputs) -> Claim:
             "per seed": {c: {"crash": crash[c].round(3).tolist(), "episodes": speed[c].tolist(),
                              "final_success": fin[c].round(3).tolist()} for c in conds}}
     return rule.judge(ours, checks, evidence, prof.name, seeds, untested=untested,
-                      preconditions=[learned_check(rl, rnd, c, seeds) for c in conds])
+                      preconditions=[learned_check(rl, rnd, c, seeds, n) for c in conds])
 
 
 def crash_spread(rl: Any, cond: str, seeds: Any, n: int) -> np.ndarray:
@@ -247,7 +252,7 @@ def judge_fig4_6(inp: ClaimInputs) -> Claim:
             "per seed crash ratio": {c: v.round(3).tolist() for c, v in crash.items()},
             "per seed RMS distance from the mean curve": {c: v.round(3).tolist() for c, v in spread.items()}}
     return rule.judge(ours, checks, evidence, prof.name, seeds,
-                      preconditions=[learned_check(rl, rnd, c, seeds) for c in conds])
+                      preconditions=[learned_check(rl, rnd, c, seeds, n) for c in conds])
 
 
 def judge_fig4_7(inp: ClaimInputs) -> Claim:
@@ -280,7 +285,7 @@ def judge_fig4_7(inp: ClaimInputs) -> Claim:
             "final_success (mean over seeds)": {str(d): round(_mean(v), 3) for d, v in fin.items()},
             "per seed crash ratio": {str(d): v.round(3).tolist() for d, v in crash.items()}}
     return rule.judge(ours, checks, evidence, prof.name, seeds, untested=untested,
-                      preconditions=[learned_check(rl, rnd, inter[best], seeds)])
+                      preconditions=[learned_check(rl, rnd, inter[best], seeds, n)])
 
 
 def judge_fig4_8(inp: ClaimInputs) -> Claim:

@@ -24,11 +24,12 @@ from priorlib.report.checks import Check, LearnedRule, compare_check, point_chec
 from priorlib.report.claims import Claim, ClaimRule
 from priorlib.report.store import UnitKey, condition
 
-RULES_VERSION = 2
+RULES_VERSION = 3
 
 #: The learned precondition of every ordering of agents: each compared agent beats the random policy.
 LEARNED = LearnedRule(margin=0.2, metric="greedy success from the test starts (per seed)", seeds="every RL seed",
-                      baseline="the uniform random policy on the same starts (its per-start outcomes)")
+                      baseline="the uniform random policy on the same starts (the top of the Wilson 95 % interval "
+                               "of its share of starts reached)")
 #: The least share of a grid's cells the held-out observations must score for the grid metrics to mean anything.
 MIN_CELL_SHARE = 0.5
 ACTION_BARS = {"decoder_accuracy": ("above", 0.99), "silhouette_actions": ("above", 0.5),
@@ -340,8 +341,12 @@ def _success(rl: Any, algo: str, env_name: str, seeds: Any) -> np.ndarray:
 
 def learned_checks(rl: Any, rnd: Any, prof: Ch06Profile, envs: Any) -> list[Check]:
     """:data:`LEARNED` for each agent in each of ``envs``."""
-    return [LEARNED.check(f"learned.{a}.{e}", _success(rl, a, e, prof.rl_seeds), random_outcomes(rnd, e, prof),
-                          label=f"{e}, {a} greedy success") for e in envs for a in RL_ALGOS]
+    checks = []
+    for e in envs:
+        out = random_outcomes(rnd, e, prof)
+        checks += [LEARNED.check_share(f"learned.{a}.{e}", _success(rl, a, e, prof.rl_seeds), int(out.sum()), len(out),
+                                       label=f"{e}, {a} greedy success") for a in RL_ALGOS]
+    return checks
 
 
 def auc_checks(rl: Any, prof: Ch06Profile, env_name: str) -> list[Check]:

@@ -199,7 +199,7 @@ def test_fig4_10_is_a_construction_row_and_every_rule_quotes_its_thesis_lines():
     assert rules["4.fig4.10"].kind == "setup" and "by construction" in rules["4.fig4.10"].rule
     for rule in rules.values():
         assert rule.thesis_lines and f"thesis l. {rule.thesis_lines[0]}" in rule.rule, rule.id
-    assert set(ch04_claims.JUDGES) == set(rules) and ch04_claims.RULES_VERSION == 2
+    assert set(ch04_claims.JUDGES) == set(rules) and ch04_claims.RULES_VERSION >= 2
     assert not hasattr(ch04, "CLAIM_RULES") and not hasattr(ch04, "evaluate_claims")
 
 

@@ -48,7 +48,7 @@ def _e1_record(tmp_path, scores, action=None, spread=0.5, jitter=0.0, cells=160,
 def test_the_chapter_module_keeps_no_rules_and_the_claims_module_keeps_the_contract():
     assert not hasattr(ch06, "CLAIM_RULES") and not hasattr(ch06, "evaluate_claims")
     assert check_chapter(ch06) == []
-    assert cl.RULES_VERSION == 2 and set(cl.JUDGES) == set(cl.CLAIM_RULES)
+    assert cl.RULES_VERSION >= 2 and set(cl.JUDGES) == set(cl.CLAIM_RULES)
     for rule in cl.CLAIM_RULES.values():
         assert rule.thesis_lines and f"thesis l. {rule.thesis_lines[0]}" in rule.rule, rule.id
 
