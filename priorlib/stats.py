@@ -67,7 +67,14 @@ def _check_level(level: float) -> float:
     return float(level)
 
 
-def _check_reps(reps: int) -> int:
+#: Bootstrap resamples of every interval unless a call names its own (tests of the rules' logic may lower it; the
+#: published results never do).
+BOOTSTRAP_REPS = 2000
+
+
+def _check_reps(reps: int | None) -> int:
+    if reps is None:
+        return BOOTSTRAP_REPS
     if isinstance(reps, bool) or not isinstance(reps, (int, np.integer)) or reps < 1:
         raise ValueError(f"reps must be a positive int, got {reps!r}")
     return int(reps)
@@ -157,7 +164,7 @@ def expanded_level(level: float, n: int) -> float:
     return float(min(1.0 - 1e-9, 2 * sps.norm.cdf(z) - 1))
 
 
-def aggregate(scores: Any, statistic: str = "iqm", level: float = 0.95, reps: int = 2000,
+def aggregate(scores: Any, statistic: str = "iqm", level: float = 0.95, reps: int | None = None,
               seed: int = 0) -> Interval:
     """Aggregate of scores over runs (1-D) or (runs, tasks) with a CI that covers ``level`` with few runs too.
 
@@ -186,7 +193,7 @@ def aggregate(scores: Any, statistic: str = "iqm", level: float = 0.95, reps: in
                     method=f"stratified bootstrap, {reps} reps, expanded percentile ({wide:.4f} for {level:g})")
 
 
-def probability_of_improvement(x: Any, y: Any, level: float = 0.95, reps: int = 2000,
+def probability_of_improvement(x: Any, y: Any, level: float = 0.95, reps: int | None = None,
                                seed: int = 0) -> Interval:
     """P(X > Y) (ties count ½, averaged over tasks) of runs ``x`` over runs ``y``, with a bootstrap CI."""
     from rliable import metrics
@@ -207,7 +214,7 @@ def probability_of_improvement(x: Any, y: Any, level: float = 0.95, reps: int = 
 
 
 def compare(x: Any, y: Any, statistic: str = "iqm", higher_is_better: bool = True, level: float = 0.95,
-            reps: int = 2000, seed: int = 0) -> dict[str, Any]:
+            reps: int | None = None, seed: int = 0) -> dict[str, Any]:
     """Method x against method y: both intervals, difference, ordering, separation and P(x better)."""
     if not isinstance(higher_is_better, (bool, np.bool_)):
         raise ValueError(f"higher_is_better must be a bool, got {higher_is_better!r}")
@@ -230,7 +237,7 @@ def compare(x: Any, y: Any, statistic: str = "iqm", higher_is_better: bool = Tru
     }
 
 
-def curve_band(curves: Any, method: str = "t", level: float = 0.95, reps: int = 2000,
+def curve_band(curves: Any, method: str = "t", level: float = 0.95, reps: int | None = None,
                seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mean over seeds (axis 0) of (seeds, points) curves with a per-point CI of the mean."""
     _check_choice("method", method, BAND_METHODS)

@@ -180,9 +180,13 @@ def _iqm(a: np.ndarray) -> float:
     return float(a.mean()) if len(a) < 4 else float(metrics.aggregate_iqm(a[:, None]))
 
 
-def difference_interval(x: Any, y: Any, level: float = LEVEL, reps: int = 2000, seed: int = 0
+def difference_interval(x: Any, y: Any, level: float = LEVEL, reps: int | None = None, seed: int = 0
                         ) -> tuple[float, float, float, str]:
-    """IQM(x) − IQM(y) with its interval (see the module docstring) and the method's name."""
+    """IQM(x) − IQM(y) with its interval (see the module docstring) and the method's name; ``reps`` bootstrap
+    resamples (:data:`priorlib.stats.BOOTSTRAP_REPS` unless given)."""
+    from priorlib import stats
+
+    reps = stats._check_reps(reps)
     from priorlib.stats import expanded_level
     from rliable import library, metrics
 

@@ -22,18 +22,6 @@ def test_table_2_1_claim_judges_the_float32_column_and_names_each_reading():
     assert "matches entries" in claim.ours["2 tiers"] and "matches neither" in claim.ours["10 tiers"]
 
 
-@pytest.fixture(autouse=True)
-def fast_bootstrap(monkeypatch):
-    """Fewer bootstrap resamples for the 10-seed intervals of the rule tests (the verdict logic is what they test)."""
-    import functools
-
-    from priorlib import stats
-
-    fast = functools.partial(stats.aggregate, reps=200)
-    monkeypatch.setattr(stats, "aggregate", fast)
-    monkeypatch.setattr(ch02_claims, "aggregate", fast)
-
-
 class FakeRecord:
     """Just what the claim rules read from an ExperimentRecord: per-seed metrics by method."""
 
