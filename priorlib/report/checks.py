@@ -26,9 +26,16 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from scipy import stats as sps
 
 OUTCOMES = ("holds", "fails", "undetermined")
+
+
+def _sps():
+    """scipy.stats, loaded on first use (the command line imports this module and must start in well under 1 s)."""
+    from scipy import stats
+
+    return stats
+
 #: The confidence level of every interval, and the power and level the seed estimates aim at.
 LEVEL, POWER, ALPHA = 0.95, 0.8, 0.05
 #: The most seeds a power estimate reports (beyond: "more than" this).
@@ -127,9 +134,9 @@ def welch_seeds_needed(effect_size: float, power: float = POWER, alpha: float = 
         return None
     for n in range(2, MAX_SEEDS + 2):
         df = 2 * n - 2
-        t = sps.t.ppf(1 - alpha / 2, df)
+        t = _sps().t.ppf(1 - alpha / 2, df)
         nc = effect_size * math.sqrt(n / 2)
-        if sps.nct.sf(t, df, nc) + sps.nct.cdf(-t, df, nc) >= power:
+        if _sps().nct.sf(t, df, nc) + _sps().nct.cdf(-t, df, nc) >= power:
             return n
     return MAX_SEEDS + 1
 
@@ -140,9 +147,9 @@ def one_sample_seeds_needed(effect_size: float, power: float = POWER, alpha: flo
     if effect_size is None or not math.isfinite(effect_size) or effect_size <= 0:
         return None
     for n in range(2, MAX_SEEDS + 2):
-        t = sps.t.ppf(1 - alpha / 2, n - 1)
+        t = _sps().t.ppf(1 - alpha / 2, n - 1)
         nc = effect_size * math.sqrt(n)
-        if sps.nct.sf(t, n - 1, nc) + sps.nct.cdf(-t, n - 1, nc) >= power:
+        if _sps().nct.sf(t, n - 1, nc) + _sps().nct.cdf(-t, n - 1, nc) >= power:
             return n
     return MAX_SEEDS + 1
 
@@ -152,7 +159,7 @@ def binomial_trials_needed(share: float, bar: float, power: float = POWER, alpha
     is ``share`` (normal approximation). None when the share equals the bar."""
     if share == bar:
         return None
-    za, zb = sps.norm.ppf(1 - alpha / 2), sps.norm.ppf(power)
+    za, zb = _sps().norm.ppf(1 - alpha / 2), _sps().norm.ppf(power)
     n = ((za * math.sqrt(bar * (1 - bar)) + zb * math.sqrt(share * (1 - share))) / (share - bar)) ** 2
     return int(min(MAX_SEEDS + 1, max(2, math.ceil(n))))
 
@@ -201,7 +208,7 @@ def difference_interval(x: Any, y: Any, level: float = LEVEL, reps: int | None =
         if se == 0:
             return d, d, d, f"Welch-t interval of the mean difference ({nx} vs {ny} runs, no spread on either side)"
         df = (vx + vy) ** 2 / ((vx ** 2 / (nx - 1) if nx > 1 else 0) + (vy ** 2 / (ny - 1) if ny > 1 else 0))
-        half = float(sps.t.ppf(0.5 + level / 2, df) * se)
+        half = float(_sps().t.ppf(0.5 + level / 2, df) * se)
         return d, d - half, d + half, f"Welch-t interval of the mean difference ({nx} vs {ny} runs)"
     from priorlib.stats import _seeded_global_rng
 
@@ -257,7 +264,7 @@ def wilson_interval(k: int, n: int, level: float = LEVEL) -> tuple[float, float]
     """The Wilson score interval of a share of ``k`` successes in ``n`` trials."""
     if n < 1 or not 0 <= k <= n:
         raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
-    z = sps.norm.ppf(0.5 + level / 2)
+    z = _sps().norm.ppf(0.5 + level / 2)
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
