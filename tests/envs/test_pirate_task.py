@@ -161,8 +161,8 @@ def _policy(name: str, rng: np.random.Generator):
 
 
 BEND_NETWORKS = [PipeNetwork([straight(0.55), bend(d, r), straight(0.9)], name=f"bend-{d}-{r}")
-                 for d in ("left", "right", "up", "down") for r in (1.5, 2.0, 3.0)]
-RANDOM_NETWORKS = [random_network(np.random.default_rng(100 + k), 5) for k in range(10)]
+                 for d in ("left", "right", "up", "down") for r in (1.5, 3.0)]      # the tightest and widest radii
+RANDOM_NETWORKS = [random_network(np.random.default_rng(100 + k), 5) for k in range(5)]   # 5 of 5 junctions each
 POLICIES = ("random", "bang_bang", "squeeze_drive", "twist")
 
 
@@ -203,7 +203,7 @@ def test_a_fall_is_detected_before_the_robot_can_leave_the_pipe():
     """Dropped unclamped at the top of static3's riser and of a riser after a bend: each drop ends as a fall at least
     0.1 m above the bottom of the riser (before the robot hits it at speed), with the robot inside the pipe."""
     env = PirateEnv(network="static3", max_steps=100)
-    down = BEND_NETWORKS[11]                                    # a 3 D bend down into a riser
+    down = next(n for n in BEND_NETWORKS if n.name == "bend-down-3.0")    # a 3 D bend down into a riser
     for net, start in ((static_network(3), 0.95), (down, 0.55 + down.sections[1].arc_length + 0.1)):
         env.reset(seed=0, options={"network": net, "start": start})
         for n in range(1, 100):

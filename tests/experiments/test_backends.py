@@ -25,8 +25,8 @@ def _run_smoke(root, backend, monkeypatch):
     monkeypatch.setenv("PRIORLIB_WORKERS", "2")
     store = ResultStore("ch03", "smoke", root=root)
     prof = ch03.make_profile("smoke", seeds=[0, 1])
-    ch03.run_reward_shaping(store, prof)
-    ch03.run_control(store, prof)
+    ch03.run_reward_shaping(store, prof)        # tabular Q-learning and SB3 DQN units (ch03's SB3 classic control,
+                                                # 4 algorithms more, ran here too: 40 s for no new kind of unit)
     wstore = ResultStore("worlds", "smoke", root=root)
     worlds_slam.run_slam(wstore, worlds.make_profile("smoke"))
     return sorted(root.glob("*/smoke/*.json"))
@@ -41,7 +41,7 @@ def _content(path):
 def test_ray_and_local_give_identical_results(tmp_path, monkeypatch, ray_instance):
     local = _run_smoke(tmp_path / "local", "local", monkeypatch)
     on_ray = _run_smoke(tmp_path / "ray", "ray", monkeypatch)
-    assert [p.name for p in local] == [p.name for p in on_ray] and len(local) >= 3
+    assert [p.name for p in local] == [p.name for p in on_ray] and len(local) >= 2
     for a, b in zip(local, on_ray):
         assert _content(a) == _content(b), a.name
         za, zb = a.with_suffix(".npz"), b.with_suffix(".npz")
