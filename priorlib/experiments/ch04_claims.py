@@ -22,7 +22,7 @@ from priorlib.agents.outcomes import outcome_mask
 from priorlib.experiments.ch04 import (ANALYSIS_MAPS, COLLAPSE, CONDITION_SPECS, L2, LAST, NEW_PRIORS,
                                        REWARD_DISTANCE, REWARD_ORIENTATION, THESIS_TABLE_4_1, THESIS_TABLE_4_2,
                                        THRESHOLD_SHARE, _common, _dims, _outcomes, crash_ratios, dim_seeds,
-                                       dqn_config, episodes_to, final_success, reward_incentives, table_4_2,
+                                       dqn_config, episodes_to, final_success, reward_incentives, srl_config, table_4_2,
                                        task_kwargs, windowed)
 from priorlib.experiments.ch04_profile import Ch04Profile, deviations
 from priorlib.experiments.contract import ClaimInputs
@@ -31,7 +31,7 @@ from priorlib.report.checks import (Check, LearnedRule, compare_check, count_che
 from priorlib.report.claims import Claim, ClaimRule
 from priorlib.report.store import UnitKey, condition
 
-RULES_VERSION = 3
+RULES_VERSION = 4
 
 LEARN_MARGIN = 0.2          # a learner "learned" when its last-200-episode success ratio beats random's by this
 #: The chapter's "learned" precondition, declared once.
@@ -458,7 +458,9 @@ def setup_checks(rl: Any, prof: Ch04Profile) -> list[Check]:
     differ = th.as_tensor(L.threshold_pairs(np.array([0.0, 0.1, 1.0]), 50, rng, 0.5, similar=False))
     caus = {(0, 2): np.exp(-4), (2, 0): np.exp(-4), (1, 2): np.exp(-5), (2, 1): np.exp(-5)}
     v = rng.normal(0, 0.1, 300)
-    p_sim, p_dif = L.threshold_pairs(v, 200, rng, 0.05), L.threshold_pairs(v, 200, rng, 0.05, similar=False)
+    srl = srl_config(CONDITION_SPECS["srl_fusion"], 1, 0)        # the thresholds the State-Net trains with
+    tol, gap = srl.reward_change_tolerance, srl.causality_threshold
+    p_sim, p_dif = L.threshold_pairs(v, 200, rng, tol), L.threshold_pairs(v * 10, 200, rng, gap, similar=False)
     cfg = NavConfig.from_kwargs(**task_kwargs(prof))
     f = np.array([False])
     inp = RewardInputs(d=np.array([2.0]), d_prev=np.array([2.1]), heading=np.array([0.5]),
@@ -478,9 +480,11 @@ def setup_checks(rl: Any, prof: Ch04Profile) -> list[Check]:
          np.isclose(float(L.causality(s, differ)), np.mean([caus[tuple(p)] for p in differ.tolist()])), calc),
         ("loss.repeatability", "reward repeatability (4.4) = e^-1",
          np.isclose(float(L.repeatability(s, s2, similar)), np.exp(-1)), calc),
-        ("pairs.thresholds", "pairs obey |Δr| < 0.05 / |r| > 0.05",
-         (np.abs(v[p_sim[:, 0]] - v[p_sim[:, 1]]) < 0.05).all() and (np.abs(v[p_dif[:, 0]] - v[p_dif[:, 1]]) > 0.05).all(),
-         "every pair drawn from a fixed sample"),
+        ("pairs.thresholds", f"the State-Net's pairs obey |Δr_t1 − Δr_t2| < {tol:g} and |r_t1 − r_t2| > {gap:g} (our "
+         "thresholds: Eqs 4.2-4.4 give none)",
+         len(p_sim) > 0 and len(p_dif) > 0 and (np.abs(v[p_sim[:, 0]] - v[p_sim[:, 1]]) < tol).all()
+         and (np.abs(10 * v[p_dif[:, 0]] - 10 * v[p_dif[:, 1]]) > gap).all(),
+         "every pair drawn from a fixed sample, at the thresholds the training configuration reads"),
         ("pairs.no_action_condition", "reward pairs need no equal action (3 different actions still pair)",
          len(similar) > 0, calc),
         ("reward.eq4_6", "reward 4.6 = 1 − e^(0.18 d)", np.isclose(r46, 1 - np.exp(0.18 * 2.0)), calc),
