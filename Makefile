@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet -r environment.lock
+	$(PY) -m pip install --quiet --no-compile -r environment.lock  # .pyc written on first import: 1 min, not 2.3
 	$(PY) -m pip install --quiet -e . --no-deps
 	touch $(STAMP)
 
