@@ -6,11 +6,14 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: figures reproduce verify test lab venv benchmarks clean-venv
 
-# (Re)create .venv when it is missing or older than the lock (or pyproject.toml).
+# (Re)create .venv when it is missing or older than the lock (or pyproject.toml). pip installs without byte-compiling
+# and compileall compiles on both cores (pip compiles on one; where PYTHONDONTWRITEBYTECODE is set nothing is
+# compiled on import), skipping, as pip does, the few files some packages ship that are not Python 3.
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --no-compile -r environment.lock  # .pyc written on first import: 1 min, not 2.3
+	$(PY) -m pip install --quiet --no-compile -r environment.lock
+	$(PY) -m compileall -q -j 0 $(VENV)/lib > /dev/null || true
 	$(PY) -m pip install --quiet -e . --no-deps
 	touch $(STAMP)
 

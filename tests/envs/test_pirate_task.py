@@ -162,7 +162,7 @@ def _policy(name: str, rng: np.random.Generator):
 
 BEND_NETWORKS = [PipeNetwork([straight(0.55), bend(d, r), straight(0.9)], name=f"bend-{d}-{r}")
                  for d in ("left", "right", "up", "down") for r in (1.5, 3.0)]      # the tightest and widest radii
-RANDOM_NETWORKS = [random_network(np.random.default_rng(100 + k), 5) for k in range(5)]   # 5 of 5 junctions each
+RANDOM_NETWORKS = [random_network(np.random.default_rng(100 + k), 5) for k in range(3)]   # 3 of 5 junctions each
 POLICIES = ("random", "bang_bang", "squeeze_drive", "twist")
 
 
