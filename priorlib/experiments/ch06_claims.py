@@ -20,7 +20,8 @@ from priorlib.experiments.ch06 import (METHODS, NAV_REWARD, PROFILES, RHO_MIN, R
                                        Ch06Profile, _e1_key, agent_config, auc, auc_summary, best_k, data_env,
                                        is_grid, make_env, seed_curves, srl_config)
 from priorlib.experiments.ch06_profile import GRID_ENVS, deviations
-from priorlib.report.checks import Check, LearnedRule, compare_check, point_check, threshold_check
+from priorlib.report.checks import (Check, LearnedRule, all_of, any_of, compare_check, point_check,
+                                    threshold_check)
 from priorlib.report.claims import Claim, ClaimRule
 from priorlib.report.store import UnitKey, condition
 
@@ -40,27 +41,6 @@ ROBUST_SUCCESS = 0.95    # "robust to distractors": greedy success with G5D's th
 G5_OPTIMAL_STEPS = 4.17  # mean shortest path from a uniform start in the 5 × 5 grid (reported, not judged)
 DETERMINISTIC = "a deterministic construction check (no run, no seed)"
 COUNTED = "a count of the stored units (deterministic)"
-
-
-# ----------------------------------------------------------------------------- combined checks
-def all_of(key: str, text: str, parts: list[Check]) -> Check:
-    """Every part holds: holds when all hold, fails when one fails, else undetermined (the seeds the slowest
-    undetermined part needs)."""
-    outs = [p.outcome for p in parts]
-    outcome = "fails" if "fails" in outs else "holds" if set(outs) == {"holds"} else "undetermined"
-    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
-    return Check(key, text, outcome, "all of: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
-                 n=parts[0].n, seeds_needed=max(need) if outcome == "undetermined" and need else None)
-
-
-def any_of(key: str, text: str, parts: list[Check]) -> Check:
-    """Some part holds: holds when one holds, fails when all fail, else undetermined (the seeds the quickest
-    undetermined part needs)."""
-    outs = [p.outcome for p in parts]
-    outcome = "holds" if "holds" in outs else "fails" if set(outs) == {"fails"} else "undetermined"
-    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
-    return Check(key, text, outcome, "any of: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
-                 n=parts[0].n, seeds_needed=min(need) if outcome == "undetermined" and need else None)
 
 
 def _per_seed(rec: Any, method: str, env_name: str, key: str, seeds: Any) -> np.ndarray:

@@ -310,6 +310,27 @@ def beats_baseline(key: str, learner: Any, baseline: Any, margin: float, label: 
     return compare_check(key, text, x, y, better=better, margin=margin)
 
 
+# ----------------------------------------------------------------------------- combined checks
+def all_of(key: str, text: str, parts: list[Check]) -> Check:
+    """Every part holds: holds when all hold, fails when one fails, else undetermined (the seeds the slowest
+    undetermined part needs)."""
+    outs = [p.outcome for p in parts]
+    outcome = "fails" if "fails" in outs else "holds" if set(outs) == {"holds"} else "undetermined"
+    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
+    return Check(key, text, outcome, "all of: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
+                 n=parts[0].n, seeds_needed=max(need) if outcome == "undetermined" and need else None)
+
+
+def any_of(key: str, text: str, parts: list[Check]) -> Check:
+    """Some part holds: holds when one holds, fails when all fail, else undetermined (the seeds the quickest
+    undetermined part needs)."""
+    outs = [p.outcome for p in parts]
+    outcome = "holds" if "holds" in outs else "fails" if set(outs) == {"fails"} else "undetermined"
+    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
+    return Check(key, text, outcome, "any of: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
+                 n=parts[0].n, seeds_needed=min(need) if outcome == "undetermined" and need else None)
+
+
 @dataclass(frozen=True)
 class LearnedRule:
     """A chapter's "learned" precondition, declared once: a learner's per-seed ``metric`` beats a policy that learns
