@@ -32,9 +32,11 @@ reproduce: $(STAMP)
 verify: $(STAMP)
 	$(PY) -m priorlib verify all
 
-## pytest on the package + nbval on every notebook at the smoke profile
+## pytest on the package + nbval on every notebook at the smoke profile, one test worker per logical CPU (at most 4);
+## a file's tests stay in one worker, in order (a notebook's cells share a kernel; tests/conftest.py)
 test: $(STAMP)
-	PRIORLIB_PROFILE=smoke PRIORLIB_PROGRESS=text MPLBACKEND=Agg $(PY) -m pytest -q tests notebooks --nbval-lax --nbval-current-env
+	PRIORLIB_PROFILE=smoke PRIORLIB_PROGRESS=text MPLBACKEND=Agg $(PY) -m pytest -q -n logical --maxprocesses 4 \
+	  --dist loadgroup tests notebooks --nbval-lax --nbval-current-env
 
 ## JupyterLab on notebooks/
 lab: $(STAMP)

@@ -95,11 +95,20 @@ def _tracked_bytes(*globs):
     return {p: p.read_bytes() for g in globs for p in sorted(REPO_ROOT.glob(g)) if p.is_file()}
 
 
+def _ch02_smoke():
+    """Chapter 2's smoke results, figures and manifest entries (other chapters' notebooks may write the rest of
+    figures/smoke/ meanwhile, in the other test worker)."""
+    from priorlib.report.manifest import load_manifest
+
+    entries = {k: v for k, v in load_manifest(REPO_ROOT / "figures/smoke").items() if v["chapter"] == "ch02"}
+    return _tracked_bytes("data/results/ch02/smoke/*", "figures/smoke/ch02/*"), entries
+
+
 def test_override_run_goes_to_its_own_folder_and_touches_no_published_file():
     """The real command path: papermill executes the notebook; an override run writes only its run folder."""
     published = _tracked_bytes("data/results/ch02/default/*", "figures/ch02/*", "figures/manifest.json",
                                "figures/README.md")
-    smoke_before = _tracked_bytes("data/results/ch02/smoke/*", "figures/smoke/**/*")
+    smoke_before = _ch02_smoke()
     proc = subprocess.run([sys.executable, "-m", "priorlib", "run", "ch02", "-p", "redo", "yes", "-p", "seeds", "[0, 1]",
                            "-p", "control_episodes", "40", "-p", "prediction_episodes", "40"],
                           cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
@@ -115,7 +124,7 @@ def test_override_run_goes_to_its_own_folder_and_touches_no_published_file():
     assert oct((run / "results/ch02/default/control.json").stat().st_mode & 0o777) == oct(0o644)
     assert _tracked_bytes("data/results/ch02/default/*", "figures/ch02/*", "figures/manifest.json",
                           "figures/README.md") == published
-    assert _tracked_bytes("data/results/ch02/smoke/*", "figures/smoke/**/*") == smoke_before
+    assert _ch02_smoke() == smoke_before
 
 
 def test_floats_reach_the_notebook_as_numbers_and_relative_folders_are_resolved(tmp_path, monkeypatch):

@@ -12,7 +12,7 @@ from typing import Any
 from priorlib.paths import PUBLISHED_PROFILE, REPO_ROOT, RESULTS_DIR, repo_path
 from priorlib.report.claims import VERDICTS, load_claims
 from priorlib.report.manifest import load_manifest
-from priorlib.report.store import write_if_changed
+from priorlib.report.store import folder_lock, write_if_changed
 from priorlib.report.thesis_claims import CLAIMS_FILE, thesis_rows
 
 VERDICT_MARK = {"reproduced": "✅ reproduced", "partial": "🟡 partial", "not_reproduced": "❌ not reproduced",
@@ -110,6 +110,11 @@ def build_report(profile: str = PUBLISHED_PROFILE, figures_dir: Path | None = No
     from priorlib.runs import profile_figures_root
 
     figures_dir = profile_figures_root(profile) if figures_dir is None else Path(figures_dir)
+    with folder_lock(figures_dir):     # chapters finishing at once: the last writer reads every claims file written
+        return _write_report(profile, figures_dir, results_dir)
+
+
+def _write_report(profile: str, figures_dir: Path, results_dir: Path) -> Path:
     manifest = load_manifest(figures_dir)
     rows, own = _rows(profile, results_dir)
     counts = summary_counts(rows)

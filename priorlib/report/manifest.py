@@ -17,7 +17,7 @@ from typing import Any
 
 from priorlib.paths import FIGURES_DIR, REPO_ROOT, repo_path
 from priorlib.report.provenance import git_commit
-from priorlib.report.store import ResultStore, read_json, write_json
+from priorlib.report.store import ResultStore, folder_lock, read_json, write_json
 
 def manifest_path(figures_root: Path = FIGURES_DIR) -> Path:
     """The manifest of the figures under ``figures_root`` (``figures/``, ``figures/<profile>/`` or a run folder's
@@ -69,13 +69,14 @@ def record_figures(store: ResultStore, figures: Mapping[str, Path], sources: Map
                               "sources": [_source(store, s) for s in sources[key]],
                               "drawn_at_commit": commit["commit"], "code_dirty": commit["dirty"],
                               "sha256": hashlib.sha256(png.read_bytes()).hexdigest()}
-    path = manifest_path(figures_root)     # chapters run one after another: read, update, replace
-    doc = read_json(path) if path.exists() else {"figures": {}}
-    changed = {k: v for k, v in entries.items() if not _same(doc["figures"].get(k), v)}
-    if changed or not path.exists():
-        doc["figures"].update(changed)
-        doc["figures"] = dict(sorted(doc["figures"].items()))
-        write_json(path, doc)
+    path = manifest_path(figures_root)
+    with folder_lock(path.parent):        # read, update, replace: chapters running at once keep each other's entries
+        doc = read_json(path) if path.exists() else {"figures": {}}
+        changed = {k: v for k, v in entries.items() if not _same(doc["figures"].get(k), v)}
+        if changed or not path.exists():
+            doc["figures"].update(changed)
+            doc["figures"] = dict(sorted(doc["figures"].items()))
+            write_json(path, doc)
     return path
 
 

@@ -160,6 +160,23 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
+@contextlib.contextmanager
+def folder_lock(folder: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``folder`` (POSIX ``flock`` on the folder itself, so no lock file is left) while a
+    read-update-replace of a file in it runs: two chapters that run at once (two terminals, the parallel tests)
+    do not lose each other's entries of a file they share, such as the figures manifest."""
+    import fcntl
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)      # closing the descriptor releases the lock
+
+
 def write_if_changed(path: Path, data: bytes) -> bool:
     """:func:`atomic_write_bytes` unless ``path`` already holds exactly ``data``; True when it wrote."""
     path = Path(path)

@@ -63,3 +63,60 @@ def test_a_redraw_that_changes_nothing_leaves_the_manifest_byte_identical(tmp_pa
     record_figures(store, {"a": png}, {"a": ("exp",)}, figures_root=figs)
     (entry,) = load_manifest(figs).values()
     assert entry["drawn_at_commit"] == "another" and entry["sha256"] == hashlib.sha256(b"two").hexdigest()
+
+
+def _record_many(root, chapter, n):
+    store = ResultStore(chapter, "smoke", root=root / "results")
+    rec = store.experiment("exp", {"a": 1}, seeds=[0])
+    store.run_units(rec, {"s0": 0}, lambda s: ({"v": 1}, None), progress=False)
+    for i in range(n):
+        png = root / "figures" / chapter / f"fig{i}.png"
+        png.parent.mkdir(parents=True, exist_ok=True)
+        png.write_bytes(f"{chapter} {i}".encode())
+        record_figures(store, {f"fig{i}": png}, {f"fig{i}": ("exp",)}, figures_root=root / "figures")
+
+
+def test_chapters_recording_at_once_keep_each_others_entries(tmp_path):
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    procs = [ctx.Process(target=_record_many, args=(tmp_path, ch, 12)) for ch in ("chA", "chB", "chC")]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(60)
+    assert [p.exitcode for p in procs] == [0, 0, 0]
+    assert len(load_manifest(tmp_path / "figures")) == 36
+
+
+def _try_lock(folder, queue):
+    import fcntl
+    import os
+
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        queue.put("acquired")
+    except BlockingIOError:
+        queue.put("blocked")
+    finally:
+        os.close(fd)
+
+
+def test_the_folder_lock_excludes_another_process_until_released(tmp_path):
+    import multiprocessing as mp
+
+    from priorlib.report.store import folder_lock
+
+    ctx = mp.get_context("fork")
+    q = ctx.Queue()
+    with folder_lock(tmp_path / "figs"):
+        p = ctx.Process(target=_try_lock, args=(tmp_path / "figs", q))
+        p.start()
+        p.join(30)
+        assert q.get(timeout=5) == "blocked"
+    p = ctx.Process(target=_try_lock, args=(tmp_path / "figs", q))
+    p.start()
+    p.join(30)
+    assert q.get(timeout=5) == "acquired"
+    assert [f.name for f in (tmp_path / "figs").iterdir()] == []      # no lock file is left behind
