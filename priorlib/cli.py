@@ -336,7 +336,8 @@ def execute(plans: list[PlannedRun], args: argparse.Namespace, run_dir: Path | N
     from priorlib.report import build_report
 
     for place in {(p.place.profile, p.place.figures_root, p.place.results_root): p.place for p in plans}.values():
-        report = build_report(place.profile, figures_dir=place.figures_root, results_dir=place.results_root)
+        report = build_report(place.profile, figures_dir=place.figures_root, results_dir=place.results_root,
+                              chapters=tuple(CHAPTERS))
         print(f"report: {repo_path(report)}", flush=True)
     if failures:
         print(f"failed: {', '.join(failures)} (the others ran; each failure's finished units are kept)",
@@ -415,7 +416,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from priorlib.report import build_report
 
-    out = build_report(profile=args.profile)
+    out = build_report(profile=args.profile, chapters=tuple(CHAPTERS))
     print(f"wrote {repo_path(out)}")
     return 0
 

@@ -19,6 +19,7 @@ from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
 from priorlib.agents.nav_tasks import TASKS, TEST_SEED, fixed_pairs, straight_line_clear
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, text_table
 from priorlib.report import ResultStore
+from priorlib.report.executors import run_units_parallel
 from priorlib.experiments.agents_profile import PROFILES, AgentsProfile, make_profile  # noqa: F401  (profiles live there)
 
 CHAPTER = "agents"
@@ -109,7 +110,7 @@ def run_learning(store: ResultStore, prof: AgentsProfile) -> ExperimentRecord:
         "checkpoints": list(prof.checkpoints), "test_pairs": prof.test_pairs, "test_seed": TEST_SEED},
         seeds=list(prof.seeds))
     units = learn_units(prof)
-    store.run_units_parallel(rec, units, learn_run)
+    run_units_parallel(store, rec, units, learn_run)
     summary = {}
     for name, us in units_by_preset(units).items():
         finals = [rec.metrics(u.key)["final_success"] for u in us]

@@ -24,6 +24,7 @@ from priorlib.mdp import FiniteMDP, GridWorld, OneHot, greedy_path_length
 from priorlib.mdp import shortest_path as bfs_shortest_path
 from priorlib.mdp.env import FiniteMDPEnv
 from priorlib.report import ResultStore
+from priorlib.report.executors import run_units_parallel
 from priorlib.stats import aggregate
 from priorlib.srl import SRLConfig, collect_random, encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
 from priorlib.experiments.ch03_profile import Ch03Profile, PROFILES, make_profile  # noqa: F401  (profiles live there)
@@ -162,7 +163,7 @@ def run_reward_shaping(store: ResultStore, prof: Ch03Profile) -> ExperimentRecor
                                                     "dqn": GRID_DQN.record()}, seeds=list(prof.seeds))
     units = [GridUnit(lr, kind, s, prof.grid_episodes if lr == "q_learning" else prof.grid_dqn_steps)
              for lr in GRID_LEARNERS for kind in GRID_REWARDS for s in prof.seeds]
-    store.run_units_parallel(rec, units, grid_run)
+    run_units_parallel(store, rec, units, grid_run)
     rec.finish({condition(lr, kind): float(np.median(convergence_episodes(rec, lr, kind)))
                 for lr in GRID_LEARNERS for kind in GRID_REWARDS})
     return rec
@@ -247,7 +248,7 @@ def run_control(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
     budget = {"dqn": prof.cartpole_steps, "ppo": prof.ppo_steps, "ddpg": prof.pendulum_steps,
               "td3": prof.pendulum_steps}
     units = [ControlUnit(a, s, budget[a], prof.eval_episodes) for a in CONTROL for s in prof.seeds]
-    store.run_units_parallel(rec, units, control_run)
+    run_units_parallel(store, rec, units, control_run)
     rec.finish({a: rec.mean_over_seeds(a, "final_return_mean10") for a in CONTROL})
     return rec
 
@@ -311,7 +312,7 @@ def run_srl(store: ResultStore, prof: Ch03Profile) -> ExperimentRecord:
                            seeds=list(prof.seeds))
     units = [SRLUnit(m, s, prof.srl_steps, prof.srl_epochs, prof.srl_state_dim) for m in SRL_METHODS
              for s in prof.seeds]
-    store.run_units_parallel(rec, units, srl_run)
+    run_units_parallel(store, rec, units, srl_run)
     rec.finish({m: {k: rec.mean_over_seeds(m, k) for k in SRL_METRICS} for m in SRL_METHODS})
     return rec
 

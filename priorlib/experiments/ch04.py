@@ -34,6 +34,7 @@ import torch as th
 from priorlib.experiments.ch04_profile import (CONDITIONS, Ch04Profile, PROFILES, deviations,  # noqa: F401
                                               deviations_text, make_profile)
 from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
+from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
@@ -388,7 +389,7 @@ def rl_units(prof: Ch04Profile) -> list[RLUnit]:
 def run_rl(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     """All DQN runs of Figs 4.5–4.8 and the Env-4 transfer policy."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
-    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    run_units_parallel(store, rec, rl_units(prof), rl_run)
     rec.finish({c: {"crash_ratio": float(np.mean([rec.metrics(UnitKey(c, s))["crash_ratio"] for s in prof.seeds_of(c)])),
                     "final_success_ratio": float(np.mean([rec.metrics(UnitKey(c, s))["final_success_ratio"]
                                                           for s in prof.seeds_of(c)]))}
@@ -420,7 +421,7 @@ def run_analysis(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
                                               "tsne_points": prof.tsne_points,
                                               "orientation_reward": REWARD_ORIENTATION},
                            seeds=list(prof.seeds))
-    store.run_units_parallel(rec, analysis_units(prof), analysis_run)
+    run_units_parallel(store, rec, analysis_units(prof), analysis_run)
     rec.finish({m: {"uncorrelated_components": [rec.metrics(UnitKey(condition("pca", m), s))["uncorrelated_components"]
                                                 for s in prof.seeds]} for m in ANALYSIS_MAPS})
     return rec

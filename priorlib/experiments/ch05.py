@@ -41,6 +41,7 @@ from priorlib.agents.outcomes import final_share, share
 from priorlib.experiments.ch05_profile import (METHODS, PROFILES, RL_AGENTS, RL_MAPS, SEQUENCE_MAPS,  # noqa: F401
                                                Ch05Profile, deviations, deviations_text, make_profile,
                                                sequence_maps)
+from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
@@ -187,7 +188,7 @@ def run_table(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     cost = {"ae": prof.ae_epochs / prof.srl_epochs}         # the costliest first, so two workers end together
     units = sorted((SRLUnit(m, s, prof) for m in prof.methods for s in prof.seeds),
                    key=lambda u: -cost.get(u.method, 1.0))
-    store.run_units_parallel(rec, units, srl_run)
+    run_units_parallel(store, rec, units, srl_run)
     rec.finish({m: {k: rec.mean_over_seeds(m, k) for k in TABLE_METRICS} for m in prof.methods})
     return rec
 
@@ -440,7 +441,7 @@ def rl_units(prof: Ch05Profile) -> list[RLUnit]:
 def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     """Fig. 5.6: every agent on every map and seed."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.rl_seeds))
-    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    run_units_parallel(store, rec, rl_units(prof), rl_run)
     rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
                                   for k in ("final_success_ratio", "test_success", "crash_ratio")}
                 for a, m in agent_maps(prof)})

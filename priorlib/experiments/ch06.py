@@ -38,6 +38,7 @@ import torch as th
 
 from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
                                                Ch06Profile, deviations, make_profile)
+from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 
 CHAPTER = "ch06"
@@ -235,7 +236,7 @@ def run_srl(store: ResultStore, prof: Ch06Profile) -> ExperimentRecord:
               "env_methods": {e: list(ENV_METHODS[e]) for e in prof.envs},
               "epochs": {e: prof.epochs_for(e) for e in prof.envs}}
     rec = store.experiment("representations", params, seeds=list(prof.seeds), unpublished=UNPUBLISHED)
-    store.run_units_parallel(rec, srl_units(prof), srl_run)
+    run_units_parallel(store, rec, srl_units(prof), srl_run)
     pending = set(pending_policy_representations(store, prof))
     missing = {u.key: u for u in srl_units(prof) if u.key in pending and not has_model(rec, u.key)}
     if missing:
@@ -260,7 +261,7 @@ def retrain_models(store: ResultStore, rec: ExperimentRecord, units: dict[Any, S
     with tempfile.TemporaryDirectory() as tmp:
         scratch = ResultStore(store.chapter, store.profile, root=Path(tmp)).experiment(
             rec.name, rec.parameters, rec.seeds, unpublished=UNPUBLISHED)
-        store.run_units_parallel(scratch, list(units.values()), srl_run)
+        run_units_parallel(store, scratch, list(units.values()), srl_run)
         for key in units:
             gap = float(np.max(np.abs(scratch.curve(key, "state.shift") - rec.curve(key, "state.shift"))))
             if gap > 1e-6:
@@ -489,7 +490,7 @@ def rl_parameters(prof: Ch06Profile) -> dict[str, Any]:
 def run_rl(store: ResultStore, prof: Ch06Profile, srl: ExperimentRecord) -> ExperimentRecord:
     """E2: every agent in every environment on every RL seed."""
     rec = store.experiment("policies", rl_parameters(prof), seeds=list(prof.rl_seeds))
-    store.run_units_parallel(rec, rl_units(prof, srl, rec.done), rl_run)
+    run_units_parallel(store, rec, rl_units(prof, srl, rec.done), rl_run)
     return rec
 
 

@@ -16,6 +16,7 @@ from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.training import NoopPolicy, RandomPolicy, evaluate
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, condition, text_table
 from priorlib.report import ResultStore
+from priorlib.report.executors import run_units_parallel
 from priorlib.stats import aggregate
 from priorlib.experiments.ch07_profile import (Ch07Profile, DEFAULT_PPO, FULL_PPO_STEPS_PER_S, PROFILES,  # noqa: F401
                                              THESIS_PPO, deviations, deviations_text, full_estimate, make_profile,
@@ -122,7 +123,7 @@ def run_fig78(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     rec = store.experiment("fig7.8", _params(prof, "fig78_steps", "train_max_steps", "eval_max_steps") |
                            {"runs": [list(r) for r in prof.fig78_runs]}, list(prof.seeds))
     units = [Fig78Unit(o, n, s, prof) for o, n in prof.fig78_runs for s in prof.seeds]
-    store.run_units_parallel(rec, units, fig78_unit)
+    run_units_parallel(store, rec, units, fig78_unit)
     rec.finish({c: {k: rec.mean_over_seeds(c, k) for k in ("final_mean_distance", "eval_distance", "eval_completed")}
                 for c in fig78_conditions(prof)})
     return rec
@@ -228,7 +229,7 @@ def run_fig79(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
     rec = store.experiment("fig7.9", _params(prof, "skill_steps", "master_steps", "fig79_max_steps", "eval_max_steps",
                                              "simul_rounds", "master_n_steps") | {"agents": list(prof.fig79_agents)},
                            list(prof.seeds))
-    store.run_units_parallel(rec, [Fig79Unit(a, s, prof) for a in prof.fig79_agents for s in prof.seeds], fig79_unit)
+    run_units_parallel(store, rec, [Fig79Unit(a, s, prof) for a in prof.fig79_agents for s in prof.seeds], fig79_unit)
     rec.finish({a: {k: rec.mean_over_seeds(a, k) for k in ("final_mean_distance", "eval_distance", "eval_completed")}
                 for a in prof.fig79_agents})
     return rec
@@ -297,7 +298,7 @@ def run_baselines(store: ResultStore, prof: Ch07Profile) -> ExperimentRecord:
                                                         "eval_max_steps": prof.eval_max_steps}, seeds=[])
     units = [BaselineUnit(p, n, prof.baseline_episodes if n != "eval5" else 1, baseline_max_steps(prof, n))
              for p in BASELINE_POLICIES for n in BASELINE_NETWORKS]
-    store.run_units_parallel(rec, units, baseline_unit)
+    run_units_parallel(store, rec, units, baseline_unit)
     rec.finish({u.key.condition: rec.metrics(u.key)["mean_distance"] for u in units})
     return rec
 

@@ -41,6 +41,7 @@ import torch as th
 
 from priorlib.experiments.ch08_profile import (AGENTS, PROFILES, REWARDS, TEST_MAPS, VARIANTS,  # noqa: F401
                                                Ch08Profile, make_profile)
+from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
 CHAPTER = "ch08"
@@ -439,7 +440,7 @@ def _rl_params(prof: Ch08Profile) -> dict[str, Any]:
 def run_rl(store: ResultStore, prof: Ch08Profile) -> ExperimentRecord:
     """E8.1 + E8.2 (+ E8.3's learned drive, E8.4, E8.5): every agent on every seed."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
-    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    run_units_parallel(store, rec, rl_units(prof), rl_run)
     rec.finish({"agents": {a: {"episodes": rec.mean_over_seeds(a, "episodes"),
                                "test_success": {m: float(np.mean([_test(rec, a, s, m)["reached_ratio"]
                                                                   for s in prof.seeds])) for m in prof.test_maps}}

@@ -65,6 +65,7 @@ import torch as th
 
 from priorlib.experiments.ch09_profile import (PROFILES, REWARDS, STARTS, TEST_MAPS, Ch09Profile,  # noqa: F401
                                                make_profile)
+from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
 CHAPTER = "ch09"
@@ -363,7 +364,7 @@ def _rl_params(prof: Ch09Profile) -> dict[str, Any]:
 def run_rl(store: ResultStore, prof: Ch09Profile) -> ExperimentRecord:
     """E9.1 + E9.2: every reward from every start mode, trained and tested."""
     rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
-    store.run_units_parallel(rec, rl_units(prof), rl_run)
+    run_units_parallel(store, rec, rl_units(prof), rl_run)
     rec.finish({f"{r}/{s}": {"episodes": rec.mean_over_seeds(f"{r}/{s}", "episodes"),
                              "test_completeness": {m: float(np.mean(test_values(rec, r, s, prof, m, "completeness")))
                                                    for m in prof.test_maps} if prof.test_runs_of(s) else None}
@@ -468,7 +469,7 @@ def run_baselines(store: ResultStore, prof: Ch09Profile) -> ExperimentRecord:
                                          "frontier": {"seeds": prof.frontier_seeds, "steps": prof.frontier_steps,
                                                       "starts": prof.test_starts, "mapping": slam_config("rbpf")}},
                            seeds=list(prof.seeds))
-    store.run_units_parallel(rec, baseline_units(prof), baseline_run)
+    run_units_parallel(store, rec, baseline_units(prof), baseline_run)
     rec.finish({"frontier": {m: float(np.mean([r["completeness"] for r in frontier_records(rec, m)]))
                              for m in prof.test_maps},
                 "random": {s: float(np.mean([rec.metrics(UnitKey(f"random/{s}", seed))["completeness_mean"]

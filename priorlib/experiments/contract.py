@@ -14,7 +14,7 @@ A chapter module ``priorlib.experiments.chNN`` exposes
   ``claims.md`` as :class:`~priorlib.report.claims.ClaimRule`, each with the thesis lines it judges),
   ``RULES_VERSION`` (an int, raised whenever a rule changes) and ``JUDGES`` (claim id → a function of
   :class:`ClaimInputs` that returns the judged :class:`~priorlib.report.claims.Claim`). :func:`evaluate` runs them
-  all and writes ``claims.json`` through ``store.write_claims``.
+  all and writes ``claims.json`` through :func:`~priorlib.report.claims.write_claims`.
 
 :func:`check_chapter` checks a module against this contract (the contract test runs it on every chapter).
 A notebook opens its run with :func:`open_run`, which decides where results and figures go
@@ -33,9 +33,10 @@ from typing import Any
 
 from priorlib.paths import repo_path, repo_relative
 from priorlib.profiles import PROFILE_NAMES
-from priorlib.report.claims import Claim, ClaimRule, claims_text, stamp_rules
+from priorlib.report.claims import Claim, ClaimRule, claims_text, stamp_rules, write_claims
+from priorlib.report.executors import default_workers
 from priorlib.report.manifest import record_figures
-from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition, default_workers
+from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.report.text import text_table
 from priorlib.report.thesis_claims import thesis_rows
 from priorlib.runs import RunPlace, place_for
@@ -82,7 +83,7 @@ def claims_module(module: ModuleType | str) -> ModuleType:
 def evaluate(module: ModuleType, store: ResultStore, prof: Any, evidence: Mapping[str, str],
              **records: Any) -> list[Claim]:
     """Judge every claim of a chapter (its claims module, or the chapter module) on ``records`` and write
-    ``claims.json`` through ``store.write_claims``; the claims in ``CLAIM_RULES`` order."""
+    ``claims.json`` through :func:`~priorlib.report.claims.write_claims`; the claims in ``CLAIM_RULES`` order."""
     mod = claims_module(module)
     rules, judges = mod.CLAIM_RULES, mod.JUDGES
     if set(rules) != set(judges):
@@ -96,7 +97,7 @@ def evaluate(module: ModuleType, store: ResultStore, prof: Any, evidence: Mappin
             raise ValueError(f"{mod.__name__}: the judge of {cid} returned {getattr(claim, 'id', claim)!r}, not its Claim")
         claims.append(claim)
     claims = stamp_rules(claims, store.chapter, store.dir, mod.RULES_VERSION)
-    store.write_claims(claims, mod.RULES_VERSION)
+    write_claims(store.chapter, store.profile, claims, store.path("claims"), mod.RULES_VERSION)
     return claims
 
 

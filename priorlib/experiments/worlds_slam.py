@@ -19,6 +19,7 @@ from priorlib.envs.maps import load_map
 from priorlib.planning.frontier import explore
 from priorlib.planning.tour import tour
 from priorlib.report import ExperimentRecord, ResultStore
+from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import Unit, UnitKey, condition
 from priorlib.report.text import text_table
 from priorlib.slam import Mapper, RBPFConfig, SlamConfig
@@ -137,7 +138,7 @@ def run_slam(store: ResultStore, prof: Any) -> ExperimentRecord:
                                            "particles": prof.particles, "robot": ROBOT, "lidar_beams": LIDAR_BEAMS},
                            seeds=list(prof.seeds))
     units = drive_units(prof)
-    store.run_units_parallel(rec, units, slam_drive)
+    run_units_parallel(store, rec, units, slam_drive)
     ratios = [rec.metrics(u.key)["ate_ratio"] for u in units]
     rec.finish({"ate_ratio_mean": float(np.mean(ratios)), "ate_ratio_max": float(np.max(ratios))})
     return rec
@@ -149,7 +150,7 @@ def run_exploration(store: ResultStore, prof: Any) -> ExperimentRecord:
                                                     "max_steps": prof.explore_steps, "particles": prof.particles,
                                                     "robot": ROBOT}, seeds=[])
     units = exploration_units(prof)
-    store.run_units_parallel(rec, units, exploration_run)
+    run_units_parallel(store, rec, units, exploration_run)
     comp = [rec.metrics(u.key)["completeness"] for u in units]
     rec.finish({"completeness_min": float(np.min(comp)), "completeness_mean": float(np.mean(comp))})
     return rec

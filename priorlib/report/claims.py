@@ -27,7 +27,7 @@ from typing import Any
 from priorlib.paths import RESULTS_DIR
 from priorlib.report.checks import Check, point_check
 from priorlib.report.provenance import provenance
-from priorlib.report.store import read_json, write_json
+from priorlib.report.files import read_json, write_json
 
 VERDICTS = ("reproduced", "partial", "not_reproduced", "inconclusive", "not_run")
 KINDS = ("setup", "result")

@@ -1,7 +1,7 @@
 """Where a chapter's units run: a local process pool or Ray Core tasks.
 
 A *unit* is one independent job ``fn(spec)`` with a picklable top-level ``fn`` and a picklable ``spec``
-(see :meth:`priorlib.report.store.ResultStore.run_units_parallel`). An :class:`Executor` submits every
+(see :func:`run_units_parallel`). An :class:`Executor` submits every
 unit at once and yields a :class:`UnitOutcome` for each, in the order they finish; the caller decides in
 which order to record them. A unit that raises gives an outcome with ``error`` set and does not stop the
 others. When the caller stops iterating (``break``, an exception, ``KeyboardInterrupt``), units that have
@@ -19,11 +19,12 @@ import pickle
 import time
 import traceback
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from priorlib.numerics import PINNED
+from priorlib.report.store import ExperimentRecord, ResultStore, unit_items, units_bar
 
 BACKENDS = ("local", "ray")
 
@@ -302,10 +303,23 @@ def _ray_cause(e: BaseException) -> BaseException:
     return e
 
 
+def default_workers() -> int:
+    """Worker processes for a chapter's units: ``PRIORLIB_WORKERS`` if set, else the CPUs this process may use."""
+    env = os.environ.get("PRIORLIB_WORKERS")
+    if env is not None:
+        if not env.isdigit() or int(env) < 1:
+            raise ValueError(f"PRIORLIB_WORKERS must be an integer >= 1, got {env!r}")
+        return int(env)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
 def make_executor(backend: str | None = None, workers: int | None = None, address: str | None = None) -> Executor:
     """The executor for ``backend`` (None: ``PRIORLIB_BACKEND``, default ``"local"``).
 
-    ``workers`` (None: :func:`priorlib.report.store.default_workers`) is the pool size for ``local`` and the
+    ``workers`` (None: :func:`default_workers`) is the pool size for ``local`` and the
     CPUs of a local Ray instance that ``ray`` starts itself; ``address`` (None: ``PRIORLIB_RAY_ADDRESS``;
     unset: a local instance) is where ``ray`` connects.
     """
@@ -316,8 +330,6 @@ def make_executor(backend: str | None = None, workers: int | None = None, addres
         source = " (from PRIORLIB_BACKEND)" if from_env else ""
         raise ValueError(f"unknown backend {given!r}{source}; choose one of {', '.join(BACKENDS)}")
     if workers is None:
-        from priorlib.report.store import default_workers  # here: store will import this module
-
         workers = default_workers()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
@@ -326,3 +338,42 @@ def make_executor(backend: str | None = None, workers: int | None = None, addres
     if address is None:
         address = os.environ.get("PRIORLIB_RAY_ADDRESS") or None
     return RayExecutor(address=address, num_cpus=workers if address is None else None)
+
+
+def run_units_parallel(store: ResultStore, record: ExperimentRecord, units: Mapping[Any, Any] | Iterable[Any],
+                       fn: Any, workers: int | None = None, progress: Any = True, backend: str | None = None) -> None:
+    """Like :meth:`ResultStore.run_units <priorlib.report.store.ResultStore.run_units>`, with ``fn`` (a picklable
+    top-level function) run by an executor: ``backend`` ``"local"`` — ``workers`` processes here (None:
+    :func:`default_workers`) — or ``"ray"`` — Ray Core tasks on a cluster; None: ``$PRIORLIB_BACKEND``, else local.
+
+    Each unit is recorded as soon as it returns, so an interruption loses only the running ones; at the end
+    (also after a failure or Ctrl-C) the file is rewritten with the units in the order given, so it does not
+    depend on which worker or node finished first. A failing unit does not stop the others; the first failure
+    is raised after them.
+    """
+    items = unit_items(units)
+    workers = default_workers() if workers is None else workers
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    backend = backend or os.environ.get("PRIORLIB_BACKEND") or "local"
+    todo = store.unfinished(record, items)
+    if backend == "local" and (workers <= 1 or len(todo) <= 1):
+        store.run_units(record, todo, fn, progress)
+        record.reorder([k for k, _ in items])     # a resumed file may hold the units in another order
+        return
+    executor = make_executor(backend, workers=workers)
+    failed: BaseException | None = None
+    with units_bar(progress, len(items), record) as bar:
+        bar.update(len(items) - len(todo))
+        try:
+            for out in executor.run(fn, todo):
+                if out.error is not None:
+                    failed = failed or out.error
+                    continue
+                metrics, curves = out.result
+                record.add(out.key, metrics, curves, out.wall_s)
+                bar.update(1)
+        finally:
+            record.reorder([k for k, _ in items])
+    if failed is not None:
+        raise failed

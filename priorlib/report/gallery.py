@@ -7,12 +7,13 @@ from __future__ import annotations
 import os
 from collections import Counter
 from pathlib import Path
+from collections.abc import Sequence
 from typing import Any
 
 from priorlib.paths import PUBLISHED_PROFILE, REPO_ROOT, RESULTS_DIR, repo_path
 from priorlib.report.claims import VERDICTS, load_claims
 from priorlib.report.manifest import load_manifest
-from priorlib.report.store import folder_lock, write_if_changed
+from priorlib.report.files import folder_lock, write_if_changed
 from priorlib.report.thesis_claims import CLAIMS_FILE, thesis_rows
 
 VERDICT_MARK = {"reproduced": "✅ reproduced", "partial": "🟡 partial", "not_reproduced": "❌ not reproduced",
@@ -103,18 +104,20 @@ def summary_counts(rows: list[dict[str, Any]]) -> dict[str, Counter]:
 
 
 def build_report(profile: str = PUBLISHED_PROFILE, figures_dir: Path | None = None,
-                 results_dir: Path = RESULTS_DIR) -> Path:
+                 results_dir: Path = RESULTS_DIR, *, chapters: Sequence[str]) -> Path:
     """Write the report of ``profile`` from its claims files (under ``results_dir``), figures and manifest (under
     ``figures_dir``) to ``figures_dir/README.md``. ``figures_dir`` None: the profile's own figures root,
-    ``figures/`` for the published profile and ``figures/<profile>/`` for the others (never the published one)."""
+    ``figures/`` for the published profile and ``figures/<profile>/`` for the others (never the published one).
+    ``chapters``: the names of the figure folders the gallery shows (the caller's chapter registry; folders
+    ``ch*`` are shown too), in name order."""
     from priorlib.runs import profile_figures_root
 
     figures_dir = profile_figures_root(profile) if figures_dir is None else Path(figures_dir)
     with folder_lock(figures_dir):     # chapters finishing at once: the last writer reads every claims file written
-        return _write_report(profile, figures_dir, results_dir)
+        return _write_report(profile, figures_dir, results_dir, tuple(chapters))
 
 
-def _write_report(profile: str, figures_dir: Path, results_dir: Path) -> Path:
+def _write_report(profile: str, figures_dir: Path, results_dir: Path, chapters: tuple[str, ...]) -> Path:
     manifest = load_manifest(figures_dir)
     rows, own = _rows(profile, results_dir)
     counts = summary_counts(rows)
@@ -151,11 +154,9 @@ def _write_report(profile: str, figures_dir: Path, results_dir: Path) -> Path:
                     figures_dir, profile, results_dir)
     lines += ["", "## Gallery", "", "Each figure with the results files it was drawn from (`figures/manifest.json`) "
               "and the commit it was drawn at.", ""]
-    from priorlib.experiments import CHAPTERS
-
-    chapters = sorted(p for p in figures_dir.iterdir()
-                      if p.is_dir() and (p.name in CHAPTERS or p.name.startswith("ch"))) if figures_dir.exists() else []
-    for chdir in chapters:
+    folders = sorted((p for p in figures_dir.iterdir() if p.is_dir() and (p.name in chapters or p.name.startswith("ch"))),
+                     key=lambda p: p.name) if figures_dir.exists() else []
+    for chdir in folders:
         pngs = sorted(chdir.glob("*.png"))
         if not pngs:
             continue

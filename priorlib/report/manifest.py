@@ -17,7 +17,8 @@ from typing import Any
 
 from priorlib.paths import FIGURES_DIR, REPO_ROOT, repo_path
 from priorlib.report.provenance import git_commit
-from priorlib.report.store import ResultStore, folder_lock, read_json, write_json
+from priorlib.report.files import folder_lock, read_json, write_json
+from priorlib.report.store import ResultStore
 
 def manifest_path(figures_root: Path = FIGURES_DIR) -> Path:
     """The manifest of the figures under ``figures_root`` (``figures/``, ``figures/<profile>/`` or a run folder's

@@ -17,6 +17,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from priorlib.paths import REPO_ROOT
+from priorlib.report.files import read_json
 
 UNCOMMITTED = "uncommitted"
 
@@ -63,8 +64,6 @@ def fixed_before(commit: str, run_commits: Iterable[str]) -> bool:
 
 def run_commits(results_dir: Path) -> set[str]:
     """The code commits of every finished unit in a chapter's results folder (one profile)."""
-    from priorlib.report.store import read_json
-
     out: set[str] = set()
     for p in sorted(Path(results_dir).glob("*.json")):
         if p.name == "claims.json":

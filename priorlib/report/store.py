@@ -13,11 +13,8 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
-import math
 import os
 import re
-import tempfile
 import time
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
@@ -30,6 +27,7 @@ import numpy as np
 
 from priorlib.paths import results_dir
 from priorlib.profiles import PROFILE_NAMES
+from priorlib.report.files import atomic_write_bytes, jsonable, read_json, write_json
 from priorlib.report.provenance import provenance
 
 #: Environment variable of figures-only runs: a unit missing from the store is an error, never computed.
@@ -84,24 +82,11 @@ def condition(*parts: str) -> str:
     return "/".join(parts)
 
 
-def default_workers() -> int:
-    """Worker processes for a chapter's units: ``PRIORLIB_WORKERS`` if set, else the CPUs this process may use."""
-    env = os.environ.get("PRIORLIB_WORKERS")
-    if env is not None:
-        if not env.isdigit() or int(env) < 1:
-            raise ValueError(f"PRIORLIB_WORKERS must be an integer >= 1, got {env!r}")
-        return int(env)
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def _key(key: UnitKey | str) -> str:
     return str(key)
 
 
-def _unit_items(units: Mapping[Any, Any] | Iterable[Any]) -> list[tuple[str, Any]]:
+def unit_items(units: Mapping[Any, Any] | Iterable[Any]) -> list[tuple[str, Any]]:
     """(key string, spec) pairs from a mapping key → spec, or from specs that carry their own ``key``."""
     if isinstance(units, Mapping):
         return [(_key(k), v) for k, v in units.items()]
@@ -117,110 +102,6 @@ def _unit_items(units: Mapping[Any, Any] | Iterable[Any]) -> list[tuple[str, Any
     return items
 
 
-def _jsonable(x: Any) -> Any:
-    """Convert numpy scalars/arrays and tuples into plain JSON types; NaN/inf become None."""
-    if isinstance(x, Mapping):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.bool_, bool)):
-        return bool(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        return float(x) if math.isfinite(x) else None
-    return x
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-#: Permissions of a written file: 0644 under the usual umask (what ``open`` gives, not mkstemp's 0600); read once.
-FILE_MODE = 0o666 & ~_umask()
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename (mode 0644)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-@contextlib.contextmanager
-def folder_lock(folder: Path) -> Iterator[None]:
-    """Hold an exclusive lock on ``folder`` (POSIX ``flock`` on the folder itself, so no lock file is left) while a
-    read-update-replace of a file in it runs: two chapters that run at once (two terminals, the parallel tests)
-    do not lose each other's entries of a file they share, such as the figures manifest."""
-    import fcntl
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    fd = os.open(folder, os.O_RDONLY)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)      # closing the descriptor releases the lock
-
-
-def write_if_changed(path: Path, data: bytes) -> bool:
-    """:func:`atomic_write_bytes` unless ``path`` already holds exactly ``data``; True when it wrote."""
-    path = Path(path)
-    if path.exists() and path.read_bytes() == data:
-        return False
-    atomic_write_bytes(path, data)
-    return True
-
-
-def _without(doc: Any, volatile: tuple[str, ...]) -> Any:
-    return {k: v for k, v in doc.items() if k not in volatile} if isinstance(doc, dict) else doc
-
-
-def _dirty(doc: Any) -> bool:
-    """Whether a document's provenance says it was written from a tree with uncommitted code changes."""
-    return bool(isinstance(doc, dict) and doc.get("provenance", {}).get("git", {}).get("dirty"))
-
-
-def write_json(path: Path, obj: Any, volatile: tuple[str, ...] = ()) -> bool:
-    """Atomically write ``obj`` as indented JSON (keys in insertion order, which the code fixes); True when it wrote.
-
-    ``volatile``: top-level keys (such as ``provenance``) that say when and where the content was made, not what
-    it is. When the file already holds the same content outside them, it is left as it is, byte for byte.
-    """
-    doc = _jsonable(obj)
-    if volatile and Path(path).exists():
-        try:
-            old = json.loads(Path(path).read_text())
-        except (OSError, ValueError):
-            old = None
-        same = old is not None and json.dumps(_without(old, volatile)) == json.dumps(_without(doc, volatile))
-        if same and not (_dirty(old) and not _dirty(doc)):   # a clean rerun still replaces a dirty tree's stamp
-            return False     # the same content in the same order
-    return write_if_changed(Path(path), (json.dumps(doc, indent=1) + "\n").encode())
-
-
-def read_json(path: Path) -> Any:
-    """Read a JSON file; FileNotFoundError names the path."""
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no results file at {path}")
-    return json.loads(path.read_text())
-
-
 class ExperimentRecord:
     """One experiment's results file: finished units, their curves, a summary and provenance."""
 
@@ -233,7 +114,7 @@ class ExperimentRecord:
         self.unpublished_path = path.with_suffix(".unpublished.npz")
         self._hidden: dict[str, np.ndarray] = {}
         self.name, self.chapter, self.profile = name, chapter, profile
-        self.parameters = _jsonable(dict(parameters))
+        self.parameters = jsonable(dict(parameters))
         self.seeds = [int(s) for s in seeds]
         self.units: dict[str, dict[str, Any]] = {}
         self.unit_wall_s: dict[str, float] = {}
@@ -292,7 +173,7 @@ class ExperimentRecord:
         key = _key(key)
         if curves:
             self._write_curves(key, curves)
-        self.units[key] = _jsonable(dict(metrics))
+        self.units[key] = jsonable(dict(metrics))
         self.unit_wall_s[key] = round(float(wall_time_s), 4)
         self.unit_commit[key] = str(self._provenance["git"]["commit"])
         self._write()
@@ -348,7 +229,7 @@ class ExperimentRecord:
 
     def finish(self, summary: Mapping[str, Any]) -> None:
         """Store the experiment's summary (aggregates over units) and write."""
-        self.summary = _jsonable(dict(summary))
+        self.summary = jsonable(dict(summary))
         self._write()
 
     def _write(self) -> None:
@@ -383,12 +264,7 @@ class ResultStore:
         """The results file of experiment ``name``."""
         return self.dir / f"{name}.json"
 
-    def write_claims(self, claims: list[Any], rules_version: int = 1) -> Path:
-        """Write this chapter's and profile's ``claims.json`` (see :func:`priorlib.report.claims.write_claims`)."""
-        from priorlib.report.claims import write_claims
-        return write_claims(self.chapter, self.profile, claims, self.dir / "claims.json", rules_version)
-
-    def _todo(self, record: ExperimentRecord, items: list[tuple[str, Any]]) -> dict[str, Any]:
+    def unfinished(self, record: ExperimentRecord, items: list[tuple[str, Any]]) -> dict[str, Any]:
         """The unfinished units of ``items``; says how many finished ones are skipped, and refuses to compute
         any in figures-only mode (``PRIORLIB_FIGURES_ONLY=1``, set by ``python -m priorlib figures``)."""
         todo = {k: v for k, v in items if not record.done(k)}
@@ -410,9 +286,9 @@ class ResultStore:
         ``units``: specs that carry their ``key`` (a :class:`UnitKey`), or a mapping key → spec. ``progress``: True
         for a bar over the units (:func:`priorlib.progress.progress_bar`), False for none, or a bar to update.
         """
-        items = _unit_items(units)
-        todo = self._todo(record, items)
-        with _bar(progress, len(items), record) as bar:
+        items = unit_items(units)
+        todo = self.unfinished(record, items)
+        with units_bar(progress, len(items), record) as bar:
             bar.update(len(items) - len(todo))
             for key, spec in todo.items():
                 t0 = time.perf_counter()
@@ -420,55 +296,13 @@ class ResultStore:
                 record.add(key, metrics, curves, time.perf_counter() - t0)
                 bar.update(1)
 
-    def run_units_parallel(self, record: ExperimentRecord, units: Mapping[Any, Any] | Iterable[Any], fn: Any,
-                           workers: int | None = None, progress: Any = True, backend: str | None = None) -> None:
-        """Like :meth:`run_units`, with ``fn`` (a picklable top-level function) run by an executor
-        (:mod:`priorlib.report.executors`): ``backend`` ``"local"`` — ``workers`` processes here (None:
-        :func:`default_workers`) — or ``"ray"`` — Ray Core tasks on a cluster; None: ``$PRIORLIB_BACKEND``, else
-        local.
-
-        Each unit is recorded as soon as it returns, so an interruption loses only the running ones; at the end
-        (also after a failure or Ctrl-C) the file is rewritten with the units in the order given, so it does not
-        depend on which worker or node finished first. A failing unit does not stop the others; the first failure
-        is raised after them.
-        """
-        from priorlib.report.executors import make_executor
-
-        items = _unit_items(units)
-        workers = default_workers() if workers is None else workers
-        if workers < 1:
-            raise ValueError(f"workers must be >= 1, got {workers}")
-        backend = backend or os.environ.get("PRIORLIB_BACKEND") or "local"
-        todo = self._todo(record, items)
-        if backend == "local" and (workers <= 1 or len(todo) <= 1):
-            self.run_units(record, todo, fn, progress)
-            record.reorder([k for k, _ in items])     # a resumed file may hold the units in another order
-            return
-        executor = make_executor(backend, workers=workers)
-        failed: BaseException | None = None
-        with _bar(progress, len(items), record) as bar:
-            bar.update(len(items) - len(todo))
-            try:
-                for out in executor.run(fn, todo):
-                    if out.error is not None:
-                        failed = failed or out.error
-                        continue
-                    metrics, curves = out.result
-                    record.add(out.key, metrics, curves, out.wall_s)
-                    bar.update(1)
-            finally:
-                record.reorder([k for k, _ in items])
-        if failed is not None:
-            raise failed
-
-
 class _NoBar:
     def update(self, n: int = 1) -> None:
         pass
 
 
 @contextlib.contextmanager
-def _bar(progress: Any, total: int, record: ExperimentRecord) -> Iterator[Any]:
+def units_bar(progress: Any, total: int, record: ExperimentRecord) -> Iterator[Any]:
     """The progress bar of a run of units: a new one (True), none (False/None), or the caller's own."""
     if progress is True:
         from priorlib.progress import progress_bar

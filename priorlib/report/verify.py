@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from priorlib.paths import DATA_DIR, PUBLISHED_PROFILE, RESULTS_DIR, repo_path
-from priorlib.report.store import read_json, write_if_changed, write_json
+from priorlib.report.files import read_json, write_if_changed, write_json
 
 VERIFY_DIR = DATA_DIR / "verify"
 MATCHES = ("identical", "rounding", "within_ci", "same_verdict", "derived_differs", "mismatch", "missing")

@@ -10,7 +10,7 @@ class StoredRecord:
     """``metrics`` / ``curve`` of a results record from dicts keyed by (condition, seed)."""
 
     def __init__(self, metrics: dict[tuple[str, int], Any], curves: dict[tuple[str, int], dict[str, Any]] | None = None):
-        from priorlib.report.store import _jsonable
+        from priorlib.report.files import jsonable as _jsonable
 
         self._m, self._c = {k: _jsonable(v) for k, v in metrics.items()}, curves or {}
 

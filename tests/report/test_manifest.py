@@ -106,7 +106,7 @@ def _try_lock(folder, queue):
 def test_the_folder_lock_excludes_another_process_until_released(tmp_path):
     import multiprocessing as mp
 
-    from priorlib.report.store import folder_lock
+    from priorlib.report.files import folder_lock
 
     ctx = mp.get_context("fork")
     q = ctx.Queue()

@@ -82,7 +82,7 @@ def test_claims_and_report(tmp_path):
     figs = tmp_path / "figures"
     (figs / "chX").mkdir(parents=True)
     (figs / "chX" / "fig1.1_thing.png").write_bytes(b"\x89PNG")
-    text = build_report("default", figures_dir=figs, results_dir=results).read_text()
+    text = build_report("default", figures_dir=figs, results_dir=results, chapters=("ch02",)).read_text()
     assert "| `2.fig2.3` | 10 kB | 10.2 kB" in text and "✅ reproduced" in text
     assert "![fig1.1_thing](chX/fig1.1_thing.png)" in text
     # every row of the thesis's list is there: 40, of which one is ours-reproduced and 39 not run yet
@@ -91,7 +91,7 @@ def test_claims_and_report(tmp_path):
     assert "`2.own` 🟡 partial" in text                  # a row of our own is listed apart from the 40
     # a non-default profile's report goes to its own folder, never over the published one
     write_claims("ch02", "smoke", [c], results / "ch02" / "smoke" / "claims.json")
-    out = build_report("smoke", figures_dir=figs / "smoke", results_dir=results)
+    out = build_report("smoke", figures_dir=figs / "smoke", results_dir=results, chapters=("ch02",))
     assert out == figs / "smoke" / "README.md" and (figs / "README.md").read_text() == text
     from priorlib.paths import FIGURES_DIR
     from priorlib.runs import profile_figures_root
@@ -114,7 +114,7 @@ def test_unit_keys_and_per_seed_accessors(tmp_path):
     assert [len(c) for c in rec.curves("a", "c")] == [1, 2]
     with pytest.raises(ValueError, match="duplicate unit keys"):
         store.run_units(rec, [_Spec("a", 0), _Spec("a", 0)], lambda u: ({}, None))
-    store.write_claims([Claim("x.1", "s", 1, 1, "reproduced", "e", "smoke")])
+    write_claims(store.chapter, store.profile, [Claim("x.1", "s", 1, 1, "reproduced", "e", "smoke")], store.path("claims"))
     assert (tmp_path / "chX" / "smoke" / "claims.json").exists()
 
 
@@ -170,7 +170,7 @@ def test_units_are_written_in_the_order_given_whatever_order_they_finished(tmp_p
 
 
 def test_a_clean_rerun_replaces_a_dirty_trees_provenance(tmp_path):
-    from priorlib.report.store import write_json
+    from priorlib.report.files import write_json
     path = tmp_path / "x.json"
     write_json(path, {"v": 1, "provenance": {"git": {"commit": "a", "dirty": True}}}, volatile=("provenance",))
     assert not write_json(path, {"v": 1, "provenance": {"git": {"commit": "b", "dirty": True}}}, volatile=("provenance",))

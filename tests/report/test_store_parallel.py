@@ -1,6 +1,7 @@
 import json
 
 from priorlib.report import ResultStore
+from priorlib.report.executors import run_units_parallel
 
 
 def square_unit(x):
@@ -11,7 +12,7 @@ def test_parallel_units_match_sequential_and_keep_their_order(tmp_path):
     units = {f"u{i}": i for i in (3, 1, 2, 0)}
     a = ResultStore("chX", "smoke", root=tmp_path / "a")
     rec_a = a.experiment("e", {"p": 1}, seeds=[])
-    a.run_units_parallel(rec_a, units, square_unit, workers=2)
+    run_units_parallel(a, rec_a, units, square_unit, workers=2)
     b = ResultStore("chX", "smoke", root=tmp_path / "b")
     rec_b = b.experiment("e", {"p": 1}, seeds=[])
     b.run_units(rec_b, units, square_unit)
@@ -21,5 +22,5 @@ def test_parallel_units_match_sequential_and_keep_their_order(tmp_path):
     # a rerun skips finished units
     calls = []
     rec_c = a.experiment("e", {"p": 1}, seeds=[])
-    a.run_units_parallel(rec_c, units, lambda x: calls.append(x) or ({"value": -1}, None), workers=2)
+    run_units_parallel(a, rec_c, units, lambda x: calls.append(x) or ({"value": -1}, None), workers=2)
     assert calls == [] and rec_c.metrics("u3") == {"value": 9}

@@ -6,7 +6,7 @@ import shutil
 import numpy as np
 
 from priorlib.report import ResultStore
-from priorlib.report.claims import Claim
+from priorlib.report.claims import Claim, write_claims
 from priorlib.report.verify import split_key, verify_chapter, verify_run_dir, write_verification
 
 
@@ -18,7 +18,8 @@ def _publish(root, values, verdict="reproduced", curve_shift=0.0):
     store.run_units(rec, units, lambda v: ({"ret": v, "curve": [v, v + 1]}, {"c": np.arange(3) + curve_shift}),
                     progress=False)
     rec.finish({"mean": float(np.mean(values))})
-    store.write_claims([Claim("x.1", "s", 1, float(np.mean(values)), verdict, "e", "default", [0])])
+    write_claims(store.chapter, store.profile, [Claim("x.1", "s", 1, float(np.mean(values)), verdict, "e", "default", [0])],
+                 store.path("claims"))
     return store
 
 
