@@ -58,7 +58,7 @@ def main() -> None:
     from priorlib.agents.deep import flushed_denormals, make_agent
     from priorlib.agents.nav_learning import CheckpointTests
     from priorlib.agents.nav_presets import preset
-    from priorlib.agents.nav_tasks import fixed_pairs, make_train_env
+    from priorlib.envs.tasks import fixed_pairs, make_train_env
     from priorlib.agents.training import EpisodeLogger
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -12,7 +12,8 @@ import time
 from typing import Any
 
 from priorlib.agents.nav_presets import NavPreset
-from priorlib.agents.nav_tasks import fixed_pairs, make_train_env, success_on_pairs
+from priorlib.agents.pair_tests import success_on_pairs
+from priorlib.envs.tasks import fixed_pairs, make_train_env
 from priorlib.agents.training import EpisodeLogger
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 

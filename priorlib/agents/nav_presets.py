@@ -1,7 +1,7 @@
 """Agent presets that learn the chapters' navigation tasks inside a default budget, each with its deviations.
 
 A :class:`NavPreset` is one SB3 agent (an :class:`~priorlib.agents.config.AgentConfig`) on one task of
-:mod:`priorlib.agents.nav_tasks`, with the number of robots stepped together and the env-step budget a
+:mod:`priorlib.envs.tasks`, with the number of robots stepped together and the env-step budget a
 default profile gives it. ``thesis=True`` marks the thesis's own settings (Table 8.1 for DDPG; for DQN,
 which chapter 4 leaves unspecified, the reproduction spec's choices); every other preset lists each
 setting it changes and why in ``deviations``. ``full`` profiles keep the thesis presets.
@@ -75,13 +75,11 @@ class NavPreset:
         return f"{self.group}/{self.variant}"
 
     def __post_init__(self):
-        from priorlib.agents.nav_tasks import TASKS
-
+        # the task's name is checked where the preset is built (envs.tasks.task_kwargs names an unknown one): the
+        # registry's package loads the simulator, and profiles name presets without loading it
         for part in (self.group, self.variant):
             if not part or "/" in part:
                 raise ValueError(f"preset group and variant must be non-empty and without '/', got {part!r}")
-        if self.task not in TASKS:
-            raise ValueError(f"preset {self.name!r}: unknown task {self.task!r}; available: {', '.join(TASKS)}")
         if self.n_envs < 1 or self.env_steps < self.n_envs:
             raise ValueError(f"preset {self.name!r}: needs n_envs >= 1 and env_steps >= n_envs, "
                              f"got {self.n_envs} and {self.env_steps}")

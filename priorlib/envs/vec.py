@@ -128,7 +128,7 @@ class FlattenVecObs(DictToVectorVecEnv):
     to [-1, 1] (``scale=True``; a camera from [0, 255]) or left as it is (``scale=False``).
 
     Unlike :class:`priorlib.envs.wrappers.FlattenObs` (raw values, images / 255), it scales by default: a policy
-    trained on it needs the same scaling at test time (:func:`priorlib.agents.nav_tasks.success_on_pairs` uses it).
+    trained on it needs the same scaling at test time (:func:`priorlib.agents.pair_tests.success_on_pairs` uses it).
     """
 
     def __init__(self, venv: VecEnv, keys: Sequence[str] | None = None, scale: bool = True):

@@ -3,7 +3,7 @@ default budget, measured as learning curves on fixed test sets.
 
 Profiles, the run function (results store, unit by unit) and text helpers for ``notebooks/00_agents.ipynb``.
 The presets and tasks themselves live in :mod:`priorlib.agents.nav_presets` and
-:mod:`priorlib.agents.nav_tasks`; how fast the update runs against its roofline is measured by
+:mod:`priorlib.envs.tasks`; how fast the update runs against its roofline is measured by
 ``benchmarks/learning.py`` (timings are machine-dependent and stay out of the results store).
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 
 from priorlib.agents.nav_learning import learning_curve
 from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
-from priorlib.agents.nav_tasks import TASKS, TEST_SEED, fixed_pairs, straight_line_clear
+from priorlib.envs.tasks import TASKS, TEST_SEED, fixed_pairs, straight_line_clear
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, text_table
 from priorlib.report import ResultStore
 from priorlib.report.executors import run_units_parallel

@@ -34,22 +34,19 @@ import torch as th
 from priorlib.experiments.ch04_profile import (CONDITIONS, Ch04Profile, PROFILES, deviations,  # noqa: F401
                                               deviations_text, make_profile)
 from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
+from priorlib.envs.tasks import CH4_REWARD_DISTANCE, CH4_REWARD_ORIENTATION, CH4_TARGET_ID, TASKS
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 
 CHAPTER = "ch04"
 
-#: Eq. 4.6 with the spec's constants; Eq. 4.7's variant for Fig. 4.9.
-REWARD_DISTANCE = dict(name="distance_exp", eta=0.18, r_reached=50.0, r_crashed=-50.0)
-REWARD_ORIENTATION = dict(name="orientation_exp", eta=0.5, r_reached=50.0, r_crashed=-50.0)
-TARGET_ID = 1
+#: Eq. 4.6 with the spec's constants; Eq. 4.7's variant for Fig. 4.9 (the task registry's).
+REWARD_DISTANCE, REWARD_ORIENTATION, TARGET_ID = CH4_REWARD_DISTANCE, CH4_REWARD_ORIENTATION, CH4_TARGET_ID
 SENSORS = ("camera", "lidar")
 
-#: The navigation task of every RL condition (Env-1 unless the condition says otherwise).
-TASK = dict(map="ch4_env1", robot="turtlebot3_waffle_pi", actions="discrete3", camera=True, lidar_beams=40,
-            visible_target=False, map_starts=True, map_target_ids=(TARGET_ID,), d_min=0.3,
-            obs_keys=("camera", "lidar", "pose", "target"), reward=REWARD_DISTANCE)
+#: The navigation task of every RL condition (Env-1 unless the condition says otherwise): ``envs.tasks``' ch4_srl.
+TASK = dict(TASKS["ch4_srl"])
 
 #: Eq. 4.5's weights (ω1..ω4; ω5 is the weight decay) and [63]'s, as the trainer names the terms.
 NEW_PRIORS = dict(SRL_PRESETS["reward_priors"])
@@ -88,6 +85,14 @@ assert set(CONDITION_SPECS) == set(CONDITIONS)
 def task_kwargs(prof: Ch04Profile, map_name: str = "ch4_env1", **overrides: Any) -> dict[str, Any]:
     """NavConfig keywords of the chapter's task on ``map_name`` (target 1 of the map, its fixed start)."""
     return {**TASK, "map": map_name, "max_steps": prof.max_steps, **overrides}
+
+
+def chapter_env(prof: Ch04Profile, map_name: str = "ch4_env1", backend: str = "2d", **overrides: Any) -> Any:
+    """One robot of the chapter's task (:func:`task_kwargs`) in the 2-D world or the pybullet twin, the raw Dict
+    observation."""
+    from priorlib.envs.tasks import make_env
+
+    return make_env("ch4_srl", backend, flatten=False, map=map_name, max_steps=prof.max_steps, **overrides)
 
 
 def dqn_config(prof: Ch04Profile, condition: Condition):
@@ -211,15 +216,11 @@ def analysis_data(prof: Ch04Profile, unit: AnalysisUnit):
     """Random-exploration transitions for one analysis unit: random starts (the fixed start would leave most of
     the room unseen), the map's target 1 (targets 1 and 2, drawn per episode, for 'two_targets'), the reward of
     the case; and each transition's target."""
-    import gymnasium as gym
-
-    import priorlib.envs  # noqa: F401 - registers the ids
     from priorlib.srl import collect_random
 
     ids = TWO_TARGETS if unit.case == "two_targets" else (TARGET_ID,)
     reward = REWARD_ORIENTATION if unit.case == "orientation" else REWARD_DISTANCE
-    env = gym.make("priorlib/NavDiscrete-v0", **task_kwargs(prof, unit.map, map_starts=False, map_target_ids=ids,
-                                                           reward=reward))
+    env = chapter_env(prof, unit.map, map_starts=False, map_target_ids=ids, reward=reward)
     data = collect_random(env, prof.analysis_steps, seed=unit.seed)
     targets = np.asarray(data.obs["target"], dtype=float)
     env.close()
@@ -292,20 +293,15 @@ def transfer_runs(model: Any, wrapper: Any, prof: Ch04Profile, seed: int, backen
     """Run the trained policy unchanged (greedy; the training wrapper's frozen encoder and state scaling) from the
     Env-4 start, ``prof.twin_runs`` times per light mode, in the 2-D world or the pybullet twin; outcome, steps,
     crash step and trajectory of each run."""
-    import gymnasium as gym
-
-    import priorlib.envs  # noqa: F401
     from priorlib.envs.maps import load_map
 
-    env_id = "priorlib/NavDiscreteBullet-v0" if backend == "pybullet" else "priorlib/NavDiscrete-v0"
     start0 = np.asarray(load_map("ch4_env4").starts[0], dtype=float)
     rng = np.random.default_rng(seed + 7919)
     jitter = rng.uniform(-1, 1, (prof.twin_runs, 3)) * np.array([START_JITTER[0], START_JITTER[0], START_JITTER[1]])
     out: dict[str, Any] = {}
     for mode in TRANSFER_MODES:
         sched = LIGHTS_OFF if mode == "lights_off_on" else ()
-        env = wrapper.single_env(gym.make(env_id, **task_kwargs(prof, "ch4_env4", backend=backend,
-                                                                light_schedule=sched)))
+        env = wrapper.single_env(chapter_env(prof, "ch4_env4", backend, light_schedule=sched))
         runs = []
         for k in range(prof.twin_runs):
             obs, _ = env.reset(seed=seed * 1000 + k, options={"start": tuple(start0 + jitter[k])})

@@ -6,7 +6,7 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
 * the task: chapter 4's Env-1 (4 m × 4 m), TurtleBot3, continuous (v, ω) with v ∈ [0, 1] and ω ∈ [−1, 1] of the
   robot's limits (v through SB3's squashing: forward only), a 32×24 camera (60°) and a 40-beam 360° LiDAR; reward
   Eq. 5.6 with ζ = 10, r_reached = +10, r_crashed = −10, a timeout paid and ended like a crash, d_min = 0.4 m, 600
-  steps (the public chapter-5 code's values; the same task as ``nav_tasks.TASKS["ch5_env1"]``); the target is not
+  steps (the public chapter-5 code's values; the same task as ``envs.tasks.TASKS["ch5_env1"]``); the target is not
   drawn;
 * Table 5.1's data set: random trajectories in Env-1 with the target fixed in the bottom-left corner (0.7, 0.7)
   (Fig. 5.5's caption) and random starts, the actions an Ornstein–Uhlenbeck drift (θ 0.15, σ 0.3, dt = 1; i.i.d.
@@ -38,6 +38,7 @@ import numpy as np
 import torch as th
 
 from priorlib.agents.outcomes import final_share, share
+from priorlib.envs.tasks import CH5_REWARD, TASKS
 from priorlib.experiments.ch05_profile import (METHODS, PROFILES, RL_AGENTS, RL_MAPS, SEQUENCE_MAPS,  # noqa: F401
                                                Ch05Profile, deviations, deviations_text, make_profile,
                                                sequence_maps)
@@ -48,13 +49,11 @@ from priorlib.srl.trainer import PRESETS as SRL_PRESETS
 CHAPTER = "ch05"
 
 #: Eq. 5.6 with the public chapter-5 code's constants (a timeout pays and ends like a crash).
-REWARD = dict(name="distance_difference", zeta=10.0, r_reached=10.0, r_crashed=-10.0, r_timeout=-10.0)
+REWARD = CH5_REWARD
 SENSORS = ("camera", "lidar")
 STATE_DIM = 5
-#: The navigation task of every run: random starts and targets unless a run fixes them.
-TASK = dict(map="ch4_env1", robot="turtlebot3_waffle_pi", actions="continuous", camera=True, lidar_beams=40,
-            visible_target=False, d_min=0.4, max_steps=600, reward=REWARD,
-            obs_keys=("camera", "lidar", "pose", "target", "prev_action"))
+#: The navigation task of every run (``envs.tasks``' ch5_srl): random starts and targets unless a run fixes them.
+TASK = dict(TASKS["ch5_srl"])
 #: Table 5.1's fixed target: Env-1's bottom-left corner (Fig. 5.5's caption).
 BOTTOM_LEFT = (0.7, 0.7)
 #: The random trajectories' Ornstein–Uhlenbeck drift (per step, in the action box's normalised coordinates).
@@ -102,13 +101,11 @@ def table_map():
 def random_trajectories(steps: int, seed: int, **task: Any):
     """``steps`` transitions of OU-drifting random actions (:data:`OU_THETA`, :data:`OU_SIGMA`) on the chapter's task
     with ``task`` overrides; and the env's spaces."""
-    import gymnasium as gym
-
-    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.envs.tasks import make_env
     from priorlib.srl import collect_random
     from priorlib.srl.data import OUActions
 
-    env = gym.make("priorlib/NavContinuous-v0", **{**TASK, **task})
+    env = make_env("ch5_srl", flatten=False, **task)
     policy = OUActions(env.action_space, theta=OU_THETA, sigma=OU_SIGMA, seed=seed)
     data = collect_random(env, steps, seed=seed, policy=policy)
     spaces = env.observation_space, env.action_space
@@ -246,7 +243,7 @@ def rl_env(prof: Ch05Profile, agent: str, map_name: str, seed: int, n_envs: int,
 
 def eval_pairs(prof: Ch05Profile, map_name: str) -> list[dict[str, Any]]:
     """The fixed (start, target) pairs every agent of a map is tested on."""
-    from priorlib.agents.nav_tasks import TEST_SEED, fixed_pairs
+    from priorlib.envs.tasks import TEST_SEED, fixed_pairs
 
     return fixed_pairs("ch5_env1", prof.eval_pairs, seed=TEST_SEED, map=map_name)
 
@@ -266,18 +263,12 @@ def single_env(agent: str, map_name: str, encoder: Any = None, shift: Any = None
                backend: str = "2d", **kw: Any):
     """One robot on the map (in the 2-D world or the pybullet twin) seen exactly as ``agent``'s training robots see
     theirs (:func:`rl_env`); ``kw`` are further NavConfig knobs (a light schedule, a moving obstacle)."""
-    import gymnasium as gym
-
-    import priorlib.envs  # noqa: F401 - registers the ids
-    from priorlib.envs.wrappers import FlattenObs
+    from priorlib.envs.tasks import make_env
     from priorlib.srl.wrapper import FrozenEncoderObs
 
-    env_id = "priorlib/NavContinuousBullet-v0" if backend == "pybullet" else "priorlib/NavContinuous-v0"
     if agent == "true_pose":
-        keys = ("pose",) + EXTRAS
-        env = gym.make(env_id, **{**TASK, "map": map_name, "camera": False, "obs_keys": keys, **kw})
-        return FlattenObs(env, keys=keys, scale=True)
-    env = gym.make(env_id, **{**TASK, "map": map_name, "obs_keys": SENSORS + EXTRAS, **kw})
+        return make_env("ch5_srl", backend, **{"map": map_name, "camera": False, "obs_keys": ("pose",) + EXTRAS, **kw})
+    env = make_env("ch5_srl", backend, flatten=False, **{"map": map_name, "obs_keys": SENSORS + EXTRAS, **kw})
     return FrozenEncoderObs(env, encoder, EXTRAS, shift, scale, scale_extras=True)
 
 
@@ -356,7 +347,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Pre-train the representation (frozen afterwards), train DDPG for ``rl_steps`` env steps, then test it
     greedily on the map's fixed pairs; per-episode outcomes over training."""
     from priorlib.agents.deep import make_agent
-    from priorlib.agents.nav_tasks import greedy_on_pairs
+    from priorlib.agents.pair_tests import greedy_on_pairs
     from priorlib.agents.training import EpisodeLogger, padded_paths
 
     prof = spec.prof
@@ -459,7 +450,7 @@ class RandomUnit(Unit):
 
 
 def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    from priorlib.agents.nav_tasks import greedy_on_pairs
+    from priorlib.agents.pair_tests import greedy_on_pairs
     from priorlib.agents.training import RandomPolicy
 
     pairs = eval_pairs(spec.prof, spec.map)

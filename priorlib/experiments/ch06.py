@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import torch as th
 
+from priorlib.envs.tasks import CH6_REWARD, TASKS
 from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
                                                Ch06Profile, deviations, make_profile)
 from priorlib.report.executors import run_units_parallel
@@ -44,11 +45,11 @@ from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, 
 CHAPTER = "ch06"
 
 #: Eq. 6.14's constants (spec D4): a crash costs more than the longest drive's accumulated −ηd.
-NAV_REWARD = dict(name="negative_distance", eta=0.05, r_reached=1.0, r_crashed=-10.0)
-#: The camera arena of §6.5.2 (the action set is the environment's: 3 or 8 commands).
-ARENA = dict(map="ch6_arena", robot="pioneer_p3dx", camera=True, camera_width=48, camera_height=48,
-             obs_keys=("camera",), map_targets=True, max_steps=200, d_min=0.3, reward=NAV_REWARD)
+NAV_REWARD = CH6_REWARD
+#: The camera arena of §6.5.2 (``envs.tasks``' ch6_arena3 / ch6_arena8 without their action set: 3 or 8 commands).
+ARENA = {k: v for k, v in TASKS["ch6_arena3"].items() if k != "actions"}
 NAV_ACTIONS = {"arena3": "discrete3", "arena8": "discrete8"}
+assert all(TASKS[f"ch6_{e}"]["actions"] == a for e, a in NAV_ACTIONS.items())
 #: The discount every agent of the chapter uses (spec D14).
 GAMMA = 0.99
 KNN_K = 20
@@ -68,8 +69,6 @@ def obs_key(env_name: str) -> str:
 
 def make_env(env_name: str, distractors: int | None = None, max_steps: int | None = None):
     """One environment of the chapter; ``distractors`` / ``max_steps`` override the grid's or arena's."""
-    import gymnasium as gym
-
     if is_grid(env_name):
         from priorlib.mdp.pixel_grid import PixelGridEnv, grid_config
 
@@ -77,12 +76,9 @@ def make_env(env_name: str, distractors: int | None = None, max_steps: int | Non
         if distractors is not None:
             kw["distractors"] = distractors
         return PixelGridEnv(grid_config(env_name, **kw))
-    import priorlib.envs  # noqa: F401 - registers the navigation ids
+    from priorlib.envs.tasks import make_env as make_task_env
 
-    kw = {**ARENA, "actions": NAV_ACTIONS[env_name]}
-    if max_steps is not None:
-        kw["max_steps"] = max_steps
-    return gym.make("priorlib/NavDiscrete-v0", **kw)
+    return make_task_env(f"ch6_{env_name}", flatten=False, **({} if max_steps is None else {"max_steps": max_steps}))
 
 
 def data_env(prof: Ch06Profile, env_name: str):

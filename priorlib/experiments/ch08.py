@@ -5,7 +5,7 @@ run unchanged in the pybullet twin (Fig. 8.9's role).
 The chapter's choices the thesis leaves open are fixed here, before any result was seen (reproduction spec
 ``ch08_ch09.md`` §1, its recommended values unless said):
 
-* the task (``nav_tasks.TASKS["ch8_env1"]``): Env-1 (4.5 m × 4 m), the Husarion, 100 LiDAR beams over 360° at 3 m,
+* the task (``envs.tasks.TASKS["ch8_env1"]``): Env-1 (4.5 m × 4 m), the Husarion, 100 LiDAR beams over 360° at 3 m,
   10 Hz, observation [LiDAR, target in the robot frame, previous action] (Eq. 8.15, 104 values), random start and
   target (≥ 1 m apart) every episode, arrival within d_min = 0.3 m;
 * the rewards (Eq. 8.14; no coefficient is in the thesis, A8.2): r_reached = +100, r_crashed = −100 also at a
@@ -19,7 +19,7 @@ The chapter's choices the thesis leaves open are fixed here, before any result w
   agent sees a map, and none is used at test time; the ``entropy_rbpf`` variant maps with the RBPF (30 particles);
 * the agent: TD3 or Table 8.1's DDPG (``algo``) with the Fig. 8.2 LiDAR convolutions (3 × Conv1d, 8 filters,
   kernels 5/3/3, stride 2; 88 features + target + previous action) in front of actor and critic (each its own copy);
-* the test sets: 100 (start, target) pairs per room, drawn once (``nav_tasks.TEST_SEED``) by the task's own sampler
+* the test sets: 100 (start, target) pairs per room, drawn once (``envs.tasks.TEST_SEED``) by the task's own sampler
   and shared by every agent and seed; greedy policy; Table 8.3's steps over the successful episodes (primary, A8.4)
   and over all episodes;
 * Fig. 8.8's target sequence :data:`SEQUENCE`, with the same arrival tolerance d_min for both planners; move_base =
@@ -133,8 +133,7 @@ def slam_config(agent: str) -> dict[str, Any]:
 def agent_config(prof: Ch08Profile):
     """The learner: the ``ch8_env1/td3`` preset (or Table 8.1's DDPG), with the Fig. 8.2 convolutions if asked."""
     from priorlib.agents.nav_presets import preset
-
-    from priorlib.agents.nav_tasks import task_kwargs
+    from priorlib.envs.tasks import task_kwargs
 
     cfg = preset("ch8_env1/td3" if prof.algo == "td3" else "ch8_env1/ddpg-thesis").agent
     if prof.conv:
@@ -147,7 +146,7 @@ def agent_config(prof: Ch08Profile):
 
 def train_env(agent: str, seed: int, n_envs: int) -> Any:
     """``n_envs`` Env-1 robots with ``agent``'s reward (and, for the entropy agents, a mapper per robot)."""
-    from priorlib.agents.nav_tasks import make_train_env
+    from priorlib.envs.tasks import make_train_env
 
     if map_weight(agent):
         from priorlib.slam.vec import make_slam_train_env
@@ -160,14 +159,15 @@ def train_env(agent: str, seed: int, n_envs: int) -> Any:
 
 def test_pairs(prof: Ch08Profile, map_name: str) -> list[dict[str, Any]]:
     """The fixed (start, target) pairs of one test room, shared by every agent and seed."""
-    from priorlib.agents.nav_tasks import TEST_SEED, fixed_pairs
+    from priorlib.envs.tasks import TEST_SEED, fixed_pairs
 
     return fixed_pairs(TASK, prof.test_pairs, seed=TEST_SEED, map=map_name)
 
 
 def test_on_pairs(policy: Any, pairs: list[dict[str, Any]], map_name: str) -> dict[str, Any]:
     """Greedy episodes from every pair at once in ``map_name``: outcome, steps and true path length of each."""
-    from priorlib.agents.nav_tasks import greedy_on_pairs, make_train_env
+    from priorlib.agents.pair_tests import greedy_on_pairs
+    from priorlib.envs.tasks import make_train_env
 
     env = make_train_env(TASK, len(pairs), seed=0, map=map_name)
     try:
@@ -197,16 +197,9 @@ def episode_summary(res: dict[str, Any]) -> dict[str, Any]:
 def single_env(map_name: str = TASK, backend: str = "2d", dict_obs: bool = False, **kw: Any) -> Any:
     """One robot of the task in ``map_name`` (the 2-D world or the pybullet twin), observed as the training robots
     are (flattened and scaled; ``dict_obs``: the raw Dict, LiDAR in metres)."""
-    import gymnasium as gym
+    from priorlib.envs.tasks import make_env
 
-    import priorlib.envs  # noqa: F401 - registers the ids
-    from priorlib.agents.nav_tasks import task_kwargs
-    from priorlib.envs.wrappers import FlattenObs
-
-    env_id = "priorlib/NavContinuousBullet-v0" if backend == "pybullet" else "priorlib/NavContinuous-v0"
-    task = task_kwargs(TASK, map=map_name, **kw)
-    env = gym.make(env_id, **task)
-    return env if dict_obs else FlattenObs(env, keys=task["obs_keys"], scale=True)
+    return make_env(TASK, backend=backend, flatten=not dict_obs, map=map_name, **kw)
 
 
 class _Flat:
@@ -421,7 +414,7 @@ def rl_units(prof: Ch08Profile) -> list[RLUnit]:
 
 
 def _rl_params(prof: Ch08Profile) -> dict[str, Any]:
-    from priorlib.agents.nav_tasks import TEST_SEED, task_kwargs
+    from priorlib.envs.tasks import TEST_SEED, task_kwargs
 
     task = {k: v for k, v in task_kwargs(TASK).items() if k != "reward"}
     return {"task": task, "agent": agent_config(prof).record(), "n_envs": prof.n_envs, "steps": prof.steps,
@@ -478,7 +471,7 @@ def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarr
 
 def run_baselines(store: ResultStore, prof: Ch08Profile) -> ExperimentRecord:
     """The random policy on every test room's pairs (each seed) and move_base on Fig. 8.8's sequence."""
-    from priorlib.agents.nav_tasks import TEST_SEED
+    from priorlib.envs.tasks import TEST_SEED
 
     rec = store.experiment("baselines", {"test": {"pairs": prof.test_pairs, "seed": TEST_SEED,
                                                   "maps": list(prof.test_maps)},

@@ -295,7 +295,7 @@ def setup_checks(prof: Ch08Profile) -> list[Check]:
 
     from priorlib.agents.extractors import LidarConvExtractor
     from priorlib.agents.nav_presets import TABLE_8_1
-    from priorlib.agents.nav_tasks import task_kwargs
+    from priorlib.envs.tasks import task_kwargs
     from priorlib.envs.maps import load_map
     from priorlib.envs.robots import CONTROL_DT
     from priorlib.envs.task import NavConfig

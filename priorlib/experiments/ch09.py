@@ -63,6 +63,8 @@ from typing import Any
 import numpy as np
 import torch as th
 
+from priorlib.envs.tasks import CH9_CRASH_RANGE, CH9_LIDAR_BEAMS, CH9_OBS_KEYS, CH9_R_CRASHED
+from priorlib.envs.tasks import task_kwargs as registered_task
 from priorlib.experiments.ch09_profile import (PROFILES, REWARDS, STARTS, TEST_MAPS, Ch09Profile,  # noqa: F401
                                                make_profile)
 from priorlib.report.executors import run_units_parallel
@@ -71,19 +73,19 @@ from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 CHAPTER = "ch09"
 TRAIN_MAP = "ch9_env1"
 FIXED_START = (2.7, 2.2, 0.0)
-CRASH_RANGE = 0.20
+CRASH_RANGE = CH9_CRASH_RANGE
 COMPLETE_AT = 0.93
-R_COMPLETE, R_CRASHED = 100.0, -100.0
+R_COMPLETE, R_CRASHED = 100.0, CH9_R_CRASHED
 #: w of the actor's pre-tanh penalty (w / 2 · its squared pre-tanh activations; not in the thesis). Without it, in the
 #: learning probes (curiosity, seed 0), the actor drove v to a bound of its box within ~4-5k env steps and the tanh's
 #: vanishing gradient kept it there: TD3 at v = 0 (it stands still), Table 9.1's DDPG at v = 1 (it crashes)
 #: (``benchmarks/ch09_learning.py --watch``).
 ACTOR_PRE_TANH_PENALTY = 1.0
 ORACLE_WEIGHT = 100.0
-LIDAR_BEAMS = 80
+LIDAR_BEAMS = CH9_LIDAR_BEAMS
 OCCUPANCY_THRESHOLD = 0.6
 POSE_FRAME = "start"
-OBS_KEYS = ("lidar", "prev_action")
+OBS_KEYS = CH9_OBS_KEYS
 SLAM_KEYS = ("slam_pose", "map_left", "steps_left")
 LABELS = {"sparse": "Sparse (Eq. 9.4)", "oracle": "Oracle (Eq. 9.5)", "infogain": "Info-gain (Eq. 9.6)",
           "curiosity": "Curiosity (Eqs 9.2–9.3)", "frontier": "Frontier (explore_lite)", "random": "random policy"}
@@ -103,14 +105,10 @@ THESIS_TABLE_9_2 = {
 
 # ---- the task, the rewards, the learner ----------------------------------------------------------------------
 def task_kwargs(map_name: str = TRAIN_MAP, **overrides: Any) -> dict[str, Any]:
-    """The NavConfig keywords of the chapter's robot in ``map_name``: no target, the proximity crash, −100 for it,
-    nothing for a timeout (every map term and the completion are added by the SLAM wrappers)."""
-    from priorlib.rewards.navigation import WeightedSum
-
-    return {"map": map_name, "robot": "husarion", "actions": "continuous", "lidar_beams": LIDAR_BEAMS,
-            "lidar_min_range": 0.2, "lidar_max_range": 10.0, "max_steps": 500, "target_terminates": False,
-            "crash_range": CRASH_RANGE, "obs_keys": OBS_KEYS,
-            "reward": WeightedSum(terms=(), r_reached=0.0, r_crashed=R_CRASHED, r_timeout=None), **overrides}
+    """The NavConfig keywords of the chapter's robot in ``map_name`` (``envs.tasks``' ch9_explore): no target, the
+    proximity crash, −100 for it, nothing for a timeout (every map term and the completion are added by the SLAM
+    wrappers)."""
+    return registered_task("ch9_explore", map=map_name, **overrides)
 
 
 def start_kwargs(start: str) -> dict[str, Any]:
@@ -173,11 +171,11 @@ def test_env(map_name: str, steps: int, mapping: str = "rbpf", complete_at: floa
     training episode's ``episode_steps``, default ``steps``)."""
     import gymnasium as gym
 
-    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.envs.tasks import make_env
     from priorlib.envs.wrappers import FlattenObs
     from priorlib.slam.wrapper import SlamWrapper
 
-    env = gym.make("priorlib/NavContinuous-v0", **task_kwargs(map_name, max_steps=episode_steps or steps))
+    env = make_env("ch9_explore", flatten=False, map=map_name, max_steps=episode_steps or steps)
     env = SlamWrapper(env, slam_config(mapping), obs_keys=SLAM_KEYS, complete_at=complete_at, pose_frame=POSE_FRAME)
     if episode_steps is not None and steps < episode_steps:
         env = gym.wrappers.TimeLimit(env, max_episode_steps=steps)
@@ -413,13 +411,11 @@ def frontier_runs(prof: Ch09Profile, map_name: str, seed: int) -> tuple[list[dic
                                                                         list[float]]:
     """The frontier explorer from every test start of ``map_name``, ``prof.frontier_seeds`` runs each (run r seeded
     ``seed + r``), with the RBPF: records, true paths and the time of every ``FrontierExplorer.act``."""
-    import gymnasium as gym
-
-    import priorlib.envs  # noqa: F401 - registers the ids
+    from priorlib.envs.tasks import make_env
     from priorlib.planning.frontier import FrontierExplorer, explore
     from priorlib.slam.mapper import Mapper, SlamConfig
 
-    env = gym.make("priorlib/NavContinuous-v0", **task_kwargs(map_name, max_steps=prof.frontier_steps))
+    env = make_env("ch9_explore", flatten=False, map=map_name, max_steps=prof.frontier_steps)
     base = env.unwrapped
     lidar = base.task.lidar_cfg
     times: list[float] = []

@@ -21,7 +21,7 @@ are still Dicts; FlattenVecObs then converts both as for any batched env::
                              map_reward_on_truncation=False), keys=kw["obs_keys"])
 
 :func:`slam_train_env` builds exactly that from NavConfig keywords, :func:`make_slam_train_env` for a task of
-:mod:`priorlib.agents.nav_tasks`.
+:mod:`priorlib.envs.tasks`.
 
 With one robot, the same seed and the same actions it gives SlamWrapper(NavigationEnv)'s rewards and stats
 (the env draws from one generator in the same order; the tests check it).
@@ -281,12 +281,12 @@ def make_slam_train_env(task: str, n_envs: int, seed: int, slam: SlamConfig | di
                         map_reward_on_truncation: bool = False, slam_obs_keys: tuple[str, ...] = (),
                         complete_at: float | None = None, r_complete: float = 100.0, curiosity: Any = None,
                         pose_frame: str = "world", **overrides: Any) -> VecEnv:
-    """:func:`~priorlib.agents.nav_tasks.make_train_env` with a :class:`SlamVecEnv` under the flattening
+    """:func:`~priorlib.envs.tasks.make_train_env` with a :class:`SlamVecEnv` under the flattening
     (defaults: chapter 8's entropy agent, known_pose, +1.0 × r3_int, no map term at a timeout): :func:`slam_train_env`
-    for a task of :mod:`priorlib.agents.nav_tasks`; ``slam_obs_keys`` are appended to the task's observation,
+    for a task of :mod:`priorlib.envs.tasks`; ``slam_obs_keys`` are appended to the task's observation,
     ``complete_at`` ends an episode at that map completeness paying ``r_complete``, and ``curiosity`` adds chapter
     9's curiosity reward (:class:`CuriosityVecEnv`); ``pose_frame`` as :class:`SlamVecEnv`'s."""
-    from priorlib.agents.nav_tasks import task_kwargs, timeout_is_terminal
+    from priorlib.envs.tasks import task_kwargs, timeout_is_terminal
 
     return slam_train_env(task_kwargs(task, **overrides), n_envs, seed, slam, map_reward, map_weight,
                           map_reward_on_truncation, tuple(slam_obs_keys), timeout_is_terminal(task, **overrides),

@@ -7,7 +7,8 @@ from priorlib.agents.config import AgentConfig
 from priorlib.agents.deep import flushed_denormals, make_agent, replay_schedule
 from priorlib.agents.nav_learning import build, learning_curve
 from priorlib.agents.nav_presets import PRESETS, NavPreset, preset
-from priorlib.agents.nav_tasks import TASKS, fixed_pairs, make_train_env, success_on_pairs, timeout_is_terminal
+from priorlib.agents.pair_tests import success_on_pairs
+from priorlib.envs.tasks import TASKS, fixed_pairs, make_train_env, timeout_is_terminal
 
 
 class Wait:
@@ -147,8 +148,9 @@ def test_presets_state_their_deviations_and_build():
         NavPreset("g", "p", "small_room", agent, 1, 10)
     with pytest.raises(ValueError, match="thesis=True but lists deviations"):
         NavPreset("g", "p", "small_room", agent, 1, 10, thesis=True, deviations=("x",))
-    with pytest.raises(ValueError, match="unknown task"):
-        NavPreset("g", "p", "nowhere", agent, 1, 10, thesis=True)
+    with pytest.raises(ValueError, match="unknown navigation task 'nowhere'"):     # named where it is built
+        build(NavPreset("g", "p", "nowhere", agent, 1, 10, thesis=True), seed=0)
+    assert {p.task for p in PRESETS.values()} <= set(TASKS)
 
 
 def test_checkpoints_do_not_change_what_is_learnt_and_a_seed_repeats():
@@ -183,7 +185,7 @@ def test_each_learner_preset_learns_to_reach_near_targets(name):
 
 
 def test_straight_line_clear_tells_pairs_behind_a_wall():
-    from priorlib.agents.nav_tasks import straight_line_clear
+    from priorlib.envs.tasks import straight_line_clear
 
     assert all(straight_line_clear("small_room", fixed_pairs("small_room", n=10)))
     through_wall = {"start": (2.0, 1.5, 0.0), "target": (2.0, 2.5)}      # ch8 Env-1's wall runs along y = 2

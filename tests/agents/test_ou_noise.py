@@ -7,7 +7,7 @@ import pytest
 
 from priorlib.agents.config import AgentConfig
 from priorlib.agents.deep import make_agent
-from priorlib.agents.nav_tasks import make_train_env
+from priorlib.envs.tasks import make_train_env
 
 SIGMA, THETA = 0.2, 0.15
 

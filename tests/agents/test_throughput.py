@@ -5,7 +5,7 @@ import pytest
 
 from priorlib.agents.config import AgentConfig
 from priorlib.agents.deep import make_agent
-from priorlib.agents.nav_tasks import make_train_env
+from priorlib.envs.tasks import make_train_env
 from priorlib.agents.throughput import roofline, time_split, update_flops
 
 

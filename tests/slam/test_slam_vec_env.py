@@ -4,7 +4,7 @@ finished robots only, the map term's sign and its absence at terminal / truncate
 import numpy as np
 import pytest
 
-from priorlib.agents.nav_tasks import task_kwargs
+from priorlib.envs.tasks import task_kwargs
 from priorlib.envs.navigation import NavigationEnv
 from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
 from priorlib.slam.grid import LN2

@@ -1,4 +1,5 @@
-"""The modules of priorlib.envs import one another one way only: the static import graph has no cycle.
+"""The package's imports form layers: no module imports itself back through others (a circle), and no part of the
+package imports a part of its own tier or above (an arrow back up).
 
 Every ``import`` / ``from … import`` counts, wherever it sits (module level, inside a function, under
 ``TYPE_CHECKING``), so a deferred import cannot hide a cycle. ``from pkg import name`` is an edge to
@@ -11,10 +12,22 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import priorlib.envs
+import priorlib
 
-PACKAGE = "priorlib.envs"
-PACKAGE_DIR = Path(priorlib.envs.__file__).parent
+PACKAGE = "priorlib"
+PACKAGE_DIR = Path(priorlib.__file__).parent
+
+#: Bottom to top: a part of the package (a sub-package or a top-level module) imports from a lower tier only.
+TIERS = (
+    ("paths", "numerics", "progress", "config", "profiles", "notebooks", "stats", "rewards"),
+    ("plotting", "runs", "envs", "mdp"),
+    ("srl", "report", "slam"),
+    ("homomorphism", "agents", "planning"),
+    ("experiments",),
+    ("cli",),
+    ("__main__",),
+)
+TIER = {name: i for i, names in enumerate(TIERS) for name in names}
 
 
 def module_names(package_dir: Path, package: str) -> dict[str, Path]:
@@ -116,11 +129,37 @@ def _cycle_in(graph: dict[str, set[str]], comp: list[str]) -> list[str]:
     raise AssertionError(f"no cycle through {start} in {comp}")
 
 
-def test_priorlib_envs_import_graph_has_no_cycle():
+def part(module: str) -> str | None:
+    """The part of the package a module belongs to (``priorlib.slam.vec`` → ``slam``; the package's face: None)."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else None
+
+
+def upward_arrows(graph: dict[str, set[str]]) -> list[str]:
+    """Every edge from one part of the package to another of the same tier or above."""
+    bad = []
+    for mod, targets in sorted(graph.items()):
+        for t in sorted(targets):
+            a, b = part(mod), part(t)
+            if a is not None and b is not None and a != b and TIER[b] >= TIER[a]:
+                bad.append(f"{mod} -> {t} ({a} is tier {TIER[a]}, {b} tier {TIER[b]})")
+    return bad
+
+
+def test_every_part_of_the_package_has_a_tier():
+    parts = {part(m) for m in import_graph(PACKAGE_DIR, PACKAGE)} - {None}
+    assert parts <= set(TIER), f"add to TIERS: {sorted(parts - set(TIER))}"
+
+
+def test_the_package_has_no_import_cycle():
     graph = import_graph(PACKAGE_DIR, PACKAGE)
-    assert f"{PACKAGE}.maps" in graph and f"{PACKAGE}.task" in graph, sorted(graph)
+    assert "priorlib.envs.maps" in graph and "priorlib.report.store" in graph, sorted(graph)
     cycles = find_cycles(graph)
-    assert not cycles, "import cycles in priorlib.envs:\n" + "\n".join("  " + " -> ".join(c) for c in cycles)
+    assert not cycles, "import cycles in priorlib:\n" + "\n".join("  " + " -> ".join(c) for c in cycles)
+
+
+def test_no_import_runs_back_up_the_tiers():
+    assert upward_arrows(import_graph(PACKAGE_DIR, PACKAGE)) == []
 
 
 def test_checker_sees_deferred_and_relative_imports(tmp_path):
@@ -138,3 +177,15 @@ def test_checker_sees_deferred_and_relative_imports(tmp_path):
     assert find_cycles(graph) == [["pkg.a", "pkg.b", "pkg.sub.c", "pkg.a"]]
     graph["pkg.b"] = set()
     assert find_cycles(graph) == []
+
+
+def test_an_arrow_up_is_found_even_inside_a_function(tmp_path):
+    pkg = tmp_path / "priorlib"
+    for sub in ("report", "experiments"):
+        (pkg / sub).mkdir(parents=True)
+        (pkg / sub / "__init__.py").write_text("")
+    (pkg / "__init__.py").write_text("")
+    (pkg / "report" / "gallery.py").write_text("def h():\n    from priorlib.experiments import CHAPTERS\n")
+    (pkg / "experiments" / "ch02.py").write_text("from priorlib.report import gallery\n")
+    assert upward_arrows(import_graph(pkg, "priorlib")) == [
+        "priorlib.report.gallery -> priorlib.experiments (report is tier 2, experiments tier 4)"]
