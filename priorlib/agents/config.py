@@ -140,3 +140,9 @@ class AgentConfig:
         """A config from keywords; ValueError names unknown ones."""
         check_keywords(cls, kwargs, "agent")
         return cls(**as_tuples(kwargs, ("net_arch", "critic_arch")))
+
+
+def config_changes(base: AgentConfig, cfg: AgentConfig) -> dict[str, Any]:
+    """The fields in which ``cfg`` differs from ``base`` (name → ``cfg``'s value): what a chapter changed in the
+    preset it starts from, for its deviation list and for a test that it changed nothing else."""
+    return {f.name: getattr(cfg, f.name) for f in fields(AgentConfig) if getattr(cfg, f.name) != getattr(base, f.name)}

@@ -11,11 +11,11 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from stable_baselines3.common.callbacks import BaseCallback
+
 from priorlib.agents.nav_presets import NavPreset
 from priorlib.agents.pair_tests import success_on_pairs
 from priorlib.envs.tasks import fixed_pairs, make_train_env
-from priorlib.agents.training import EpisodeLogger
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 CHECKPOINTS = (0.25, 0.5, 1.0)
 
@@ -76,24 +76,13 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
     fr = tuple(checkpoints)
     if not fr or any(not 0 < f <= 1 for f in fr) or list(fr) != sorted(set(fr)):
         raise ValueError(f"checkpoints must be increasing fractions in (0, 1], got {checkpoints}")
-    from priorlib.agents.deep import flushed_denormals
+    from priorlib.agents.training import TqdmProgress, train_logged, whole_vector_steps
 
     pairs = fixed_pairs(preset.task) if pairs is None else pairs
-    with flushed_denormals():
-        return _train_and_test(preset, seed, budget, fr, pairs, progress)
-
-
-def _train_and_test(preset: NavPreset, seed: int, budget: int, fr: tuple[float, ...], pairs: list[dict[str, Any]],
-                    progress: bool) -> tuple[Any, dict[str, Any]]:
-    model = build(preset, seed)
     n = preset.n_envs
-    budget = max(n, int(round(budget / n)) * n)                 # whole vector steps
+    budget = whole_vector_steps(budget, n)
     targets = [(f, max(n, int(round(f * budget / n)) * n)) for f in fr]
-    log, tests = EpisodeLogger(), CheckpointTests(preset.task, pairs, targets)
-    callbacks: list[Any] = [log, tests]
-    if progress:
-        from priorlib.agents.training import TqdmProgress
-        callbacks.append(TqdmProgress(budget, desc=f"{preset.name} seed {seed}"))
-    model.learn(budget, callback=CallbackList(callbacks))
-    points = tests.points
-    return model, {"checkpoints": points, "episodes": log.arrays()}
+    tests = CheckpointTests(preset.task, pairs, targets)
+    callbacks: list[Any] = [tests] + ([TqdmProgress(budget, desc=f"{preset.name} seed {seed}")] if progress else [])
+    model, log = train_logged(preset.agent, make_train_env(preset.task, n, seed=seed), budget, seed, callbacks)
+    return model, {"checkpoints": tests.points, "episodes": log.arrays()}

@@ -3,11 +3,14 @@
 :class:`EpisodeLogger` records every finished training episode — return, length and outcome (the
 navigation world's ``info["outcome"]``: reached / crashed / timeout; otherwise terminated /
 truncated). :class:`EveryKEpisodes` calls a function every K episodes (chapter 4 updates its
-State-Net this way). :func:`window_curves` turns the log into per-window means and outcome ratios.
+State-Net this way). :func:`train_logged` is the one way an agent is trained: built from its config, one
+``learn`` call, one budget rule, subnormals flushed, every episode logged. :func:`window_curves` turns the log into
+per-window means and outcome ratios.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Callable
 
 import numpy as np
@@ -30,6 +33,7 @@ class EpisodeLogger(BaseCallback):
         self.lengths: list[int] = []
         self.outcomes: list[str] = []
         self.end_steps: list[int] = []
+        self.train_s = float("nan")          # the seconds training took (set by train_logged)
         self._ret: np.ndarray | None = None
         self._len: np.ndarray | None = None
 
@@ -151,21 +155,44 @@ class EveryKEpisodes(BaseCallback):
         return True
 
 
-def train(model: Any, timesteps: int, callbacks: list[BaseCallback] | None = None, progress_bar: bool = False
-          ) -> EpisodeLogger:
-    """Train ``model`` for ``timesteps``; returns the :class:`EpisodeLogger` among ``callbacks`` (one is added first
-    if none is given — pass your own when an :class:`EveryKEpisodes` needs it)."""
-    if timesteps < 1:
-        raise ValueError(f"timesteps must be >= 1, got {timesteps}")
-    log = next((c for c in callbacks or [] if isinstance(c, EpisodeLogger)), None)
-    cbs = list(callbacks or [])
+def whole_vector_steps(env_steps: int, n_envs: int) -> int:
+    """The one budget rule: ``env_steps`` rounded down to whole steps of ``n_envs`` robots stepped together, at least
+    one such step (SB3's ``learn`` alone would round up)."""
+    if env_steps < 1 or n_envs < 1:
+        raise ValueError(f"env_steps and n_envs must be >= 1, got {env_steps} and {n_envs}")
+    return max(n_envs, env_steps // n_envs * n_envs)
+
+
+def train_logged(config: Any, env: Any, env_steps: int, seed: int, callbacks: Sequence[BaseCallback] = (),
+                 episodes: int | None = None, progress: bool = False) -> tuple[Any, EpisodeLogger]:
+    """Build ``config``'s agent on ``env`` (:func:`~priorlib.agents.deep.make_agent`, one ``seed`` for everything)
+    and train it in one ``learn`` call (SB3's own loop: collect, then train) for ``env_steps`` env steps over all
+    robots (:func:`whole_vector_steps`) — or until ``episodes`` training episodes have finished, ``env_steps`` then
+    being a cap — with subnormal floats flushed (:func:`~priorlib.agents.deep.flushed_denormals`).
+
+    Every finished training episode is logged: returns the model and the :class:`EpisodeLogger` among
+    ``callbacks`` (one is added first if none is given — pass your own when an :class:`EveryKEpisodes` needs it),
+    with ``train_s``, the seconds ``learn`` took."""
+    import time
+
+    from priorlib.agents.deep import flushed_denormals, make_agent
+
+    budget = whole_vector_steps(env_steps, getattr(env, "num_envs", 1))
+    cbs = list(callbacks)
+    log = next((c for c in cbs if isinstance(c, EpisodeLogger)), None)
     if log is None:
         log = EpisodeLogger()
         cbs.insert(0, log)
-    if progress_bar:
-        cbs.append(TqdmProgress(timesteps, desc=type(model).__name__))
-    model.learn(total_timesteps=timesteps, callback=CallbackList(cbs))
-    return log
+    if episodes is not None:
+        cbs.append(StopAfterEpisodes(episodes))
+    with flushed_denormals():
+        model = make_agent(config, env, seed=seed)
+        if progress:
+            cbs.append(TqdmProgress(budget, desc=type(model).__name__))
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=budget, callback=CallbackList(cbs))
+        log.train_s = time.perf_counter() - t0
+    return model, log
 
 
 def window_curves(log: dict[str, np.ndarray], window: int) -> dict[str, np.ndarray]:
@@ -245,43 +272,18 @@ def evaluate(model: Any, env: Any, episodes: list[dict[str, Any] | None] | int, 
     return res
 
 
-def follow_targets(model: Any, env: Any, start: Any, targets: list[Any], deterministic: bool = True) -> dict[str, Any]:
-    """Drive a trained policy through a sequence of targets without resetting the robot (Fig. 5.7): the first
-    episode starts at ``start``; each time a target is reached the env is reset with the robot's current pose as the
-    start and the next target (a reset also zeroes the previous-action entry of the observation). Stops at the first
-    target not reached (crash or step limit).
-
-    Returns the outcome and steps per target tried, how many were reached in a row, whether all were, and the path:
-    (T + 1, 3) poses with the index at which each target was reached."""
-    if len(targets) == 0:
-        raise ValueError("follow_targets needs at least one target")
-    base = env.unwrapped
-    obs, _ = env.reset(options={"start": start, "target": targets[0]})
-    path, outcomes, steps, reached_at = [base.pose.copy()], [], [], []
-    for k, target in enumerate(targets):
-        if k > 0:
-            obs, _ = env.reset(options={"start": base.pose.copy(), "target": target})
-        n, done, info, trunc, term = 0, False, {}, False, False
-        while not done:
-            action, _ = model.predict(obs, deterministic=deterministic)
-            obs, _, term, trunc, info = env.step(action)
-            path.append(base.pose.copy())
-            n, done = n + 1, term or trunc
-        outcomes.append(episode_outcome(info, trunc and not term))
-        steps.append(n)
-        if outcomes[-1] != "reached":
-            break
-        reached_at.append(len(path) - 1)
-    n_reached = len(reached_at)
-    return {"targets": [list(map(float, t)) for t in targets], "outcomes": outcomes, "steps": steps,
-            "reached": n_reached, "completed": n_reached == len(targets), "path": np.asarray(path),
-            "reached_at": reached_at}
+def pad_paths(paths: Sequence[np.ndarray], columns: int | None = None, dtype: Any = np.float64) -> np.ndarray:
+    """(runs, longest, width) stack of (T_i, width) paths, NaN after each run's end; ``columns``: only the first
+    ones (2: the positions of (x, y, θ) poses)."""
+    if not len(paths):
+        raise ValueError("pad_paths needs at least one path")
+    width = np.asarray(paths[0]).shape[1] if columns is None else columns
+    out = np.full((len(paths), max(len(p) for p in paths), width), np.nan, dtype=dtype)
+    for i, p in enumerate(paths):
+        out[i, :len(p)] = np.asarray(p)[:, :width]
+    return out
 
 
 def padded_paths(runs: list[dict[str, Any]]) -> np.ndarray:
-    """(runs, longest, width) stack of the runs' ``path`` arrays, NaN after each run's end."""
-    first = np.asarray(runs[0]["path"])
-    out = np.full((len(runs), max(len(r["path"]) for r in runs), first.shape[1]), np.nan)
-    for i, r in enumerate(runs):
-        out[i, :len(r["path"])] = r["path"]
-    return out
+    """:func:`pad_paths` of the runs' ``path`` arrays."""
+    return pad_paths([r["path"] for r in runs])

@@ -16,9 +16,9 @@ import numpy as np
 import torch as th
 
 import priorlib.envs  # noqa: F401  (registers the navigation ids)
-from priorlib.agents.deep import AgentConfig, make_agent
+from priorlib.agents.deep import AgentConfig
 from priorlib.agents.tabular import q_learning
-from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train
+from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train_logged
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, condition, text_table
 from priorlib.mdp import FiniteMDP, GridWorld, OneHot, greedy_path_length
 from priorlib.mdp import shortest_path as bfs_shortest_path
@@ -133,7 +133,6 @@ def grid_run(spec: GridUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         returns = res.returns
     else:
         eye = np.eye(mdp.n_states, dtype=np.float32)
-        model = make_agent(GRID_DQN, OneHot(env), seed=seed)
         log = EpisodeLogger()
         paths = []
 
@@ -142,7 +141,7 @@ def grid_run(spec: GridUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                 q = m.q_net(th.as_tensor(eye)).numpy()
             paths.append(greedy_path_length(lambda s: q[s], P, start, t))
 
-        train(model, budget, [log, EveryKEpisodes(log, 1, probe)])
+        train_logged(GRID_DQN, OneHot(env), budget, seed, [log, EveryKEpisodes(log, 1, probe)])
         returns = log.arrays()["returns"][:len(paths)]
     paths_arr = np.asarray(paths, dtype=np.float64)
     conv = episodes_to_convergence(paths_arr, optimal) if len(paths_arr) else None
@@ -223,8 +222,8 @@ def control_run(spec: ControlUnit) -> tuple[dict[str, Any], dict[str, np.ndarray
 
     env_id, cfg, n_envs = CONTROL[spec.algo]
     env = make_vec_env(env_id, n_envs=n_envs, seed=spec.seed) if n_envs > 1 else gym.make(env_id)
-    model = make_agent(cfg, env, seed=spec.seed)
-    log = train(model, spec.steps).arrays()
+    model, episodes = train_logged(cfg, env, spec.steps, spec.seed)
+    log = episodes.arrays()
     tail = log["returns"][-10:]
     eval_seed = 10_000 + 1_000 * spec.seed                 # evaluation episodes never seen in training
     ev = evaluate(model, gym.make(env_id), spec.eval_episodes, seed=eval_seed, deterministic=True)

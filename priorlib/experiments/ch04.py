@@ -95,18 +95,27 @@ def chapter_env(prof: Ch04Profile, map_name: str = "ch4_env1", backend: str = "2
     return make_env("ch4_srl", backend, flatten=False, map=map_name, max_steps=prof.max_steps, **overrides)
 
 
-def dqn_config(prof: Ch04Profile, condition: Condition):
-    """The chapter's DQN (spec §1.5 item 10) at the profile's replay ratio; end to end, the State-Net is its
-    feature extractor."""
-    from priorlib.agents.config import AgentConfig
-    kw: dict[str, Any] = {}
+#: The learning preset the chapter's DQN starts from (spec §1.5 item 10: the thesis leaves DQN unspecified).
+DQN_PRESET = "ch4_env1/dqn-thesis"
+
+
+def dqn_overrides(prof: Ch04Profile, condition: Condition) -> dict[str, Any]:
+    """What the chapter changes in :data:`DQN_PRESET`: the profile's replay ratio, and end to end the State-Net as
+    the feature extractor."""
+    kw: dict[str, Any] = {"gamma": DQN_GAMMA, "replay_ratio": prof.replay_ratio}
     if condition.kind == "end_to_end":
-        kw = dict(features_extractor="state_net", features_kwargs={"state_dim": condition.state_dim,
+        kw.update(features_extractor="state_net", features_kwargs={"state_dim": condition.state_dim,
                                                                     "obs_keys": condition.sensors})
-    return AgentConfig("dqn", net_arch=(64, 64), learning_rate=1e-3, gamma=DQN_GAMMA, batch_size=64, buffer_size=50_000,
-                       learning_starts=1000, target_update_interval=1000, replay_ratio=prof.replay_ratio,
-                       exploration_fraction=1e-6, exploration_final_eps=0.1,
-                       extra={"exploration_initial_eps": 0.1}, **kw)
+    return kw
+
+
+def dqn_config(prof: Ch04Profile, condition: Condition):
+    """The chapter's DQN: :data:`DQN_PRESET` with :func:`dqn_overrides`."""
+    from dataclasses import replace
+
+    from priorlib.agents.nav_presets import preset
+
+    return replace(preset(DQN_PRESET).agent, **dqn_overrides(prof, condition))
 
 
 def srl_config(condition: Condition, epochs: int, seed: int, reward_keys: tuple[str, ...] = (), batch: int = 256):
@@ -131,9 +140,8 @@ class RLUnit(Unit):
 
 
 def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[Any, Any, list[Any]]:
-    """(model, env, extra callbacks) of one condition: the online State-Net wrapper and its callback, the true
+    """(agent config, env, extra callbacks) of one condition: the online State-Net wrapper and its callback, the true
     pose flattened, or the raw Dict observation for the end-to-end State-Net."""
-    from priorlib.agents.deep import make_agent
     from priorlib.envs.vec import BatchedNavVecEnv, FlattenVecObs
     from priorlib.srl.encoders import make_encoder
     from priorlib.srl.online import OnlineEncoderVecObs, OnlineStateNet
@@ -152,22 +160,20 @@ def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[A
         env = FlattenVecObs(venv, keys=("pose",))
     else:
         env = venv                      # Dict observations; the State-Net extractor reads the sensors
-    model = make_agent(dqn_config(prof, condition), env, seed=seed)
-    return model, env, callbacks
+    return dqn_config(prof, condition), env, callbacks
 
 
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one condition for ``spec.episodes`` episodes; per-episode returns, lengths and outcomes (and, for the
     Env-4 policy, its transfer runs)."""
     prof = spec.prof
-    from priorlib.agents.training import EpisodeLogger, StopAfterEpisodes, padded_paths
+    from priorlib.agents.training import padded_paths, train_logged
 
     th.set_num_threads(1)
     cond = CONDITION_SPECS[spec.condition]
-    model, env, callbacks = build_learner(prof, cond, spec.seed)
-    log = EpisodeLogger()
-    max_steps = spec.episodes * prof.max_steps + prof.n_envs
-    model.learn(max_steps, callback=[log, *callbacks, StopAfterEpisodes(spec.episodes)])
+    config, env, callbacks = build_learner(prof, cond, spec.seed)
+    cap = spec.episodes * prof.max_steps + prof.n_envs          # episodes are the budget; steps only a cap
+    model, log = train_logged(config, env, cap, spec.seed, callbacks, episodes=spec.episodes)
     arr = log.arrays()
     online = callbacks[0].updates if callbacks else []
     outcomes = arr["outcomes"][: spec.episodes]

@@ -194,15 +194,26 @@ def run_table(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
 EXTRAS = ("target", "prev_action")      # the RL state: [learned state, target (x, y), previous action]
 
 
-def ddpg_config(prof: Ch05Profile):
-    """Table 8.1's DDPG with the action entering the critic's second layer (Fig. 5.3), OU noise with dt = 1, learning
-    after 20 batches of 64 (the public code), at the profile's networks and replay ratio."""
-    from priorlib.agents.config import AgentConfig
-    from priorlib.agents.nav_presets import CONTINUOUS_LEARNER, TABLE_8_1
+def ddpg_preset(prof: Ch05Profile) -> str:
+    """The learning preset the chapter's DDPG starts from: Table 8.1's (``ch5_env1/ddpg-thesis``) or the learning
+    preset's settings (``ch5_env1/ddpg``)."""
+    return "ch5_env1/ddpg-thesis" if prof.ddpg == "table8.1" else "ch5_env1/ddpg"
 
-    base = TABLE_8_1 if prof.ddpg == "table8.1" else CONTINUOUS_LEARNER
-    return AgentConfig("ddpg", **{**base, "net_arch": tuple(prof.net_arch), "critic_action_layer": 1,
-                                  "replay_ratio": prof.replay_ratio, "learning_starts": 20 * 64})
+
+def ddpg_overrides(prof: Ch05Profile) -> dict[str, Any]:
+    """What the chapter changes in :func:`ddpg_preset`: the profile's networks and replay ratio, the action entering
+    the critic's second layer (Fig. 5.3), learning after 20 batches of 64 (the public code), and SB3's default
+    replay buffer (10⁶ transitions, as the published units were trained; the preset's 3 · 10⁵ holds every
+    transition of these budgets too)."""
+    return {"net_arch": tuple(prof.net_arch), "critic_action_layer": 1, "replay_ratio": prof.replay_ratio,
+            "learning_starts": 20 * 64, "buffer_size": None}
+
+
+def ddpg_config(prof: Ch05Profile):
+    """The chapter's DDPG: :func:`ddpg_preset` with :func:`ddpg_overrides`."""
+    from priorlib.agents.nav_presets import preset
+
+    return replace(preset(ddpg_preset(prof)).agent, **ddpg_overrides(prof))
 
 
 def rl_data(prof: Ch05Profile, map_name: str, seed: int):
@@ -311,7 +322,7 @@ def target_sequences(model: Any, map_name: str, seed: int, attempts: int, encode
                      scale: Any = None) -> list[dict[str, Any]]:
     """Fig. 5.7: ``attempts`` runs of the policy through the map's target sequence, each from the start perturbed
     by a seeded :data:`START_JITTER`."""
-    from priorlib.agents.training import follow_targets
+    from priorlib.planning.sequence import follow_targets
 
     start, targets = SEQUENCES[map_name]
     rng = np.random.default_rng(seed)
@@ -346,18 +357,15 @@ def is_transfer_unit(spec: RLUnit) -> bool:
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Pre-train the representation (frozen afterwards), train DDPG for ``rl_steps`` env steps, then test it
     greedily on the map's fixed pairs; per-episode outcomes over training."""
-    from priorlib.agents.deep import make_agent
     from priorlib.agents.pair_tests import greedy_on_pairs
-    from priorlib.agents.training import EpisodeLogger, padded_paths
+    from priorlib.agents.training import padded_paths, train_logged
 
     prof = spec.prof
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     enc = (None, None, None) if spec.agent == "true_pose" else learned_state(prof, spec.agent, spec.map, spec.seed)
     env = rl_env(prof, spec.agent, spec.map, spec.seed, prof.n_envs, *enc)
-    model = make_agent(ddpg_config(prof), env, seed=spec.seed)
-    log = EpisodeLogger()
-    model.learn(prof.rl_steps, callback=log)
+    model, log = train_logged(ddpg_config(prof), env, prof.rl_steps, spec.seed)
     env.close()
     arr = log.arrays()
     pairs = eval_pairs(prof, spec.map)

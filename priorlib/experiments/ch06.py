@@ -404,8 +404,7 @@ def greedy_test(policy: Any, env: Any, starts: int) -> dict[str, float]:
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train the agent on the frozen representation for the environment's budget; per-episode lengths and outcomes
     over training, then the greedy test (G5D with its three distractors, as in training)."""
-    from priorlib.agents.deep import make_agent
-    from priorlib.agents.training import EpisodeLogger
+    from priorlib.agents.training import train_logged
 
     prof = spec.prof
     th.set_num_threads(1)
@@ -413,9 +412,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
                               representation_seed(prof, spec.seed), prof)
     norm = {"shift": spec.params[NORM_SHIFT], "scale": spec.params[NORM_SCALE]}
     env = rl_env(spec.algo, spec.env, model, **norm)
-    agent = make_agent(agent_config(spec.algo), env, seed=spec.seed)
-    log = EpisodeLogger()
-    agent.learn(prof.steps_for(spec.env), callback=log)
+    agent, log = train_logged(agent_config(spec.algo), env, prof.steps_for(spec.env), spec.seed)
     arr = log.arrays()
     test = greedy_test(agent, rl_env(spec.algo, spec.env, model, **norm), prof.eval_starts)
     metrics = {"algo": spec.algo, "env": spec.env, "seed": spec.seed,

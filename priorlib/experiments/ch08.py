@@ -348,25 +348,16 @@ def steps_of(prof: Ch08Profile, agent: str) -> int:
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one agent in Env-1, then test it greedily on every test room's fixed pairs (and, for the showcase
     entropy agent, drive Fig. 8.8's sequence, replay its drives through both mappers and run it in the twin)."""
-    import time
-
-    from stable_baselines3.common.callbacks import CallbackList
-
-    from priorlib.agents.deep import flushed_denormals, make_agent
     from priorlib.agents.outcomes import OUTCOME_CODES
-    from priorlib.agents.training import EpisodeLogger, SlamStatMean, padded_paths
+    from priorlib.agents.training import SlamStatMean, padded_paths, train_logged
 
     prof = spec.prof
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     env = train_env(spec.agent, spec.seed, prof.n_envs)
-    log, pen = EpisodeLogger(), SlamStatMean("entropy_8_13_interior")   # the map penalty TD / OA+TD do not get
-    budget = max(prof.n_envs, steps_of(prof, spec.agent) // prof.n_envs * prof.n_envs)
-    with flushed_denormals():
-        model = make_agent(agent_config(prof), env, seed=spec.seed)
-        t0 = time.perf_counter()
-        model.learn(budget, callback=CallbackList([log, pen]))
-        train_s = time.perf_counter() - t0
+    pen = SlamStatMean("entropy_8_13_interior")         # the map penalty TD / OA+TD do not get
+    model, log = train_logged(agent_config(prof), env, steps_of(prof, spec.agent), spec.seed, [pen])
+    train_s = log.train_s
     env.close()
     arr = log.arrays()
     metrics: dict[str, Any] = {"agent": spec.agent, "seed": spec.seed, "env_steps": int(model.num_timesteps),

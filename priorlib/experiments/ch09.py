@@ -127,12 +127,9 @@ def slam_config(mapping: str) -> dict[str, Any]:
 def interior_cells(map_name: str = TRAIN_MAP) -> int:
     """N_interior: the grid cells of ``map_name`` inside its walls (ground truth not OUTSIDE)."""
     from priorlib.envs.maps import load_map
-    from priorlib.slam.grid import ground_truth
     from priorlib.slam.mapper import Mapper, SlamConfig
 
-    spec = load_map(map_name)
-    grid = Mapper(SlamConfig(), spec, np.zeros(1), 10.0, 0).grid
-    return int((ground_truth(spec, grid) >= 0).sum())
+    return Mapper(SlamConfig(), load_map(map_name), np.zeros(1), 10.0, 0).grid.interior_cells
 
 
 def map_reward(reward: str, map_name: str = TRAIN_MAP) -> tuple[str, float]:
@@ -186,16 +183,22 @@ def agent_config(prof: Ch09Profile):
     """The learner: TD3 with the chapter-8 learning preset's settings, or Table 9.1's DDPG (Table 8.1's other
     settings), on 3 × ``prof.width`` heads with the action at the critic's second layer, the actor's loss carrying the
     pre-tanh penalty :data:`ACTOR_PRE_TANH_PENALTY`."""
-    from priorlib.agents.config import AgentConfig
+    from priorlib.agents.nav_presets import preset
 
-    if prof.algo == "ddpg":
-        from priorlib.agents.nav_presets import TABLE_8_1
+    return replace(preset(agent_preset(prof)).agent, **agent_overrides(prof))
 
-        return AgentConfig("ddpg", net_arch=(prof.width,) * 3, critic_action_layer=1,
-                           actor_pre_tanh_penalty=ACTOR_PRE_TANH_PENALTY, **TABLE_8_1)
-    return AgentConfig("td3", net_arch=(prof.width,) * 3, critic_action_layer=1, learning_rate=1e-3, batch_size=128,
-                       tau=5e-3, replay_ratio=0.5, learning_starts=2000, action_noise="normal", noise_sigma=0.2,
-                       optimizer_foreach=True, actor_pre_tanh_penalty=ACTOR_PRE_TANH_PENALTY)
+
+def agent_preset(prof: Ch09Profile) -> str:
+    """The preset the learner starts from: chapter 8's TD3 learner, or Table 8.1's DDPG (Table 9.1's settings)."""
+    return "ch8_env1/ddpg-thesis" if prof.algo == "ddpg" else "ch8_env1/td3"
+
+
+def agent_overrides(prof: Ch09Profile) -> dict[str, Any]:
+    """What the chapter changes in :func:`agent_preset`: 3 × ``prof.width`` heads with the action at the critic's
+    second layer, the actor's pre-tanh penalty, and SB3's default replay buffer (10⁶ transitions, as the published
+    units were trained; the preset's 3 · 10⁵ holds every transition of these budgets too)."""
+    return {"net_arch": (prof.width,) * 3, "critic_action_layer": 1, "actor_pre_tanh_penalty": ACTOR_PRE_TANH_PENALTY,
+            "buffer_size": None}
 
 
 def deviations(prof: Ch09Profile) -> tuple[str, ...]:
@@ -251,12 +254,10 @@ def exploration_record(run: dict[str, Any]) -> dict[str, Any]:
 
 
 def padded(paths: list[np.ndarray]) -> np.ndarray:
-    """Runs' (T_i, 2) true positions in one (runs, max T, 2) float32 array, NaN-padded."""
-    n = max(len(p) for p in paths)
-    out = np.full((len(paths), n, 2), np.nan, dtype=np.float32)
-    for i, p in enumerate(paths):
-        out[i, :len(p)] = p[:, :2]
-    return out
+    """Runs' true positions in one (runs, max T, 2) float32 array, NaN-padded."""
+    from priorlib.agents.training import pad_paths
+
+    return pad_paths(paths, columns=2, dtype=np.float32)
 
 
 def test_starts(prof: Ch09Profile, map_name: str) -> list[tuple[float, float, float]]:
@@ -299,23 +300,16 @@ class RLUnit(Unit):
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one agent in Env-1 (Fig. 9.4's per-episode ζ, actions and outcome), then test it greedily with the RBPF
     in each test apartment (Table 9.2, Figs 9.5 / 9.6, the decision time of 9.cost)."""
-    from stable_baselines3.common.callbacks import CallbackList
-
-    from priorlib.agents.deep import flushed_denormals, make_agent
     from priorlib.agents.outcomes import share
-    from priorlib.agents.training import EpisodeLogger, EpisodeMapLogger
+    from priorlib.agents.training import EpisodeMapLogger, train_logged
 
     prof = spec.prof
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     env = train_env(spec.reward, spec.start, spec.seed, prof.n_envs, prof.train_mapping, prof.max_steps)
-    log, maps = EpisodeLogger(), EpisodeMapLogger()
-    budget = max(prof.n_envs, prof.steps // prof.n_envs * prof.n_envs)
-    with flushed_denormals():
-        model = make_agent(agent_config(prof), env, seed=spec.seed)
-        t0 = time.perf_counter()
-        model.learn(budget, callback=CallbackList([log, maps]))
-        train_s = time.perf_counter() - t0
+    maps = EpisodeMapLogger()
+    model, log = train_logged(agent_config(prof), env, prof.steps, spec.seed, [maps])
+    train_s = log.train_s
     env.close()
     arr = log.arrays()
     out = arr["outcomes"]

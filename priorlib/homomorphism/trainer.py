@@ -24,6 +24,7 @@ from priorlib.config import as_tuples, check_keywords
 from priorlib.homomorphism import losses as L
 from priorlib.homomorphism.models import HomomorphismModel, state_encoder
 from priorlib.srl.data import Transitions
+from priorlib.srl.trainer import fit_epochs
 
 #: Method → the loss terms it trains on (Eq. 6.11's subsets, §6.5.3).
 METHOD_LOSSES: dict[str, tuple[str, ...]] = {
@@ -157,29 +158,18 @@ def train_homomorphism(data: Transitions, obs_space: spaces.Dict, n_actions: int
     a_t = th.as_tensor(acts, dtype=th.long)
     r_t = th.as_tensor(np.asarray(data.rewards, dtype=np.float32))
     weights = cfg.loss_weights()
-    history: dict[str, list[float]] = {k: [] for k in (*cfg.terms, "total")}
     batch = min(cfg.batch_size, n)
-    for _ in range(cfg.epochs):
-        order = th.as_tensor(rng.permutation(n))
-        sums = dict.fromkeys(history, 0.0)
-        batches = 0
-        for i in range(0, n - batch + 1, batch):
-            idx = order[i:i + batch]
-            z = encode_ids(model.encoder, images_t, th.cat([obs_id_t[idx], next_id_t[idx]]), cfg.unique_images)
-            s, s_next = z[:batch], z[batch:]
-            perm = th.as_tensor(rng.permutation(batch))
-            neg_ok = next_id_t[idx][perm] != next_id_t[idx]
-            parts = batch_losses(model, cfg, s, s_next, a_t[idx], r_t[idx], perm, neg_ok)
-            loss = L.total_loss(parts, weights)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            for k, v in parts.items():
-                sums[k] += float(v.detach())
-            sums["total"] += float(loss.detach())
-            batches += 1
-        for k in history:
-            history[k].append(sums[k] / max(1, batches))
+
+    def batch_loss(order_part: np.ndarray) -> tuple[dict[str, th.Tensor], th.Tensor]:
+        idx = th.as_tensor(order_part)
+        z = encode_ids(model.encoder, images_t, th.cat([obs_id_t[idx], next_id_t[idx]]), cfg.unique_images)
+        s, s_next = z[:batch], z[batch:]
+        perm = th.as_tensor(rng.permutation(batch))
+        neg_ok = next_id_t[idx][perm] != next_id_t[idx]
+        parts = batch_losses(model, cfg, s, s_next, a_t[idx], r_t[idx], perm, neg_ok)
+        return parts, L.total_loss(parts, weights)
+
+    history = fit_epochs(opt, n, batch, cfg.epochs, rng, batch_loss, cfg.terms)
     model.eval()
     return model, history
 

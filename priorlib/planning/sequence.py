@@ -9,7 +9,8 @@ target, crashes, or has run ``max_leg_steps`` steps (or the env's own ``max_step
 crash ends the run and the remaining legs are ``skipped``. move_base legs whose target has no global plan
 on the inflated map are ``no_plan`` (zero steps) and the run goes on. Lengths are measured on the true
 poses; smoothness is the mean |Δω| between consecutive steps (ω from the true headings) and the total
-absolute heading change.
+absolute heading change. :func:`follow_targets` is the same drive counted as Fig. 5.7 counts it: the targets
+reached in a row, the run ending at the first one missed.
 """
 
 from __future__ import annotations
@@ -117,8 +118,10 @@ def check_sequence(env: Any, start: Any, targets: Sequence[Any]) -> tuple[np.nda
 
 
 def _drive(env: Any, planner: str, start: Any, targets: Sequence[Any], begin_leg: Callable[[np.ndarray], bool],
-           act: Callable[[Any], Any], max_leg_steps: int, seed: int | None) -> SequenceRecord:
-    """The shared loop: ``begin_leg(target)`` (False: no plan) before each leg, ``act(obs)`` each step."""
+           act: Callable[[Any], Any], max_leg_steps: int, seed: int | None, stop_after_miss: bool = False
+           ) -> SequenceRecord:
+    """The shared loop: ``begin_leg(target)`` (False: no plan) before each leg, ``act(obs)`` each step; with
+    ``stop_after_miss`` a leg not reached (not only a crash) ends the run."""
     if max_leg_steps < 1:
         raise ValueError(f"max_leg_steps must be >= 1, got {max_leg_steps}")
     base = env.unwrapped
@@ -158,7 +161,7 @@ def _drive(env: Any, planner: str, start: Any, targets: Sequence[Any], begin_leg
         leg_poses = np.asarray(poses[first:])
         legs.append(LegRecord(tgt, outcome == "reached", outcome, len(poses) - 1 - first, path_length(leg_poses),
                               float(np.hypot(*(base.pose[:2] - target))), len(poses) - 1))
-        stopped = outcome == "crashed"
+        stopped = outcome == "crashed" or (stop_after_miss and outcome != "reached")
     traj = np.asarray(poses, dtype=float)
     dw, turn = smoothness(traj)
     return SequenceRecord(planner, (float(p0[0]), float(p0[1]), float(p0[2])), tuple(legs), traj, path_length(traj),
@@ -166,13 +169,29 @@ def _drive(env: Any, planner: str, start: Any, targets: Sequence[Any], begin_leg
 
 
 def run_policy_sequence(env: Any, policy: Any, start: Any, targets: Sequence[Any], max_leg_steps: int = 500,
-                        seed: int | None = 0, name: str = "learned") -> SequenceRecord:
+                        seed: int | None = 0, name: str = "learned", stop_after_miss: bool = False
+                        ) -> SequenceRecord:
     """Drive a policy with SB3's ``predict(obs, deterministic=True)`` through ``targets`` in order from ``start``
     (obs as ``env`` gives them, so wrappers such as FlattenObs apply)."""
     def act(obs):
         action, _ = policy.predict(obs, deterministic=True)
         return action
-    return _drive(env, name, start, targets, lambda target: True, act, max_leg_steps, seed)
+    return _drive(env, name, start, targets, lambda target: True, act, max_leg_steps, seed, stop_after_miss)
+
+
+def follow_targets(policy: Any, env: Any, start: Any, targets: Sequence[Any]) -> dict[str, Any]:
+    """Fig. 5.7's count: :func:`run_policy_sequence` stopping at the first target not reached (crash or the env's
+    step limit, each leg up to the env's ``max_steps``), as how many targets the policy reached in a row.
+
+    Returns the outcome and steps per target tried, how many were reached in a row, whether all were, and the path:
+    (T + 1, 3) true poses with the row at which each target was reached."""
+    rec = run_policy_sequence(env, policy, start, targets, max_leg_steps=int(env.unwrapped.cfg.max_steps), seed=None,
+                              stop_after_miss=True)
+    tried = [leg for leg in rec.legs if leg.outcome != "skipped"]
+    reached_at = [leg.end_index for leg in tried if leg.reached]
+    return {"targets": [list(leg.target) for leg in rec.legs], "outcomes": [leg.outcome for leg in tried],
+            "steps": [leg.steps for leg in tried], "reached": len(reached_at), "completed": rec.all_reached,
+            "path": rec.trajectory, "reached_at": reached_at}
 
 
 def run_dwa_sequence(env: Any, start: Any, targets: Sequence[Any], max_leg_steps: int = 500, seed: int | None = 0,

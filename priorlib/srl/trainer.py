@@ -15,6 +15,7 @@ term weighted by e^{−α‖a‖} or e^{−β‖a1 − a2‖²}; by default the 
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -240,18 +241,32 @@ def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Sp
     weights = cfg.loss_weights
     groups = L.action_groups(data.actions, cfg.action_tolerance)
     reward_change = L.reward_change(data.rewards, data.dones) if cfg.pairs_by == "reward" else None
-    history: dict[str, list[float]] = {k: [] for k in list(weights) + ["total"]}
-    for _ in range(cfg.epochs):
-        order = rng.permutation(len(data))
-        sums: dict[str, float] = {k: 0.0 for k in history}
+    def batch_loss(idx: np.ndarray) -> tuple[dict[str, th.Tensor], th.Tensor]:
+        o, o2, a, r = _batch(data, idx, model.encoder.keys)
+        pairs = prior_pairs(cfg, groups[idx], data.rewards[idx],
+                            None if reward_change is None else reward_change[idx], rng, actions=data.actions[idx])
+        parts = model.losses(o, o2, a, r, pairs)
+        return parts, sum(weights[k] * v for k, v in parts.items())
+
+    history = fit_epochs(opt, len(data), cfg.batch_size, cfg.epochs, rng, batch_loss, list(weights), progress)
+    model.eval()
+    return model, history
+
+
+def fit_epochs(opt: th.optim.Optimizer, n: int, batch: int, epochs: int, rng: np.random.Generator,
+               batch_loss: Callable[[np.ndarray], tuple[dict[str, th.Tensor], th.Tensor]], terms: Sequence[str],
+               progress: Any = None) -> dict[str, list[float]]:
+    """The minibatch loop of the representation trainers: each epoch a fresh permutation of the ``n`` samples from
+    ``rng``, cut into whole batches of ``batch`` (a last partial batch is dropped); ``batch_loss(indices)`` returns
+    each term's loss and the total, which is minimised. Returns each term's (and the total's) mean per epoch;
+    ``progress`` (a bar) is advanced once per epoch."""
+    history: dict[str, list[float]] = {k: [] for k in (*terms, "total")}
+    for _ in range(epochs):
+        order = rng.permutation(n)
+        sums = dict.fromkeys(history, 0.0)
         batches = 0
-        for start in range(0, len(order) - cfg.batch_size + 1, cfg.batch_size):
-            idx = order[start:start + cfg.batch_size]
-            o, o2, a, r = _batch(data, idx, model.encoder.keys)
-            pairs = prior_pairs(cfg, groups[idx], data.rewards[idx],
-                                None if reward_change is None else reward_change[idx], rng, actions=data.actions[idx])
-            parts = model.losses(o, o2, a, r, pairs)
-            total = sum(weights[k] * v for k, v in parts.items())
+        for start in range(0, n - batch + 1, batch):
+            parts, total = batch_loss(order[start:start + batch])
             opt.zero_grad()
             total.backward()
             opt.step()
@@ -263,8 +278,7 @@ def train_srl(data: Transitions, obs_space: spaces.Dict, action_space: spaces.Sp
             history[k].append(sums[k] / max(1, batches))
         if progress is not None:
             progress.update(1)
-    model.eval()
-    return model, history
+    return history
 
 
 def encode(model: SRLModel | FusionEncoder, obs: dict[str, np.ndarray], batch: int = 2048) -> np.ndarray:

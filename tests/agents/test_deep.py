@@ -7,7 +7,7 @@ import torch as th
 
 import priorlib.envs  # noqa: F401
 from priorlib.agents.deep import AgentConfig, LateActionCritic, make_agent
-from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train, window_curves
+from priorlib.agents.training import EpisodeLogger, EveryKEpisodes, RandomPolicy, evaluate, train_logged, window_curves
 from priorlib.report import ResultStore
 
 
@@ -18,8 +18,7 @@ def test_each_configs_training_curve_lands_in_the_store(tmp_path, algo, env_id):
     (tests/agents/test_nav_learning.py) and PPO's below."""
     cfg = AgentConfig(algo, net_arch=(16, 16), learning_starts=100 if algo != "ppo" else None,
                       n_steps=128 if algo == "ppo" else None)
-    model = make_agent(cfg, gym.make(env_id), seed=7)
-    log = train(model, 600)
+    model, log = train_logged(cfg, gym.make(env_id), 600, seed=7)
     assert model.num_timesteps >= 600 and log.episodes >= 2
     store = ResultStore("chtest", "smoke", root=tmp_path)
     rec = store.experiment("curves", {"algo": algo}, seeds=[7])
@@ -49,8 +48,8 @@ def test_ppo_learns_cartpole_within_seconds():
 def test_one_seed_gives_the_same_learning_curve():
     curves = []
     for _ in range(2):
-        model = make_agent(AgentConfig("dqn", net_arch=(16,), learning_starts=50), gym.make("CartPole-v1"), seed=3)
-        curves.append(train(model, 500).arrays()["returns"])
+        _, log = train_logged(AgentConfig("dqn", net_arch=(16,), learning_starts=50), gym.make("CartPole-v1"), 500, 3)
+        curves.append(log.arrays()["returns"])
     np.testing.assert_array_equal(*curves)
 
 
@@ -74,19 +73,20 @@ def test_thesis_ddpg_networks():
 
 
 def test_schedule_callback_runs_every_k_episodes():
-    model = make_agent(AgentConfig("dqn", net_arch=(8,), learning_starts=10), gym.make("CartPole-v1"), seed=0)
     log = EpisodeLogger()
     calls = []
     sched = EveryKEpisodes(log, 5, lambda m, ep: calls.append(ep))
-    train(model, 800, [log, sched])
+    _, same = train_logged(AgentConfig("dqn", net_arch=(8,), learning_starts=10), gym.make("CartPole-v1"), 800, 0,
+                           [log, sched])
+    assert same is log and log.train_s > 0
     assert calls == list(range(5, log.episodes + 1, 5)) and len(calls) >= 2
 
 
 def test_window_curves_and_outcome_ratios_on_the_navigation_world():
     env = gym.make("priorlib/NavDiscrete-v0", max_steps=30, obs_keys=("lidar", "target_rel"))
     env = gym.wrappers.FlattenObservation(env)
-    model = make_agent(AgentConfig("dqn", net_arch=(16,), learning_starts=50), env, seed=0)
-    log = train(model, 900).arrays()
+    model, episodes = train_logged(AgentConfig("dqn", net_arch=(16,), learning_starts=50), env, 900, seed=0)
+    log = episodes.arrays()
     curves = window_curves(log, 5)
     ratios = [v for k, v in curves.items() if k.endswith("_ratio")]
     assert len(curves["episode"]) == len(log["returns"]) // 5
@@ -153,3 +153,20 @@ def test_a_config_records_its_algorithm_and_only_the_fields_off_their_defaults()
     assert "net_arch" not in rec and "features_kwargs" not in rec     # (64, 64) and {} are the defaults
     assert AgentConfig("dqn", net_arch=(32,)).record()["net_arch"] == (32,)
     assert AgentConfig("ppo").record() == {"algo": "ppo"}
+
+
+def test_train_logged_keeps_one_budget_rule_and_stops_after_episodes():
+    """Whole steps of the robots stepped together, rounded down (never more than asked), at least one; an episode
+    budget stops training once that many episodes have ended, the step budget then a cap."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from priorlib.agents.training import whole_vector_steps
+
+    assert whole_vector_steps(1003, 4) == 1000 and whole_vector_steps(3, 4) == 4 and whole_vector_steps(8, 1) == 8
+    with pytest.raises(ValueError, match="env_steps and n_envs must be >= 1"):
+        whole_vector_steps(0, 4)
+    cfg = AgentConfig("dqn", net_arch=(8,), learning_starts=10)
+    model, _ = train_logged(cfg, make_vec_env("CartPole-v1", n_envs=4, seed=0), 1003, seed=0)
+    assert model._total_timesteps == 1000          # what learn was asked for (SB3 then collects in train_freq chunks)
+    model, log = train_logged(cfg, gym.make("CartPole-v1"), 100_000, seed=0, episodes=3)
+    assert log.episodes == 3 and model.num_timesteps == sum(log.lengths) < 100_000

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import priorlib.envs  # noqa: F401
-from priorlib.agents.training import follow_targets
+from priorlib.planning.sequence import follow_targets
 
 
 class GoTo:
