@@ -300,6 +300,7 @@ class RLUnit(Unit):
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one agent in Env-1 (Fig. 9.4's per-episode ζ, actions and outcome), then test it greedily with the RBPF
     in each test apartment (Table 9.2, Figs 9.5 / 9.6, the decision time of 9.cost)."""
+    from priorlib.agents.deep import flushed_denormals
     from priorlib.agents.outcomes import share
     from priorlib.agents.training import EpisodeMapLogger, train_logged
 
