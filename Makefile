@@ -33,10 +33,12 @@ verify: $(STAMP)
 	$(PY) -m priorlib verify all
 
 ## pytest on the package + nbval on every notebook at the smoke profile, one test worker per logical CPU (at most 4);
-## a file's tests stay in one worker, in order (a notebook's cells share a kernel; tests/conftest.py)
+## a file's tests stay in one worker, in order (a notebook's cells share a kernel; tests/conftest.py). The test workers
+## fill the cores, so a notebook runs its units in its own process (PRIORLIB_WORKERS=1) instead of a pool on top of
+## them; the pools and Ray are tested by tests/report/test_executors.py, test_store_parallel.py, test_backends.py.
 test: $(STAMP)
-	PRIORLIB_PROFILE=smoke PRIORLIB_PROGRESS=text MPLBACKEND=Agg $(PY) -m pytest -q -n logical --maxprocesses 4 \
-	  --dist loadgroup tests notebooks --nbval-lax --nbval-current-env
+	PRIORLIB_PROFILE=smoke PRIORLIB_PROGRESS=text PRIORLIB_WORKERS=1 MPLBACKEND=Agg $(PY) -m pytest -q \
+	  -n logical --maxprocesses 4 --dist loadgroup tests notebooks --nbval-lax --nbval-current-env
 
 ## JupyterLab on notebooks/
 lab: $(STAMP)
