@@ -25,7 +25,7 @@ from priorlib.experiments import CHAPTERS, ChapterSpec, chapter
 from priorlib.paths import EXECUTED_DIR, PUBLISHED_PROFILE, REPO_ROOT, repo_path
 from priorlib.profiles import PROFILE_NAMES
 from priorlib.report.executors import BACKENDS
-from priorlib.runs import RunPlace, place_for
+from priorlib.runs import PLACE_ENV, RunPlace, place_for, place_to_env
 
 #: Notebook parameters that are switches of the run, not fields of the profile.
 FLAGS = ("redo",)
@@ -218,6 +218,7 @@ def run_notebook(plan: PlannedRun, timeout_s: int | None, env_extra: dict[str, s
            "--cwd", str(spec.notebook_path.parent), "--progress-bar", "-y",
            _yaml({"profile": profile, **plan.params})]
     env = dict(os.environ, PRIORLIB_PROFILE=profile, PRIORLIB_PROGRESS="text", **env_extra)
+    env[PLACE_ENV] = place_to_env(plan.place, plan.prof)     # the kernel writes here, with this profile
     # papermill runs in a session of its own, so a terminal's Ctrl-C reaches only this process, which stops the
     # child itself and keeps the child's traceback of the interruption off the terminal
     proc = subprocess.Popen(cmd, env=env, cwd=REPO_ROOT, stderr=subprocess.PIPE, start_new_session=True)

@@ -27,6 +27,9 @@ from priorlib.paths import DATA_DIR, FIGURES_DIR, PUBLISHED_PROFILE, RESULTS_DIR
 RUNS_DIR = DATA_DIR / "runs"
 #: Environment variable naming a folder that takes a run's results and figures (``make reproduce`` sets it).
 RUN_DIR_ENV = "PRIORLIB_RUN_DIR"
+#: Environment variable by which the command line hands the kernel the place it computed (and the profile it
+#: validated), so the notebook neither places the run again nor rebuilds its profile differently.
+PLACE_ENV = "PRIORLIB_RUN_PLACE"
 #: Longest run-folder name spelled out from its overrides; longer ones are shortened with a hash.
 MAX_NAME = 80
 
@@ -140,3 +143,36 @@ def place_for(chapter: str, prof: Any, base: Any, run_dir: str | Path | None = N
         root = RUNS_DIR / chapter / name
         return RunPlace(chapter, prof.name, root / "results", root / "figures", name, items)
     return RunPlace(chapter, prof.name, RESULTS_DIR, profile_figures_root(prof.name))
+
+
+def _profile_record(prof: Any) -> dict[str, Any]:
+    """A profile's fields as JSON gives them back (tuples as lists), for comparing two processes' profiles."""
+    return json.loads(json.dumps(dataclasses.asdict(prof), default=repr))
+
+
+def place_to_env(place: RunPlace, prof: Any) -> str:
+    """The value of :data:`PLACE_ENV` for a run at ``place`` with the validated profile ``prof``."""
+    return json.dumps({"chapter": place.chapter, "profile": place.profile, "results_root": str(place.results_root),
+                       "figures_root": str(place.figures_root), "name": place.name,
+                       "overrides": [[k, _text(v)] for k, v in place.overrides],
+                       "profile_fields": _profile_record(prof)})
+
+
+def place_from_env(chapter: str, prof: Any) -> RunPlace | None:
+    """The place the command line computed for this run (None when the notebook was not started by it, or for
+    another chapter). ValueError names every field in which the notebook's profile differs from the one the
+    command line validated."""
+    text = os.environ.get(PLACE_ENV)
+    if not text:
+        return None
+    doc = json.loads(text)
+    if doc["chapter"] != chapter:
+        return None
+    mine = _profile_record(prof)
+    diff = [f"{k}: {doc['profile_fields'].get(k)!r} on the command line, {v!r} in the notebook"
+            for k, v in mine.items() if doc["profile_fields"].get(k) != v]
+    if diff:
+        raise ValueError(f"{chapter}: the notebook's profile differs from the one the command line validated ("
+                         + "; ".join(diff) + ")")
+    return RunPlace(chapter, doc["profile"], Path(doc["results_root"]), Path(doc["figures_root"]), doc["name"],
+                    tuple((k, v) for k, v in doc["overrides"]))

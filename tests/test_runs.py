@@ -63,3 +63,25 @@ def test_a_run_folder_may_not_overlap_the_published_folders():
     for bad in (REPO_ROOT, DATA_DIR, RESULTS_DIR, FIGURES_DIR / "x"):
         with pytest.raises(ValueError, match="would write into the published"):
             place_for("ch02", make_profile("default"), PROFILES["default"], run_dir=bad)
+
+
+def test_the_kernel_writes_where_the_command_line_placed_it(monkeypatch, tmp_path):
+    """The command line hands the kernel its place and the profile it validated: the notebook does not place the
+    run again, and a profile rebuilt differently is refused, naming the field."""
+    from priorlib.experiments import ch02
+    from priorlib.experiments.contract import open_run
+    from priorlib.runs import PLACE_ENV, RunPlace, place_from_env, place_to_env
+
+    monkeypatch.delenv(PLACE_ENV, raising=False)
+    prof = make_profile("default", seeds=[0, 1], control_episodes=40)
+    assert place_from_env("ch02", prof) is None                       # not started by the command line
+    cli_place = RunPlace("ch02", "default", tmp_path / "results", tmp_path / "figures", "a-run", (("seeds", (0, 1)),))
+    monkeypatch.setenv(PLACE_ENV, place_to_env(cli_place, prof))
+    got = place_from_env("ch02", prof)
+    assert (got.results_dir, got.figures_dir, got.name) == (cli_place.results_dir, cli_place.figures_dir, "a-run")
+    assert got.describe() == cli_place.describe()
+    assert place_from_env("ch03", prof) is None                       # another chapter's place is not this one's
+    run = open_run(ch02, prof)
+    assert run.store.dir == tmp_path / "results" / "ch02" / "default" and run.place == got
+    with pytest.raises(ValueError, match=r"control_episodes: 40 on the command line, 41 in the notebook"):
+        open_run(ch02, make_profile("default", seeds=[0, 1], control_episodes=41))

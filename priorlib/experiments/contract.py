@@ -39,7 +39,7 @@ from priorlib.report.manifest import record_figures
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.report.text import text_table
 from priorlib.report.thesis_claims import thesis_rows
-from priorlib.runs import RunPlace, place_for
+from priorlib.runs import RunPlace, place_for, place_from_env
 
 __all__ = ["Claim", "ClaimInputs", "ClaimRule", "ExperimentRecord", "claims_module", "evaluate", "ResultStore", "Unit", "UnitKey", "check_chapter", "claims_text",
            "condition", "default_workers", "evidence_path", "open_run", "publish_figures", "relative",
@@ -114,11 +114,14 @@ def open_run(module: ModuleType, prof: Any, redo: bool = False, run_dir: str | P
     """Open a run of chapter ``module`` at profile ``prof`` (from its ``make_profile``).
 
     An unmodified default profile writes the published results and figures; a profile with overrides writes a
-    run folder of its own (:func:`priorlib.runs.place_for`), announced in one printed line.
+    run folder of its own (:func:`priorlib.runs.place_for`), announced in one printed line. Started by the command
+    line, the run writes where the command line placed it (:func:`priorlib.runs.place_from_env`), and a profile
+    rebuilt differently from the one it validated is refused.
     """
     if not isinstance(redo, bool):
         raise ValueError(f"redo must be True or False, got {redo!r}")
-    place = place_for(module.CHAPTER, prof, module.PROFILES[prof.name], run_dir)
+    place = (place_from_env(module.CHAPTER, prof) if run_dir is None else None) or \
+        place_for(module.CHAPTER, prof, module.PROFILES[prof.name], run_dir)
     if not place.published:
         print(place.describe())
     store = ResultStore(module.CHAPTER, prof.name, root=place.results_root, redo=redo)
