@@ -176,8 +176,7 @@ def child(steps: int, npz: str | None, probe: bool) -> dict:
     import numpy as np
     import threadpoolctl
 
-    from priorlib.agents.deep import make_agent
-    from priorlib.agents.training import evaluate, train
+    from priorlib.agents.training import evaluate, train_logged
     from priorlib.experiments.ch03 import CONTROL
 
     out: dict = {"import_s": round(time.perf_counter() - t_start, 3),
@@ -189,8 +188,8 @@ def child(steps: int, npz: str | None, probe: bool) -> dict:
     env_id, cfg, _ = CONTROL["dqn"]
     seed = 0
     t0 = time.perf_counter()
-    model = make_agent(cfg, gym.make(env_id), seed=seed)
-    log = train(model, steps).arrays()
+    model, episodes = train_logged(cfg, gym.make(env_id), steps, seed)
+    log = episodes.arrays()
     out["dqn_s"] = round(time.perf_counter() - t0, 3)
     params = [p.detach().cpu().numpy().astype(np.float32) for p in model.policy.state_dict().values()]
     out["dqn_sha"] = _sha(params)

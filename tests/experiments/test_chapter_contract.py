@@ -31,14 +31,14 @@ def _sources(key):
 
 
 @pytest.mark.parametrize("key", list(CHAPTERS))
-def test_chapter_writes_claims_through_its_store_and_keys_units_by_type(key):
+def test_chapter_leaves_claims_to_the_contract_and_keys_units_by_type(key):
     for node in (n for src in _sources(key) for n in ast.walk(ast.parse(src))):
         if isinstance(node, ast.Call):
             f = node.func
             name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
             if name == "write_claims":
-                assert isinstance(f, ast.Attribute) and getattr(f.value, "id", "") == "store", \
-                    f"{key}: claims must be written by store.write_claims (line {node.lineno})"
+                pytest.fail(f"{key}: writes claims itself at line {node.lineno}; contract.evaluate writes them, "
+                            "stamped with the rules' provenance")
             if name == "split" and node.args and isinstance(node.args[0], ast.Constant) and node.args[0].value == "/":
                 pytest.fail(f"{key}: unit keys parsed back with split('/') at line {node.lineno}")
         if isinstance(node, ast.JoinedStr):
