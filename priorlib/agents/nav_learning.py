@@ -76,13 +76,13 @@ def learning_curve(preset: NavPreset, seed: int, env_steps: int | None = None,
     fr = tuple(checkpoints)
     if not fr or any(not 0 < f <= 1 for f in fr) or list(fr) != sorted(set(fr)):
         raise ValueError(f"checkpoints must be increasing fractions in (0, 1], got {checkpoints}")
-    from priorlib.agents.training import TqdmProgress, train_logged, whole_vector_steps
+    from priorlib.agents.training import train_logged, whole_vector_steps
 
     pairs = fixed_pairs(preset.task) if pairs is None else pairs
     n = preset.n_envs
     budget = whole_vector_steps(budget, n)
     targets = [(f, max(n, int(round(f * budget / n)) * n)) for f in fr]
     tests = CheckpointTests(preset.task, pairs, targets)
-    callbacks: list[Any] = [tests] + ([TqdmProgress(budget, desc=f"{preset.name} seed {seed}")] if progress else [])
-    model, log = train_logged(preset.agent, make_train_env(preset.task, n, seed=seed), budget, seed, callbacks)
+    model, log = train_logged(preset.agent, make_train_env(preset.task, n, seed=seed), budget, seed, [tests],
+                              progress=f"{preset.name} seed {seed}" if progress else None)
     return model, {"checkpoints": tests.points, "episodes": log.arrays()}

@@ -164,7 +164,7 @@ def whole_vector_steps(env_steps: int, n_envs: int) -> int:
 
 
 def train_logged(config: Any, env: Any, env_steps: int, seed: int, callbacks: Sequence[BaseCallback] = (),
-                 episodes: int | None = None, progress: bool = False) -> tuple[Any, EpisodeLogger]:
+                 episodes: int | None = None, progress: str | None = None) -> tuple[Any, EpisodeLogger]:
     """Build ``config``'s agent on ``env`` (:func:`~priorlib.agents.deep.make_agent`, one ``seed`` for everything)
     and train it in one ``learn`` call (SB3's own loop: collect, then train) for ``env_steps`` env steps over all
     robots (:func:`whole_vector_steps`) — or until ``episodes`` training episodes have finished, ``env_steps`` then
@@ -172,7 +172,7 @@ def train_logged(config: Any, env: Any, env_steps: int, seed: int, callbacks: Se
 
     Every finished training episode is logged: returns the model and the :class:`EpisodeLogger` among
     ``callbacks`` (one is added first if none is given — pass your own when an :class:`EveryKEpisodes` needs it),
-    with ``train_s``, the seconds ``learn`` took."""
+    with ``train_s``, the seconds ``learn`` took. ``progress``: a progress bar over the env steps with that label."""
     import time
 
     from priorlib.agents.deep import flushed_denormals, make_agent
@@ -187,8 +187,8 @@ def train_logged(config: Any, env: Any, env_steps: int, seed: int, callbacks: Se
         cbs.append(StopAfterEpisodes(episodes))
     with flushed_denormals():
         model = make_agent(config, env, seed=seed)
-        if progress:
-            cbs.append(TqdmProgress(budget, desc=type(model).__name__))
+        if progress is not None:
+            cbs.append(TqdmProgress(budget, desc=progress))
         t0 = time.perf_counter()
         model.learn(total_timesteps=budget, callback=CallbackList(cbs))
         log.train_s = time.perf_counter() - t0

@@ -253,13 +253,6 @@ def exploration_record(run: dict[str, Any]) -> dict[str, Any]:
     return {"outcome": run["outcome"], **s}
 
 
-def padded(paths: list[np.ndarray]) -> np.ndarray:
-    """Runs' true positions in one (runs, max T, 2) float32 array, NaN-padded."""
-    from priorlib.agents.training import pad_paths
-
-    return pad_paths(paths, columns=2, dtype=np.float32)
-
-
 def test_starts(prof: Ch09Profile, map_name: str) -> list[tuple[float, float, float]]:
     """The first ``prof.test_starts`` of the apartment's four starts."""
     from priorlib.envs.maps import load_map
@@ -271,6 +264,7 @@ def test_agent(policy: Any, prof: Ch09Profile, map_name: str, runs: int) -> tupl
                                                                                    list[float]]:
     """``runs`` greedy runs of ``policy`` from each test start of ``map_name`` (run r seeded r): their records,
     their true paths and the policy's decision times."""
+    from priorlib.agents.training import pad_paths
     from priorlib.slam.evaluation import exploration_run
 
     env = test_env(map_name, prof.test_steps, episode_steps=prof.max_steps)
@@ -282,7 +276,7 @@ def test_agent(policy: Any, prof: Ch09Profile, map_name: str, runs: int) -> tupl
             records.append({"start": list(s), "run": r, **exploration_record(run)})
             paths.append(run["true"])
     env.close()
-    return records, padded(paths), timed.times
+    return records, pad_paths(paths, columns=2, dtype=np.float32), timed.times
 
 
 # ---- training: E9.1, then E9.2 on the trained agent ----------------------------------------------------------
@@ -406,6 +400,7 @@ def frontier_runs(prof: Ch09Profile, map_name: str, seed: int) -> tuple[list[dic
                                                                         list[float]]:
     """The frontier explorer from every test start of ``map_name``, ``prof.frontier_seeds`` runs each (run r seeded
     ``seed + r``), with the RBPF: records, true paths and the time of every ``FrontierExplorer.act``."""
+    from priorlib.agents.training import pad_paths
     from priorlib.envs.tasks import make_env
     from priorlib.planning.frontier import FrontierExplorer, explore
     from priorlib.slam.mapper import Mapper, SlamConfig
@@ -433,7 +428,7 @@ def frontier_runs(prof: Ch09Profile, map_name: str, seed: int) -> tuple[list[dic
             records.append({"start": list(s), "run": r, "blacklisted": log["blacklisted"], **exploration_record(log)})
             paths.append(log["true"])
     env.close()
-    return records, padded(paths), times
+    return records, pad_paths(paths, columns=2, dtype=np.float32), times
 
 
 def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:

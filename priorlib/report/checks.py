@@ -311,14 +311,20 @@ def beats_baseline(key: str, learner: Any, baseline: Any, margin: float, label: 
 
 
 # ----------------------------------------------------------------------------- combined checks
+def _combined(key: str, text: str, parts: list[Check], word: str, outcome: str, pick: Any) -> Check:
+    """A check made of ``parts`` with ``outcome``; undetermined, it needs the seeds ``pick`` (max or min) chooses among
+    the undetermined parts'."""
+    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
+    return Check(key, text, outcome, f"{word}: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
+                 n=parts[0].n, seeds_needed=pick(need) if outcome == "undetermined" and need else None)
+
+
 def all_of(key: str, text: str, parts: list[Check]) -> Check:
     """Every part holds: holds when all hold, fails when one fails, else undetermined (the seeds the slowest
     undetermined part needs)."""
     outs = [p.outcome for p in parts]
     outcome = "fails" if "fails" in outs else "holds" if set(outs) == {"holds"} else "undetermined"
-    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
-    return Check(key, text, outcome, "all of: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
-                 n=parts[0].n, seeds_needed=max(need) if outcome == "undetermined" and need else None)
+    return _combined(key, text, parts, "all of", outcome, max)
 
 
 def any_of(key: str, text: str, parts: list[Check]) -> Check:
@@ -326,9 +332,7 @@ def any_of(key: str, text: str, parts: list[Check]) -> Check:
     undetermined part needs)."""
     outs = [p.outcome for p in parts]
     outcome = "holds" if "holds" in outs else "fails" if set(outs) == {"fails"} else "undetermined"
-    need = [p.seeds_needed for p in parts if p.outcome == "undetermined" and p.seeds_needed is not None]
-    return Check(key, text, outcome, "any of: " + "; ".join(f"{p.key} {p.outcome}" for p in parts),
-                 n=parts[0].n, seeds_needed=min(need) if outcome == "undetermined" and need else None)
+    return _combined(key, text, parts, "any of", outcome, min)
 
 
 @dataclass(frozen=True)
