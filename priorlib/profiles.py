@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import types
 import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
@@ -89,3 +90,70 @@ def seeds_override(seeds: Any) -> tuple[int, ...] | None:
         raise ValueError(f"seeds must be a list of integers such as [0, 1, 2], got {seeds!r}")
     return tuple(seeds)
 
+
+
+
+class RunSettings:
+    """The fields of a profile that one kind of unit's run reads, and no other: what a unit carries instead of the
+    whole profile (so that a unit's spec says what its run depends on, and pickles small to a worker).
+
+    It reads like the profile (``settings.n_envs``; the profile's methods and properties too, which read their
+    fields through it) and stands in for it in the functions a run calls; reading a field it does not hold raises
+    AttributeError naming the field and the ones it holds, so a run that starts to read a new profile field fails
+    at once until its unit declares the field (``Unit.reads``). Frozen, compared and hashed by its values,
+    picklable."""
+
+    __slots__ = ("_profile_type", "_name", "_values")
+
+    def __init__(self, profile: Any, fields: typing.Iterable[str]):
+        fields = tuple(fields)
+        if not dataclasses.is_dataclass(profile) or isinstance(profile, type):
+            raise TypeError(f"RunSettings takes a profile (a dataclass instance), got {profile!r}")
+        known = {f.name for f in dataclasses.fields(profile)}
+        unknown = sorted(set(fields) - known)
+        if unknown:
+            raise ValueError(f"{type(profile).__name__} has no field(s) {unknown}; its fields: {sorted(known)}")
+        object.__setattr__(self, "_profile_type", type(profile))
+        object.__setattr__(self, "_name", getattr(profile, "name", None))
+        object.__setattr__(self, "_values", {f: getattr(profile, f) for f in sorted(set(fields))})
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in RunSettings.__slots__:     # copy/pickle probes, an unset slot
+            raise AttributeError(name)
+        if name in self._values:
+            return self._values[name]
+        member = getattr(self._profile_type, name, None)
+        if isinstance(member, property):
+            return member.fget(self)  # type: ignore[misc]
+        if callable(member) and not isinstance(member, type):
+            return types.MethodType(member, self)
+        raise AttributeError(f"this run's settings from {self._profile_type.__name__} {self._name!r} hold only "
+                             f"{sorted(self._values)}; it read {name!r}: add it to the unit's `reads`")
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise dataclasses.FrozenInstanceError(f"cannot assign to field {name!r} of RunSettings")
+
+    @property
+    def fields(self) -> tuple[str, ...]:
+        """The names it holds, sorted."""
+        return tuple(self._values)
+
+    def _identity(self) -> tuple[Any, ...]:
+        return self._profile_type, self._name, tuple(self._values.items())
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, RunSettings) and self._identity() == other._identity()
+
+    def __hash__(self) -> int:
+        return hash(self._identity())
+
+    def __repr__(self) -> str:
+        return (f"RunSettings({self._profile_type.__name__} {self._name!r}: "
+                + ", ".join(f"{k}={v!r}" for k, v in self._values.items()) + ")")
+
+    def __getstate__(self) -> tuple[Any, ...]:
+        return self._profile_type, self._name, self._values
+
+    def __setstate__(self, state: tuple[Any, ...]) -> None:
+        for slot, value in zip(RunSettings.__slots__, state):
+            object.__setattr__(self, slot, value)

@@ -35,6 +35,7 @@ from priorlib.experiments.ch04_profile import (CONDITIONS, Ch04Profile, PROFILES
                                               deviations_text, make_profile)
 from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
 from priorlib.envs.tasks import CH4_REWARD_DISTANCE, CH4_REWARD_ORIENTATION, CH4_TARGET_ID, TASKS
+from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
@@ -135,8 +136,10 @@ class RLUnit(Unit):
     condition: str
     seed: int
     episodes: int
-    prof: Ch04Profile
+    settings: RunSettings
     condition_fields = ("condition",)
+    reads = ("max_steps", "n_envs", "replay_ratio", "srl_batch", "srl_epochs", "srl_memory", "srl_update_episodes",
+             "twin_runs")
 
 
 def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[Any, Any, list[Any]]:
@@ -166,7 +169,7 @@ def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[A
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one condition for ``spec.episodes`` episodes; per-episode returns, lengths and outcomes (and, for the
     Env-4 policy, its transfer runs)."""
-    prof = spec.prof
+    prof = spec.settings
     from priorlib.agents.training import padded_paths, train_logged
 
     th.set_num_threads(1)
@@ -208,8 +211,9 @@ class AnalysisUnit(Unit):
     case: str
     map: str
     seed: int
-    prof: Ch04Profile
+    settings: RunSettings
     condition_fields = ("case", "map")
+    reads = ("analysis_epochs", "analysis_steps", "max_steps", "srl_batch", "tsne_points")
 
 
 def heading_error(states: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -240,7 +244,7 @@ def analysis_run(spec: AnalysisUnit) -> tuple[dict[str, Any], dict[str, np.ndarr
     from priorlib.srl import correlation_table, encode, knn_mse, pca_summary, principal_components, train_srl
     from priorlib.srl import tsne_embedding
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     data, targets, obs_space, act_space = analysis_data(prof, spec)
@@ -344,13 +348,14 @@ class RandomUnit(Unit):
 
     map: str
     seed: int
-    prof: Ch04Profile
+    settings: RunSettings
     condition_fields = ("map",)
+    reads = ("max_steps", "n_envs", "random_episodes")
 
 
 def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """``prof.random_episodes`` episodes of uniformly random commands: success and crash ratios."""
-    prof = spec.prof
+    prof = spec.settings
     from priorlib.envs.vec import BatchedNavVecEnv
 
     venv = BatchedNavVecEnv(prof.n_envs, seed=spec.seed, **task_kwargs(prof, spec.map, obs_keys=("lidar",),

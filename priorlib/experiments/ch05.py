@@ -42,6 +42,7 @@ from priorlib.envs.tasks import CH5_REWARD, TASKS
 from priorlib.experiments.ch05_profile import (METHODS, PROFILES, RL_AGENTS, RL_MAPS, SEQUENCE_MAPS,  # noqa: F401
                                                Ch05Profile, deviations, deviations_text, make_profile,
                                                sequence_maps)
+from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 from priorlib.srl.trainer import PRESETS as SRL_PRESETS
@@ -125,8 +126,9 @@ class SRLUnit(Unit):
 
     method: str
     seed: int
-    prof: Ch05Profile
+    settings: RunSettings
     condition_fields = ("method",)
+    reads = ("ae_dim", "ae_epochs", "knn_k", "srl_batch", "srl_epochs", "srl_steps")
 
 
 def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -135,7 +137,7 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.srl import encode, gtc, knn_mse, lre, pca_summary, principal_components, train_srl
     from priorlib.srl.data import held_out_split
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     data, (obs_space, act_space) = table_data(prof, spec.seed)
@@ -252,11 +254,12 @@ def rl_env(prof: Ch05Profile, agent: str, map_name: str, seed: int, n_envs: int,
     return env
 
 
-def eval_pairs(prof: Ch05Profile, map_name: str) -> list[dict[str, Any]]:
-    """The fixed (start, target) pairs every agent of a map is tested on."""
+def eval_pairs(prof: Ch05Profile, map_name: str, n: int | None = None) -> list[dict[str, Any]]:
+    """The fixed (start, target) pairs every agent of a map is tested on: ``prof.eval_pairs`` of them, or the first
+    ``n`` of the same draw."""
     from priorlib.envs.tasks import TEST_SEED, fixed_pairs
 
-    return fixed_pairs("ch5_env1", prof.eval_pairs, seed=TEST_SEED, map=map_name)
+    return fixed_pairs("ch5_env1", prof.eval_pairs if n is None else n, seed=TEST_SEED, map=map_name)
 
 
 #: Fig. 5.7's labelled target sequences (ours; the thesis's are only in its figure): from the map's start, around
@@ -296,7 +299,7 @@ def transfer_runs(model: Any, prof: Ch05Profile, encoder: Any, shift: Any, scale
     """Greedy runs of the transfer policy on ``prof.transfer_episodes`` fixed pairs of ``prof.transfer_map`` per
     backend and mode: outcome,
     steps and path of each."""
-    pairs = eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), prof.transfer_map)
+    pairs = eval_pairs(prof, prof.transfer_map, n=prof.transfer_episodes)
     out: dict[str, Any] = {}
     for backend in ("2d", "pybullet"):
         for mode, knobs in TRANSFER_MODES.items():
@@ -344,13 +347,15 @@ class RLUnit(Unit):
     agent: str
     map: str
     seed: int
-    prof: Ch05Profile
+    settings: RunSettings
     condition_fields = ("agent", "map")
+    reads = ("ae_dim", "ae_epochs", "ddpg", "eval_pairs", "n_envs", "net_arch", "replay_ratio", "rl_seeds",
+             "rl_srl_steps", "rl_steps", "srl_batch", "srl_epochs", "transfer", "transfer_episodes", "transfer_map")
 
 
 def is_transfer_unit(spec: RLUnit) -> bool:
     """Whether this unit's policy is the one the profile transfers (ours, the transfer map, the first RL seed)."""
-    p = spec.prof
+    p = spec.settings
     return p.transfer and (spec.agent, spec.map, spec.seed) == ("ours", p.transfer_map, p.rl_seeds[0])
 
 
@@ -360,7 +365,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.agents.pair_tests import greedy_on_pairs
     from priorlib.agents.training import padded_paths, train_logged
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     enc = (None, None, None) if spec.agent == "true_pose" else learned_state(prof, spec.agent, spec.map, spec.seed)
@@ -453,16 +458,17 @@ class RandomUnit(Unit):
 
     map: str
     seed: int
-    prof: Ch05Profile
+    settings: RunSettings
     condition_fields = ("map",)
+    reads = ("eval_pairs",)
 
 
 def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.agents.pair_tests import greedy_on_pairs
     from priorlib.agents.training import RandomPolicy
 
-    pairs = eval_pairs(spec.prof, spec.map)
-    env = rl_env(spec.prof, "true_pose", spec.map, spec.seed, len(pairs))
+    pairs = eval_pairs(spec.settings, spec.map)
+    env = rl_env(spec.settings, "true_pose", spec.map, spec.seed, len(pairs))
     res = greedy_on_pairs(RandomPolicy(env.action_space, spec.seed, n=len(pairs)), env, pairs)
     env.close()
     return {"map": spec.map, "seed": spec.seed, "test_success": res["success"],

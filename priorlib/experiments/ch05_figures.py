@@ -143,9 +143,7 @@ def fig_transfer(path: Path, rl: Any, prof: Any) -> plt.Figure:
     spec = load_map(prof.transfer_map)
     counts = rl.metrics(key)["transfer"]
     modes = list(ch05.TRANSFER_MODES)
-    from dataclasses import replace
-
-    pairs = ch05.eval_pairs(replace(prof, eval_pairs=prof.transfer_episodes), prof.transfer_map)
+    pairs = ch05.eval_pairs(prof, prof.transfer_map, n=prof.transfer_episodes)
     fig, axes = plt.subplots(1, len(modes), figsize=(5.0 * len(modes), 4.4), layout="constrained")
     for ax, mode in zip(axes, modes):
         draw_map(ax, spec, starts=False, targets=False)

@@ -39,6 +39,7 @@ import torch as th
 from priorlib.envs.tasks import CH6_REWARD, TASKS
 from priorlib.experiments.ch06_profile import (ENV_METHODS, ENVS, GRID_ENVS, METHODS, PROFILES,  # noqa: F401
                                                Ch06Profile, deviations, make_profile)
+from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
 
@@ -122,8 +123,10 @@ class SRLUnit(Unit):
     method: str
     env: str
     seed: int
-    prof: Ch06Profile
+    settings: RunSettings
     condition_fields = ("method", "env")
+    reads = ("channels", "grid_episode_steps", "nav_episode_steps", "rl_envs", "srl_batch", "srl_epochs",
+             "srl_epochs_by_env", "srl_steps")
 
 
 def grid_moves(env) -> np.ndarray:
@@ -182,7 +185,7 @@ def srl_run(spec: SRLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.srl.data import held_out_split
     from priorlib.srl.wrapper import standardisation
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     data, obs_space, n_actions = srl_data(prof, spec.env, spec.seed)
     train_idx, test_idx = held_out_split(len(data), spec.seed)
@@ -387,9 +390,10 @@ class RLUnit(Unit):
     algo: str
     env: str
     seed: int
-    prof: Ch06Profile
+    settings: RunSettings
     params: dict = field(default_factory=dict, compare=False, repr=False)
     condition_fields = ("algo", "env")
+    reads = ("channels", "eval_starts", "rl_steps", "seeds", "srl_batch", "srl_epochs", "srl_epochs_by_env")
 
 
 def greedy_test(policy: Any, env: Any, starts: int) -> dict[str, float]:
@@ -406,7 +410,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     over training, then the greedy test (G5D with its three distractors, as in training)."""
     from priorlib.agents.training import train_logged
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     model = model_from_curves(spec.params.__getitem__, RL_METHOD[spec.algo], spec.env,
                               representation_seed(prof, spec.seed), prof)
@@ -430,15 +434,16 @@ class RandomUnit(Unit):
 
     env: str
     seed: int
-    prof: Ch06Profile
+    settings: RunSettings
     condition_fields = ("env",)
+    reads = ("eval_starts",)
 
 
 def random_run(spec: RandomUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.agents.training import RandomPolicy
 
     env = make_env(spec.env)
-    test = greedy_test(RandomPolicy(env.action_space, spec.seed), env, spec.prof.eval_starts)
+    test = greedy_test(RandomPolicy(env.action_space, spec.seed), env, spec.settings.eval_starts)
     env.close()
     return {"env": spec.env, "seed": spec.seed, "test_success": test["success"],
             "test_mean_steps": test["mean_steps"]}, {}

@@ -15,6 +15,7 @@ import numpy as np
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.training import NoopPolicy, RandomPolicy, evaluate
 from priorlib.experiments.contract import ExperimentRecord, Unit, UnitKey, condition, text_table
+from priorlib.profiles import RunSettings
 from priorlib.report import ResultStore
 from priorlib.report.executors import run_units_parallel
 from priorlib.stats import aggregate
@@ -35,20 +36,24 @@ TABLE_7_4_THESIS = {"srl_visual": 2.02, "hrl_simul": 4.83, "hrl_visual": 6.60, "
 
 
 # ---- agents ----------------------------------------------------------------------------------------
-def ppo_config(prof: Ch07Profile, obs: str, recurrent: bool = False, master: bool = False) -> AgentConfig:
+def ppo_config(prof: Ch07Profile, obs: str, recurrent: bool = False) -> AgentConfig:
     """The profile's PPO for an observation set ('kinematic' or 'visual'): the Fig. 7.5 / 7.6 feature extractor,
-    an LSTM for VISUAL + LSTM, and for the master option-level rollouts with γ^option_steps per option."""
-    cfg = dataclasses.replace(prof.ppo, recurrent=recurrent,
-                              features_extractor="shared_tanh" if obs == "kinematic" else "depth_and_kinematics")
-    if master:
-        cfg = dataclasses.replace(cfg, n_steps=prof.master_n_steps, batch_size=min(cfg.batch_size, prof.master_n_steps),
-                                  gamma=cfg.gamma ** prof.option_steps)
-    return cfg
+    and an LSTM for VISUAL + LSTM."""
+    return dataclasses.replace(prof.ppo, recurrent=recurrent,
+                               features_extractor="shared_tanh" if obs == "kinematic" else "depth_and_kinematics")
 
 
-def _ppo(env, obs: str, seed: int, prof: Ch07Profile, recurrent: bool = False, master: bool = False):
+def master_config(prof: Ch07Profile, obs: str = "visual") -> AgentConfig:
+    """The HRL master's PPO: :func:`ppo_config` with option-level rollouts of ``master_n_steps`` options and
+    γ^option_steps per option."""
+    cfg = ppo_config(prof, obs)
+    return dataclasses.replace(cfg, n_steps=prof.master_n_steps, batch_size=min(cfg.batch_size, prof.master_n_steps),
+                               gamma=cfg.gamma ** prof.option_steps)
+
+
+def _ppo(env, obs: str, seed: int, prof: Ch07Profile, recurrent: bool = False):
     """PPO with the thesis's networks, built by :func:`~priorlib.agents.deep.make_agent`."""
-    return make_agent(ppo_config(prof, obs, recurrent, master), env, seed=seed)
+    return make_agent(ppo_config(prof, obs, recurrent), env, seed=seed)
 
 
 def _env(prof: Ch07Profile, **kw):
@@ -80,19 +85,20 @@ def evaluation(model, env, options: list[dict[str, Any] | None]) -> list[dict[st
 
 @dataclass(frozen=True)
 class Fig78Unit(Unit):
-    """One single-PPO run of Fig. 7.8: an observation set, a network, a seed and the profile."""
+    """One single-PPO run of Fig. 7.8: an observation set, a network, a seed and the profile's settings it reads."""
 
     condition_fields = ("obs_set", "network")
+    reads = ("eval_max_steps", "fig78_steps", "ppo", "train_max_steps")
 
     obs_set: str
     network: str
     seed: int
-    prof: Ch07Profile
+    settings: RunSettings
 
 
 def fig78_unit(spec: Fig78Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Train one single PPO (observation set, network, seed) and evaluate it deterministically."""
-    obs_set, network, seed, prof = spec.obs_set, spec.network, spec.seed, spec.prof
+    obs_set, network, seed, prof = spec.obs_set, spec.network, spec.seed, spec.settings
     obs = "kinematic" if obs_set == "kinematic" else "visual"
     env = _env(prof, network=network, obs=obs)
     model = _ppo(env, obs, seed, prof, recurrent=obs_set == "visual_lstm")
@@ -164,13 +170,15 @@ def _hrl_eval(prof: Ch07Profile, master, skills: dict[str, Any]) -> dict[str, An
 
 @dataclass(frozen=True)
 class Fig79Unit(Unit):
-    """One agent of Fig. 7.9 (single PPO, HRL SIMUL or HRL VISUAL) for a seed and the profile."""
+    """One agent of Fig. 7.9 (single PPO, HRL SIMUL or HRL VISUAL) for a seed and the profile's settings it reads."""
 
     condition_fields = ("agent",)
+    reads = ("eval_max_steps", "fig79_max_steps", "master_n_steps", "master_steps", "option_steps", "ppo",
+             "simul_rounds", "skill_steps", "train_max_steps")
 
     agent: str
     seed: int
-    prof: Ch07Profile
+    settings: RunSettings
 
 
 def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -181,7 +189,7 @@ def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     them in the full network, where each skill's share counts the steps the master gave the other, frozen skills
     (:func:`~priorlib.agents.hrl.learn_for_task_steps`). The expert's warm starts of the bend envs are not counted
     (no policy acts in them)."""
-    agent, seed, prof = spec.agent, spec.seed, spec.prof
+    agent, seed, prof = spec.agent, spec.seed, spec.settings
     from priorlib.agents.hrl import OptionsEnv, SkillInTaskEnv, learn_for_task_steps, policy_fn
     from priorlib.envs.pirate.env import PirateEnv
     task = _env(prof, network="random5", obs="visual", max_steps=prof.fig79_max_steps)
@@ -195,7 +203,7 @@ def fig79_unit(spec: Fig79Unit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         skill_envs = {sk: _env(prof, obs="visual", skill=sk, **SKILL_TASKS[sk]) for sk in SKILLS}
         skills = _skill_models(prof, seed, skill_envs)
         opts = OptionsEnv(task, SKILLS, [policy_fn(skills[s]) for s in SKILLS], prof.option_steps, prof.ppo.gamma)
-        master = _ppo(opts, "visual", seed + 100, prof, master=True)
+        master = make_agent(master_config(prof), opts, seed=seed + 100)
         if agent == "hrl_visual":       # skills first, each in its specialised environment; then the master
             for sk in SKILLS:
                 skills[sk].learn(prof.skill_steps)

@@ -41,6 +41,7 @@ import torch as th
 
 from priorlib.experiments.ch08_profile import (AGENTS, PROFILES, REWARDS, TEST_MAPS, VARIANTS,  # noqa: F401
                                                Ch08Profile, make_profile)
+from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
@@ -157,11 +158,12 @@ def train_env(agent: str, seed: int, n_envs: int) -> Any:
     return make_train_env(TASK, n_envs, seed=seed, reward=reward(agent))
 
 
-def test_pairs(prof: Ch08Profile, map_name: str) -> list[dict[str, Any]]:
-    """The fixed (start, target) pairs of one test room, shared by every agent and seed."""
+def test_pairs(prof: Ch08Profile, map_name: str, n: int | None = None) -> list[dict[str, Any]]:
+    """The fixed (start, target) pairs of one test room, shared by every agent and seed: ``prof.test_pairs`` of
+    them, or the first ``n`` of the same draw."""
     from priorlib.envs.tasks import TEST_SEED, fixed_pairs
 
-    return fixed_pairs(TASK, prof.test_pairs, seed=TEST_SEED, map=map_name)
+    return fixed_pairs(TASK, prof.test_pairs if n is None else n, seed=TEST_SEED, map=map_name)
 
 
 def test_on_pairs(policy: Any, pairs: list[dict[str, Any]], map_name: str) -> dict[str, Any]:
@@ -300,7 +302,7 @@ def map_reward_replay(logs: list[dict[str, Any]], seed: int = 0, window: int = 1
 def transfer_runs(policy: Any, prof: Ch08Profile, seed: int = 0) -> dict[str, list[dict[str, Any]]]:
     """The policy on ``prof.transfer_episodes`` fixed Env-1 pairs in the 2-D world and, unchanged, in the pybullet
     twin (each env's noise seeded by ``seed``): outcome, steps and true path of each (:func:`drive_logs`)."""
-    pairs = test_pairs(replace(prof, test_pairs=prof.transfer_episodes), TASK)
+    pairs = test_pairs(prof, TASK, n=prof.transfer_episodes)
     return {backend: [{"outcome": log["outcome"], "steps": log["steps"], "path": log["true"][:, :2]}
                       for log in drive_logs(policy, pairs, TASK, backend, seed)] for backend in ("2d", "pybullet")}
 
@@ -331,13 +333,15 @@ class RLUnit(Unit):
 
     agent: str
     seed: int
-    prof: Ch08Profile
+    settings: RunSettings
     condition_fields = ("agent",)
+    reads = ("algo", "conv", "n_envs", "replay_episodes", "seeds", "sequence", "steps", "test_maps", "test_pairs",
+             "transfer_episodes", "variant_steps")
 
 
 def is_showcase(spec: RLUnit) -> bool:
     """The entropy agent of the first seed: the one Fig. 8.8, the replay check and the transfer use."""
-    return spec.agent == "entropy" and spec.seed == spec.prof.seeds[0]
+    return spec.agent == "entropy" and spec.seed == spec.settings.seeds[0]
 
 
 def steps_of(prof: Ch08Profile, agent: str) -> int:
@@ -351,7 +355,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.agents.outcomes import OUTCOME_CODES
     from priorlib.agents.training import SlamStatMean, padded_paths, train_logged
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     env = train_env(spec.agent, spec.seed, prof.n_envs)
@@ -379,7 +383,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             curves["sequence_trajectory"] = seq.pop("trajectory")
             metrics["sequence"] = seq
         if prof.replay_episodes:
-            logs = drive_logs(model, test_pairs(replace(prof, test_pairs=prof.replay_episodes), TASK))
+            logs = drive_logs(model, test_pairs(prof, TASK, n=prof.replay_episodes))
             rep = map_reward_replay(logs, seed=spec.seed)
             for mode, series in rep.pop("series").items():
                 curves[f"replay_{mode}"] = series.astype(np.float32)
@@ -440,8 +444,9 @@ class BaselineUnit(Unit):
     baseline: str
     map: str
     seed: int
-    prof: Ch08Profile
+    settings: RunSettings
     condition_fields = ("baseline", "map")
+    reads = ("test_pairs",)
 
 
 def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -452,7 +457,7 @@ def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarr
         traj = seq.pop("trajectory")
         return {"baseline": "move_base", "map": spec.map, "seed": spec.seed, "sequence": seq}, \
             {"sequence_trajectory": traj}
-    pairs = test_pairs(spec.prof, spec.map)
+    pairs = test_pairs(spec.settings, spec.map)
     env = single_env(spec.map)
     policy = RandomPolicy(env.action_space, spec.seed, n=len(pairs))
     env.close()

@@ -137,8 +137,6 @@ def fig8_8(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
 def fig8_9(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 8.9's role: the first seed's entropy policy on fixed Env-1 pairs in the 2-D world (dashed) and,
     unchanged, in the pybullet twin (solid)."""
-    from dataclasses import replace
-
     from priorlib.envs.maps import load_map
     from priorlib.envs.render import draw_map
 
@@ -149,7 +147,7 @@ def fig8_9(path: Path, rl: Any, prof: Any) -> plt.Figure:
     if not prof.transfer_episodes:
         return _not_run(fig, axes, path, f"the transfer is not run at the {prof.name} profile")
     tr = rl.metrics(key)["transfer"]
-    pairs = ch08.test_pairs(replace(prof, test_pairs=prof.transfer_episodes), ch08.TASK)
+    pairs = ch08.test_pairs(prof, ch08.TASK, n=prof.transfer_episodes)
     for ax, backend in zip(axes, ("2d", "pybullet")):
         draw_map(ax, load_map(ch08.TASK), starts=False, targets=False)
         outs = tr[backend]["outcomes"]

@@ -67,6 +67,7 @@ from priorlib.envs.tasks import CH9_CRASH_RANGE, CH9_LIDAR_BEAMS, CH9_OBS_KEYS, 
 from priorlib.envs.tasks import task_kwargs as registered_task
 from priorlib.experiments.ch09_profile import (PROFILES, REWARDS, STARTS, TEST_MAPS, Ch09Profile,  # noqa: F401
                                                make_profile)
+from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey
 
@@ -287,8 +288,10 @@ class RLUnit(Unit):
     reward: str
     start: str
     seed: int
-    prof: Ch09Profile
+    settings: RunSettings
     condition_fields = ("reward", "start")
+    reads = ("algo", "fixed_test_runs", "max_steps", "n_envs", "steps", "test_maps", "test_runs", "test_starts",
+             "test_steps", "train_mapping", "width")
 
 
 def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -298,7 +301,7 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from priorlib.agents.outcomes import share
     from priorlib.agents.training import EpisodeMapLogger, train_logged
 
-    prof = spec.prof
+    prof = spec.settings
     th.set_num_threads(1)
     th.manual_seed(spec.seed)
     env = train_env(spec.reward, spec.start, spec.seed, prof.n_envs, prof.train_mapping, prof.max_steps)
@@ -368,8 +371,10 @@ class BaselineUnit(Unit):
     baseline: str
     where: str
     seed: int
-    prof: Ch09Profile
+    settings: RunSettings
     condition_fields = ("baseline", "where")
+    reads = ("frontier_seeds", "frontier_steps", "max_steps", "n_envs", "random_episodes", "test_starts",
+             "train_mapping")
 
 
 def random_episodes(prof: Ch09Profile, start: str, seed: int) -> dict[str, np.ndarray]:
@@ -433,11 +438,11 @@ def frontier_runs(prof: Ch09Profile, map_name: str, seed: int) -> tuple[list[dic
 
 def baseline_run(spec: BaselineUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     if spec.baseline == "random":
-        curves = random_episodes(spec.prof, spec.where, spec.seed)
+        curves = random_episodes(spec.settings, spec.where, spec.seed)
         z = curves["episode_completeness"]
         return {"baseline": "random", "start": spec.where, "seed": spec.seed, "episodes": int(len(z)),
                 "completeness_mean": float(z.mean())}, curves
-    records, paths, times = frontier_runs(spec.prof, spec.where, spec.seed)
+    records, paths, times = frontier_runs(spec.settings, spec.where, spec.seed)
     return {"baseline": "frontier", "map": spec.where, "seed": spec.seed, "test": records,
             "decision": timing_summary(times)}, {"paths": paths}
 

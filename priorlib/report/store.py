@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from priorlib.paths import results_dir
-from priorlib.profiles import PROFILE_NAMES
+from priorlib.profiles import PROFILE_NAMES, RunSettings
 from priorlib.report.files import atomic_write_bytes, jsonable, read_json, write_json
 from priorlib.report.provenance import provenance
 
@@ -64,9 +64,26 @@ class UnitKey:
 @dataclass(frozen=True)
 class Unit:
     """Base of a unit spec (a small frozen dataclass): its ``key`` is the condition made of the fields named in
-    ``condition_fields``, and its ``seed`` field if it has one."""
+    ``condition_fields``, and its ``seed`` field if it has one.
+
+    A unit whose run reads the chapter's profile has a ``settings`` field: given the profile, it keeps only the
+    fields named in ``reads`` (a :class:`~priorlib.profiles.RunSettings`), so the spec says what its run depends on
+    and a run that reads another field fails at once, naming it."""
 
     condition_fields: ClassVar[tuple[str, ...]] = ()
+    reads: ClassVar[tuple[str, ...]] = ()
+    """The profile fields the unit's run reads (those its ``settings`` keep)."""
+
+    def __post_init__(self) -> None:
+        if not hasattr(self, "settings"):
+            return
+        given = self.settings  # type: ignore[attr-defined]
+        if isinstance(given, RunSettings):
+            if given.fields != tuple(sorted(set(self.reads))):
+                raise ValueError(f"{type(self).__name__} reads {sorted(set(self.reads))}; its settings hold "
+                                 f"{list(given.fields)}")
+            return
+        object.__setattr__(self, "settings", RunSettings(given, self.reads))
 
     @property
     def key(self) -> UnitKey:

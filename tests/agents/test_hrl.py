@@ -100,7 +100,7 @@ def test_a_task_step_budget_counts_every_simulated_step_the_unseen_ones_too():
     assert 200 <= simulated <= 200 + 10                    # the last step may run into the other skill's option
     assert model.num_timesteps < 0.7 * simulated           # the learner saw only its own steps
     opts = OptionsEnv(task, ["clamp_drive"], [lambda o: DRIVE], 30)
-    master = make_agent(ch07.ppo_config(prof, "kinematic", master=True), opts, seed=0)
+    master = make_agent(ch07.master_config(prof, "kinematic"), opts, seed=0)
     simulated = learn_for_task_steps(master, task, 100)
     assert simulated == 120 and master.num_timesteps == 4    # 60-step episodes: every option runs its 30 steps
     with pytest.raises(ValueError, match="budget must be >= 1"):

@@ -15,7 +15,7 @@ def test_the_ppo_config_follows_the_observation_set_and_the_master():
     assert ch07.ppo_config(prof, "kinematic").features_extractor == "shared_tanh"
     lstm = ch07.ppo_config(prof, "visual", recurrent=True)
     assert lstm.features_extractor == "depth_and_kinematics" and lstm.recurrent
-    master = ch07.ppo_config(prof, "visual", master=True)
+    master = ch07.master_config(prof, "visual")
     assert master.n_steps == prof.master_n_steps and master.gamma == pytest.approx(prof.ppo.gamma ** 30)
 
 
