@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: figures reproduce verify test lab venv benchmarks clean-venv
+.PHONY: figures book reproduce verify test lab venv benchmarks clean-venv
 
 # (Re)create .venv when it is missing or older than the lock (or pyproject.toml). pip installs without byte-compiling
 # and compileall compiles on both cores (pip compiles on one; where PYTHONDONTWRITEBYTECODE is set nothing is
@@ -23,6 +23,11 @@ venv: $(STAMP)
 figures: $(STAMP)
 	$(PY) -m priorlib figures all
 
+## the static site book/ (ignored): the claims report as its front page, a page per chapter from the notebook executed
+## at default in the figures-only mode (no unit recomputed, ~1 min per chapter); open book/index.html
+book: $(STAMP)
+	$(PY) -m priorlib book
+
 ## recompute every published result from scratch into data/verify/recomputed-<commit>/ (never over the
 ## published ones) and compare: data/verify/README.md (~2 h on 2 cores)
 reproduce: $(STAMP)
@@ -40,9 +45,11 @@ test: $(STAMP)
 	PRIORLIB_PROFILE=smoke PRIORLIB_PROGRESS=text PRIORLIB_WORKERS=1 MPLBACKEND=Agg $(PY) -m pytest -q \
 	  -n logical --maxprocesses 4 --dist loadgroup tests notebooks --nbval-lax --nbval-current-env
 
-## JupyterLab on notebooks/
+## JupyterLab on notebooks/ (at the default profile; `PRIORLIB_PROFILE=smoke make lab` opens every notebook at smoke). A
+## notebook saved there is stripped of its outputs (jupyter_server_config.py). As root (a container) it passes
+## --allow-root, which Jupyter otherwise refuses.
 lab: $(STAMP)
-	$(VENV)/bin/jupyter lab notebooks/
+	$(VENV)/bin/jupyter lab --config=jupyter_server_config.py $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/
 
 benchmarks: $(STAMP)
 	$(PY) benchmarks/value_iteration.py

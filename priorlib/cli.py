@@ -1,4 +1,4 @@
-"""``python -m priorlib run|figures|reproduce|verify|list|report|strip``: run chapter notebooks with papermill,
+"""``python -m priorlib run|figures|book|reproduce|verify|list|report|strip``: run chapter notebooks with papermill,
 redraw the published figures, recompute and verify the published results, list the chapters, build the report.
 
 Every ``-p`` value is parsed and checked against the chapter's profile (``priorlib.experiments.chNN_profile``,
@@ -366,6 +366,24 @@ def cmd_figures(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def cmd_book(args: argparse.Namespace) -> int:
+    """Execute the chapters at a profile in the figures-only mode (nothing recomputed; a missing unit is an error) and
+    build the static site from the executed notebooks and the claims report."""
+    from priorlib.report.book import build_book
+
+    plans = plan_runs(resolve_chapters(args.chapters or ["all"]), args.profile, [])
+    os.environ.pop("MPLBACKEND", None)     # the kernels' own inline backend: a figure must land in its cell's output
+    times, failures = execute(plans, argparse.Namespace(**{**vars(args), "backend": None, "address": None}),
+                              figures_only=True)
+    if failures:
+        print(f"book: not built; {', '.join(sorted(failures))} failed", file=sys.stderr)
+        return 1
+    index = build_book({p.spec.key: (p.spec.title, executed_path(p)) for p in plans},
+                       plans[0].place.figures_root / "README.md", Path(args.out).resolve())
+    print(json.dumps({"profile": args.profile, "book": repo_path(index), "wall_time_s": times}))
+    return 0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Recompute every unit of the published results into a fresh folder beside them, then verify."""
     from priorlib.report.verify import VERIFY_DIR, verify_run_dir, write_verification
@@ -466,6 +484,13 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("chapters", nargs="*", help="chapters (default: all)")
     fig.add_argument("--timeout", type=int, default=None, help="per-notebook timeout in seconds")
     fig.set_defaults(func=cmd_figures)
+    book = sub.add_parser("book", help="the static site book/ (front page: the claims report; a page per chapter) "
+                                       "from the notebooks executed in the figures-only mode")
+    book.add_argument("chapters", nargs="*", help="chapters (default: all)")
+    book.add_argument("--profile", default=PUBLISHED_PROFILE, choices=PROFILE_NAMES)
+    book.add_argument("--out", default=str(REPO_ROOT / "book"), help="the site's folder (default: book/)")
+    book.add_argument("--timeout", type=int, default=None, help="per-notebook timeout in seconds")
+    book.set_defaults(func=cmd_book)
     ver = sub.add_parser("verify", help="compare recomputed results with the published ones (no run)")
     ver.add_argument("chapters", nargs="*", help="chapters (default: all)")
     ver.add_argument("--into", default=None, help="the folder reproduce wrote")

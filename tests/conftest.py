@@ -13,9 +13,10 @@ def rng() -> np.random.Generator:
 
 #: Test files that share state outside ``tmp_path`` with another file, run in one pytest-xdist worker one after
 #: another (``make test`` runs ``--dist loadgroup``): the CLI's override-run test snapshots chapter 2's smoke
-#: results, which the chapter 2 notebook writes; the two Ray tests each start a local Ray cluster.
+#: results, which the chapter 2 notebook and the book test write; the two Ray tests each start a local Ray cluster.
 SHARED_STATE_GROUPS = {
     "tests/test_cli.py": "ch02-smoke", "notebooks/ch02_mdp_tabular.ipynb": "ch02-smoke",
+    "tests/report/test_book.py": "ch02-smoke",
     "tests/experiments/test_backends.py": "ray", "tests/report/test_executors.py": "ray",
 }
 

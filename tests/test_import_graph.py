@@ -19,8 +19,8 @@ PACKAGE_DIR = Path(priorlib.__file__).parent
 
 #: Bottom to top: a part of the package (a sub-package or a top-level module) imports from a lower tier only.
 TIERS = (
-    ("paths", "numerics", "progress", "config", "profiles", "notebooks", "stats", "rewards"),
-    ("plotting", "runs", "envs", "mdp"),
+    ("paths", "numerics", "progress", "config", "profiles", "stats", "rewards"),
+    ("plotting", "runs", "notebooks", "envs", "mdp"),
     ("srl", "report", "slam"),
     ("homomorphism", "agents", "planning"),
     ("experiments",),

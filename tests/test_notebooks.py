@@ -46,3 +46,31 @@ def test_parameters_cell_holds_literals_only(path: Path):
 def test_every_registered_chapter_has_its_notebook():
     for spec in CHAPTERS.values():
         assert spec.notebook_path.exists(), spec.notebook
+
+
+@pytest.mark.parametrize("key", sorted(CHAPTERS))
+def test_every_published_figure_shows_beside_the_cell_that_draws_it(key: str, tmp_path: Path):
+    import importlib
+    import re
+    import shutil
+
+    from priorlib.notebooks import PUBLISHED_TAG, add_published_figures
+    from priorlib.paths import REPO_ROOT
+
+    spec = CHAPTERS[key]
+    names = importlib.import_module(spec.module).FIGURE_NAMES
+    copy = tmp_path / spec.notebook_path.name
+    shutil.copy(spec.notebook_path, copy)
+    add_published_figures(copy, key, names)
+    assert copy.read_bytes() == spec.notebook_path.read_bytes(), \
+        f"run priorlib.notebooks.add_published_figures on {spec.notebook_path.name} (its figure cells are out of date)"
+    nb = nbformat.read(spec.notebook_path, as_version=4)
+    shown = {}
+    for i, cell in enumerate(nb.cells):
+        if PUBLISHED_TAG in cell.metadata.get("tags", []):
+            assert i > 0 and nb.cells[i - 1].cell_type == "code" and "FIG[" in nb.cells[i - 1].source
+            for fig, path in re.findall(r"!\[(\S+) as published\]\(\.\./([^)]+)\)", cell.source):
+                shown[fig] = path
+    assert set(shown) == set(names)
+    for fig, path in shown.items():
+        assert path == f"figures/{key}/{names[fig]}" and (REPO_ROOT / path).is_file(), path

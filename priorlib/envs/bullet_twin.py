@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pybullet as pb
+from priorlib.envs.pybullet_quiet import pb
 
 from priorlib.envs.distractors import DISTRACTOR_HEIGHT, DISTRACTOR_RADIUS, DISTRACTOR_RGB
 from priorlib.envs.maps import MapSpec, hex_rgb

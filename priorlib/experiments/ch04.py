@@ -530,8 +530,10 @@ def training_text(rl: Any, rnd: Any, prof: Ch04Profile) -> str:
         rows.append((c, len(seeds), prof.episodes_of(c), int(np.mean([m["env_steps"] for m in ms])),
                      float(np.mean([m["crash_ratio"] for m in ms])), float(np.mean([m["final_success_ratio"] for m in ms])),
                      random_success(rnd, rmap)))
-    return text_table(("condition", "seeds", "episodes", "env steps", "crash ratio", f"success, last {LAST}",
-                       "random policy"), rows, ("", "d", "d", "d", ".3f", ".3f", ".3f"))
+    last = min([LAST] + [prof.episodes_of(c) for c in prof.conditions])
+    return text_table(("condition", "seeds", "episodes", "env steps", "crash ratio",
+                       f"success, last {LAST}" if last == LAST else f"success, last min({LAST}, episodes)", "random policy"), rows,
+                      ("", "d", "d", "d", ".3f", ".3f", ".3f"))
 
 
 def table_4_1_text(rep: Any, prof: Ch04Profile) -> str:

@@ -45,13 +45,14 @@ def fig5_5(path: Path, rec: Any, prof: Any, seed: int | None = None) -> plt.Figu
     return fig
 
 
-def success_on_grid(outcomes: np.ndarray, end_steps: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """The 50-episode windowed success ratio (outcome "reached") at each env step of ``grid`` (NaN before the first
-    window is full)."""
-    win = sliding_share(outcomes, "reached", WINDOW)                   # window ending at episode WINDOW-1+i
+def success_on_grid(outcomes: np.ndarray, end_steps: np.ndarray, grid: np.ndarray, window: int = WINDOW
+                    ) -> np.ndarray:
+    """The ``window``-episode windowed success ratio (outcome "reached") at each env step of ``grid`` (NaN before the
+    first window is full)."""
+    win = sliding_share(outcomes, "reached", window)                   # window ending at episode window-1+i
     if len(win) == 0:
         return np.full(len(grid), np.nan)
-    at = np.asarray(end_steps)[WINDOW - 1:]
+    at = np.asarray(end_steps)[window - 1:]
     out = np.interp(grid, at, win)
     out[grid < at[0]] = np.nan
     return out
@@ -64,12 +65,16 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     maps = list(prof.rl_maps)
     fig, axes = plt.subplots(1, len(maps), figsize=(5.5 * len(maps), 3.8), layout="constrained", squeeze=False)
     grid = np.linspace(0, prof.rl_steps, 101)[1:]
+    keys = [UnitKey(condition(a, m), s) for m in maps for a in prof.rl_agents for s in prof.rl_seeds]
+    # the thesis's window, or every episode where a run (a smoke run) has fewer: each curve shows what its run has
+    window = max(1, min([WINDOW] + [len(rl.curve(k, "episode_outcome")) for k in keys]))
     for ax, m in zip(axes[0], maps):
         for k, a in enumerate(prof.rl_agents):
             rows = []
             for s in prof.rl_seeds:
                 key = UnitKey(condition(a, m), s)
-                rows.append(success_on_grid(rl.curve(key, "episode_outcome"), rl.curve(key, "episode_end_step"), grid))
+                rows.append(success_on_grid(rl.curve(key, "episode_outcome"), rl.curve(key, "episode_end_step"), grid,
+                                            window))
             arr = np.array(rows)
             label = "true pose" if a == "true_pose" else ch05.LABELS[a]
             colour = "black" if a == "true_pose" else PALETTE[k]
@@ -86,7 +91,7 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
         n = len(prof.rl_seeds)
         what = band_label(n) if n >= MIN_BAND_SEEDS else \
             f"thick: mean of {n} seeds, thin: each seed" if n > 1 else "1 seed, no band"
-        ax.set(xlabel="env steps (thousands)", ylabel=f"success ratio ({WINDOW}-episode window)", ylim=(-0.02, 1.02),
+        ax.set(xlabel="env steps (thousands)", ylabel=f"success ratio ({window}-episode window)", ylim=(-0.02, 1.02),
                title=f"Fig. 5.6, {m.replace('ch4_env', 'Env-')}: {what}")
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=min(5, len(labels)), fontsize=8, frameon=False)

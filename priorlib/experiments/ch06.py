@@ -574,7 +574,7 @@ NAV_COLUMNS = ("knn_mse_xy", "gtc_pose", "spread")
 def srl_text(srl: Any, prof: Ch06Profile) -> str:
     """E1 per environment and method, mean over the seeds: the grid scores (grids) or the arena's (arena); '—'
     where a method has no latent actions."""
-    from priorlib.report.text import text_table
+    from priorlib.report.text import join, text_table
 
     out = []
     for grid, cols in ((True, GRID_COLUMNS), (False, NAV_COLUMNS)):
@@ -585,7 +585,7 @@ def srl_text(srl: Any, prof: Ch06Profile) -> str:
                 rows.append((e, m, *("—" if c not in ms[0] else f"{np.mean([x[c] for x in ms]):.3f}" for c in cols)))
         if rows:
             out.append(text_table(("env", "method", *cols), rows))
-    return f"mean over {len(prof.seeds)} seed(s), held-out observations\n" + "\n\n".join(out)
+    return f"mean over {len(prof.seeds)} seed(s), held-out observations\n" + join("\n\n", out)
 
 
 def rl_text(rl: Any, rnd: Any, prof: Ch06Profile) -> str:

@@ -548,7 +548,7 @@ def table_8_3_text(rl: Any, base: Any, prof: Ch08Profile) -> str:
                       rows) + \
         f"\nours: {prof.test_pairs} fixed pairs per room, greedy, mean over {len(prof.seeds)} seeds (success: mean " \
         "[95 % Student-t CI]); steps mean ± std over the pooled episodes' per-seed values, averaged over seeds; the " \
-        "thesis's Env-1 entropy agent has crash + timeout 4 % together"
+        "thesis's Env-1 entropy agent has crash + timeout 4 % together; – : no successful episode to average"
 
 
 def fmt(value: Any, spec: str = ".3f") -> str:

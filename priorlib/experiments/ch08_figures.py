@@ -36,13 +36,15 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     use_house_style()
     fig, ax = plt.subplots(figsize=(7.0, 4.0), layout="constrained")
     n_seeds = len(prof.seeds)
-    for a in prof.rewards:
-        outs = [rl.curve(UnitKey(a, s), "episode_outcome") for s in prof.seeds]
+    curves = {a: [rl.curve(UnitKey(a, s), "episode_outcome") for s in prof.seeds] for a in prof.rewards}
+    # the thesis's window, or every episode where a run (a smoke run) has fewer: each curve shows what its run has
+    window = max(1, min([ch08.WINDOW] + [len(o) for outs in curves.values() for o in outs]))
+    for a, outs in curves.items():
         n = min(len(o) for o in outs)
-        if n < ch08.WINDOW:
+        if n < 1:
             continue
-        arr = np.array([sliding_share(o[:n], "crashed", ch08.WINDOW) for o in outs])
-        x = np.arange(ch08.WINDOW, n + 1)
+        arr = np.array([sliding_share(o[:n], "crashed", window) for o in outs])
+        x = np.arange(window, n + 1)
         label = f"{ch08.LABELS[a]} ({n_seeds} seed{'s' if n_seeds > 1 else ''})"
         if n_seeds >= MIN_BAND_SEEDS:
             mean, lo, hi = curve_band(arr)
@@ -55,7 +57,7 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     ax.axhline(ch08.COLLISION_BAR, color="black", ls=":", lw=1, label=f"claim's bar ({ch08.COLLISION_BAR})")
     what = band_label(n_seeds) + ", clipped to [0, 1]" if n_seeds >= MIN_BAND_SEEDS else "mean (thin: each seed)"
     ax.set(xlabel="training episode (all robots; each curve ends at its agent's fewest episodes over the seeds)",
-           ylabel=f"collision ratio ({ch08.WINDOW}-episode window)", ylim=(-0.02, 1.02),
+           ylabel=f"collision ratio ({window}-episode window)", ylim=(-0.02, 1.02),
            title="Fig. 8.6: collision ratio over training in Env-1")
     ax.legend(fontsize=8, loc="upper right", title=what, title_fontsize=8)
     savefig(fig, path)

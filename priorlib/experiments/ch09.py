@@ -609,6 +609,12 @@ def scales_text() -> str:
             f"{w:.2e} · ΔH sums to ≤ {w * n * LN2:.0f} per episode; completion +{R_COMPLETE:g}; crash {R_CRASHED:g}.")
 
 
+def _span(counts: Any) -> str:
+    """``9`` or ``9–16``: the counts of the runs, as prose gives them."""
+    c = sorted(set(int(x) for x in counts))
+    return str(c[0]) if len(c) == 1 else f"{c[0]}–{c[-1]}"
+
+
 def extras_text(rl: Any, base: Any, prof: Ch09Profile) -> str:
     """Training cost and outcome per agent, the random policy's ζ and the decision times, in plain lines."""
     lines = []
@@ -620,7 +626,8 @@ def extras_text(rl: Any, base: Any, prof: Ch09Profile) -> str:
             st = final_stats(rl, prof, r, s)
             lines.append(f"    {LABELS[r]}: {np.mean([x['env_steps'] for x in ms]):.0f} env steps, "
                          f"{np.mean([x['episodes'] for x in ms]):.0f} episodes, "
-                         f"{np.mean([x['steps_per_s'] for x in ms]):.0f} steps/s; last {FINAL} episodes: ζ "
+                         f"{np.mean([x['steps_per_s'] for x in ms]):.0f} steps/s; last "
+                         f"{_span(min(FINAL, x['episodes']) for x in ms)} episodes: ζ "
                          f"{st['completeness']:.3f}, completed {st['completed']:.2f}, {st['actions']:.0f} actions; "
                          f"crashed in {np.mean([x['crashed_ratio'] for x in ms]):.2f} of all episodes")
     t = decision_times(rl, base, prof)

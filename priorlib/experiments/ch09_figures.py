@@ -30,6 +30,7 @@ def fig9_4(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
     for row, s in zip(axes, starts):
         for ax, key, ylabel in ((row[0], "completeness", "final map completeness ζ of the episode"),
                                 (row[1], "length", "actions in the episode")):
+            drawn: list[tuple[str, np.ndarray]] = []
             for r in prof.rewards:
                 ys = [ch09.training_curve(rl, r, s, seed, key) for seed in prof.seeds]
                 n = min(len(y) for y in ys)
@@ -37,7 +38,12 @@ def fig9_4(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
                     continue
                 arr = np.array([smooth(y[:n], ch09.WINDOW) for y in ys])
                 x = np.arange(1, n + 1)
-                ax.plot(x, arr.mean(axis=0), color=ch09.COLOURS[r], lw=1.5, label=ch09.LABELS[r])
+                mean = arr.mean(axis=0)
+                # a curve equal to one already drawn (agents that have not started learning) is dashed and says so
+                same = next((lab for lab, m in drawn if m.shape == mean.shape and np.array_equal(m, mean)), None)
+                ax.plot(x, mean, color=ch09.COLOURS[r], lw=1.5, ls="--" if same else "-",
+                        label=ch09.LABELS[r] + (f" (identical to {same})" if same else ""))
+                drawn.append((ch09.LABELS[r], mean))
                 for one in arr if n_seeds > 1 else []:
                     ax.plot(x, one, color=ch09.COLOURS[r], lw=0.5, alpha=0.4)
             if key == "completeness":

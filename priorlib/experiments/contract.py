@@ -109,6 +109,22 @@ class Run:
     figures: dict[str, Path]
     place: RunPlace
 
+    def show(self, *texts: str) -> None:
+        """Display results text (tables render as tables in JupyterLab, plain text in logs); at the smoke profile a
+        first line says that the numbers check the pipeline and are not results."""
+        from IPython.display import display
+
+        from priorlib.report.text import RichText
+
+        if self.store.profile == "smoke":
+            display(RichText([(SMOKE_NOTICE, f'<p style="color: #a33; margin: 0.3em 0"><b>{SMOKE_NOTICE}</b></p>')]))
+        for text in texts:
+            display(RichText.of(text))
+
+
+#: the line above every results table of a smoke run
+SMOKE_NOTICE = "smoke profile: a seconds-long check that the pipeline runs; these numbers are not results"
+
 
 def open_run(module: ModuleType, prof: Any, redo: bool = False, run_dir: str | Path | None = None) -> Run:
     """Open a run of chapter ``module`` at profile ``prof`` (from its ``make_profile``).

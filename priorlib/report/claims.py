@@ -229,12 +229,21 @@ def _check_line(c: dict[str, Any]) -> str:
 def claims_text(claims: list[Claim], checks: bool = True) -> str:
     """The claims as text: id, kind, verdict, whether the rule was fixed after its run (post hoc) and the reason;
     with ``checks``, each graded check below its claim (outcome, effect [95 % interval], the seeds that would
-    decide it, the sentence with its numbers)."""
+    decide it, the sentence with its numbers). Rich text: in JupyterLab a table, a long reason and the checks as
+    lists."""
+    from priorlib.report.text import RichText, html_table
+
     width = max((len(c.id) for c in claims), default=0)
-    lines = []
+    lines, rows = [], []
     for c in claims:
         mark = "  (rule post hoc)" if c.post_hoc else ""
         lines.append(f"{c.id:<{width}}  {c.kind:<6}  {c.verdict:<14}{mark}  {c.reason}".rstrip())
-        if checks:
-            lines += [_check_line(k) for k in c.checks]
-    return "\n".join(lines)
+        check_lines = [_check_line(k) for k in c.checks] if checks else []
+        lines += check_lines
+        reason: str | list[str] = c.reason
+        if len(c.reason) > 160 and "; " in c.reason:
+            reason = [part.strip() for part in c.reason.split("; ")]
+        rows.append([c.id, c.kind, c.verdict + (" (rule post hoc)" if c.post_hoc else ""), reason]
+                    + ([[k.strip() for k in check_lines] or "–"] if checks else []))
+    header = ["claim", "kind", "verdict", "reason"] + (["graded checks"] if checks else [])
+    return RichText([("\n".join(lines), html_table(header, rows, "<" * len(header)))])

@@ -24,3 +24,16 @@ def test_workers_follow_the_environment(monkeypatch):
 def test_evidence_paths_are_repo_relative_inside_the_repo(tmp_path):
     assert evidence_path(REPO_ROOT / "figures" / "x.png") == "figures/x.png"
     assert evidence_path(tmp_path / "x.json") == (tmp_path / "x.json").as_posix()
+
+
+def test_results_shown_at_smoke_say_first_that_they_are_not_results(tmp_path, capsys):
+    from priorlib.experiments.contract import SMOKE_NOTICE, Run
+    from priorlib.report.store import ResultStore
+
+    table = text_table(("a",), [("x",)])
+    for profile, noticed in (("smoke", True), ("default", False)):
+        run = Run(ResultStore("ch02", profile, root=tmp_path), {}, None)
+        run.show(table, "a note")
+        out = capsys.readouterr().out
+        assert (out.splitlines()[0] == SMOKE_NOTICE) is noticed
+        assert out.endswith("a\nx\na note\n") and (SMOKE_NOTICE in out) is noticed

@@ -13,7 +13,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet as pb
+from priorlib.envs.pybullet_quiet import pb
 from gymnasium import spaces
 
 from priorlib.envs.pirate.pipes import INNER_DIAMETER, PipeNetwork, bend, evaluation_network, random_network, \

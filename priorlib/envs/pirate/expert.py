@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pybullet as pb
+from priorlib.envs.pybullet_quiet import pb
 
 from priorlib.envs.pirate.pipes import DIRECTIONS
 from priorlib.envs.pirate.robot import ACTUATORS, JOINT_LIMITS

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
+from priorlib.envs.pybullet_quiet import pb
 
 from priorlib.envs.pirate.world import PirateWorld
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
+from priorlib.envs.pybullet_quiet import pb
 
 
 @dataclass(frozen=True)

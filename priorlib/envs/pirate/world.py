@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
+from priorlib.envs.pybullet_quiet import pb
 from scipy.spatial.transform import Rotation
 
 from priorlib.envs.pirate.pipes import INNER_DIAMETER, PipeNetwork
