@@ -231,7 +231,7 @@ def claims_text(claims: list[Claim], checks: bool = True) -> str:
     with ``checks``, each graded check below its claim (outcome, effect [95 % interval], the seeds that would
     decide it, the sentence with its numbers). Rich text: in JupyterLab a table, a long reason and the checks as
     lists."""
-    from priorlib.report.text import RichText, html_table
+    from priorlib.report.text import RichText, html_table, split_top_level
 
     width = max((len(c.id) for c in claims), default=0)
     lines, rows = [], []
@@ -241,8 +241,8 @@ def claims_text(claims: list[Claim], checks: bool = True) -> str:
         check_lines = [_check_line(k) for k in c.checks] if checks else []
         lines += check_lines
         reason: str | list[str] = c.reason
-        if len(c.reason) > 160 and "; " in c.reason:
-            reason = [part.strip() for part in c.reason.split("; ")]
+        if len(c.reason) > 160 and len(split_top_level(c.reason)) > 1:
+            reason = split_top_level(c.reason)
         rows.append([c.id, c.kind, c.verdict + (" (rule post hoc)" if c.post_hoc else ""), reason]
                     + ([[k.strip() for k in check_lines] or "–"] if checks else []))
     header = ["claim", "kind", "verdict", "reason"] + (["graded checks"] if checks else [])

@@ -82,9 +82,34 @@ def _cell_html(value: str | Sequence[str]) -> str:
     return "<ul style=\"margin: 0; padding-left: 1.2em\">" + "".join(f"<li>{html.escape(v)}</li>" for v in value) + "</ul>"
 
 
+def split_top_level(text: str, separator: str = "; ") -> list[str]:
+    """``text`` split at ``separator`` outside parentheses and brackets (a list item keeps its own "; ")."""
+    parts, depth, start, i = [], 0, 0, 0
+    while i < len(text):
+        ch = text[i]
+        if ch in "([":
+            depth += 1
+        elif ch in ")]" and depth:
+            depth -= 1
+        if depth == 0 and text.startswith(separator, i):
+            parts.append(text[start:i])
+            start = i = i + len(separator)
+            continue
+        i += 1
+    return [p.strip() for p in parts + [text[start:]] if p.strip()]
+
+
+def _numeric(cells: Sequence[Any]) -> bool:
+    """Whether a column reads as numbers (most of its cells start with a digit, a sign or the missing mark)."""
+    texts = [c for c in cells if isinstance(c, str) and c not in ("", MISSING, "—", "-")]
+    return bool(texts) and sum(bool(re.match(r"[-+−~≤≥<>]?\s?[\d.]", c)) for c in texts) >= len(texts) / 2
+
+
 def html_table(header: Sequence[str], rows: Sequence[Sequence[str | Sequence[str]]], align: str) -> str:
-    """An HTML table; a cell that is a sequence of strings renders as a list."""
+    """An HTML table; a cell that is a sequence of strings renders as a list. A column aligned right in the text
+    that holds words (an agent's name) is left-aligned in HTML."""
     side = {"<": "left", ">": "right"}
+    align = "".join(a if a == "<" or _numeric([r[i] for r in rows]) else "<" for i, a in enumerate(align))
 
     def row(cells: Sequence[Any], tag: str) -> str:
         return "<tr>" + "".join(f'<{tag} style="text-align: {side[a]}">{_cell_html(c)}</{tag}>'

@@ -58,3 +58,16 @@ def test_the_claims_list_renders_long_reasons_and_checks_as_lists():
     h = text._repr_html_()
     assert h.count("<tr>") == 3 and h.count("<li>part ") == 8 and "<li>a.b: holds" in h
     assert "<td style=\"text-align: left\">short</td>" in h
+
+
+def test_a_long_reason_splits_only_outside_parentheses():
+    from priorlib.report.text import split_top_level
+
+    assert split_top_level("a; b (w = 1; without it x); c [p; q]; d") == ["a", "b (w = 1; without it x)", "c [p; q]", "d"]
+
+
+def test_word_columns_are_left_aligned_in_html():
+    import re
+
+    t = text_table(("room", "agent", "success"), [("Env-1", "TD (Eq. 8.11)", "0.00"), ("Env-1", "random", "–")])
+    assert re.findall(r"<td style=\"text-align: (\w+)\"", t._repr_html_())[:3] == ["left", "left", "right"]
