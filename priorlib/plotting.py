@@ -67,3 +67,17 @@ def plot_band(ax: plt.Axes, x: np.ndarray, curves: np.ndarray, label: str, color
     mean, lo, hi = mean_band(curves, method=method)
     (line,) = ax.plot(x, mean, label=label, color=color, lw=1.5)
     ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+
+
+def identical_to(drawn: list[tuple[str, np.ndarray]], y: np.ndarray) -> str | None:
+    """The label of an already drawn curve equal to ``y`` (agents that have not started learning draw the same
+    curve, and the last one drawn hides the others): such a curve is drawn dashed and labelled "identical to …"."""
+    y = np.asarray(y)
+    return next((label for label, d in drawn if d.shape == y.shape and np.array_equal(d, y, equal_nan=True)), None)
+
+
+def display_window(window: int, shortest: int) -> int:
+    """The sliding window a learning curve is drawn with: ``window`` (the thesis's), or — where a run has fewer
+    episodes than that (a smoke run) — a third of the shortest run's episodes, so that the curve shows what the run
+    has instead of nothing."""
+    return window if shortest >= window else max(1, shortest // 3)

@@ -46,3 +46,20 @@ def test_plot_band_draws_the_t_band():
     assert ys.min() == pytest.approx(lo.min()) and ys.max() == pytest.approx(hi.max())
     np.testing.assert_allclose(ax.lines[0].get_ydata(), curves.mean(axis=0))
     plt.close(fig)
+
+
+def test_a_short_run_draws_its_curve_with_a_smaller_window():
+    from priorlib.plotting import display_window
+
+    assert display_window(100, 500) == 100 and display_window(100, 100) == 100    # the thesis's window where it fits
+    assert display_window(100, 31) == 10 and display_window(50, 2) == 1
+
+
+def test_identical_curves_are_found_by_value():
+    import numpy as np
+
+    from priorlib.plotting import identical_to
+
+    drawn = [("sparse", np.array([0.1, 0.2, np.nan])), ("oracle", np.array([0.3, 0.4, 0.5]))]
+    assert identical_to(drawn, np.array([0.1, 0.2, np.nan])) == "sparse"
+    assert identical_to(drawn, np.array([0.3, 0.4, 0.6])) is None and identical_to(drawn, np.array([0.3])) is None

@@ -11,7 +11,7 @@ import numpy as np
 
 from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch05
-from priorlib.plotting import PALETTE, plot_band, savefig, use_house_style
+from priorlib.plotting import PALETTE, display_window, identical_to, plot_band, savefig, use_house_style
 from priorlib.report.store import UnitKey, condition
 from priorlib.stats import band_label
 
@@ -66,9 +66,9 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     fig, axes = plt.subplots(1, len(maps), figsize=(5.5 * len(maps), 3.8), layout="constrained", squeeze=False)
     grid = np.linspace(0, prof.rl_steps, 101)[1:]
     keys = [UnitKey(condition(a, m), s) for m in maps for a in prof.rl_agents for s in prof.rl_seeds]
-    # the thesis's window, or every episode where a run (a smoke run) has fewer: each curve shows what its run has
-    window = max(1, min([WINDOW] + [len(rl.curve(k, "episode_outcome")) for k in keys]))
+    window = display_window(WINDOW, min(len(rl.curve(k, "episode_outcome")) for k in keys))
     for ax, m in zip(axes[0], maps):
+        drawn: list[tuple[str, np.ndarray]] = []
         for k, a in enumerate(prof.rl_agents):
             rows = []
             for s in prof.rl_seeds:
@@ -82,8 +82,12 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
             if len(arr) >= MIN_BAND_SEEDS:
                 plot_band(ax, grid[keep] / 1000, arr[:, keep], f"{label} ({len(arr)} seeds)", colour)
             else:
-                ax.plot(grid[keep] / 1000, arr[:, keep].mean(axis=0), color=colour, lw=1.6,
-                        label=f"{label} ({len(arr)} seed{'s' if len(arr) > 1 else ''})")
+                mean = arr[:, keep].mean(axis=0)
+                same = identical_to(drawn, mean)
+                ax.plot(grid[keep] / 1000, mean, color=colour, lw=1.6, ls="--" if same else "-",
+                        label=f"{label} ({len(arr)} seed{'s' if len(arr) > 1 else ''})"
+                        + (f", identical to {same}" if same else ""))
+                drawn.append((label, mean))
                 if len(arr) > 1:
                     for row in arr:
                         ok = ~np.isnan(row)
@@ -94,7 +98,8 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
         ax.set(xlabel="env steps (thousands)", ylabel=f"success ratio ({window}-episode window)", ylim=(-0.02, 1.02),
                title=f"Fig. 5.6, {m.replace('ch4_env', 'Env-')}: {what}")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(5, len(labels)), fontsize=8, frameon=False)
+    ncol = min(5 if max(map(len, labels), default=0) <= 32 else 2, len(labels))   # long labels: fewer columns
+    fig.legend(handles, labels, loc="outside lower center", ncol=max(ncol, 1), fontsize=8, frameon=False)
     savefig(fig, path)
     return fig
 

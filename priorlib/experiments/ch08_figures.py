@@ -12,7 +12,7 @@ import numpy as np
 
 from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch08
-from priorlib.plotting import PALETTE, savefig, use_house_style
+from priorlib.plotting import PALETTE, display_window, identical_to, savefig, use_house_style
 from priorlib.report.store import UnitKey
 from priorlib.stats import band_label, curve_band
 
@@ -37,8 +37,8 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(7.0, 4.0), layout="constrained")
     n_seeds = len(prof.seeds)
     curves = {a: [rl.curve(UnitKey(a, s), "episode_outcome") for s in prof.seeds] for a in prof.rewards}
-    # the thesis's window, or every episode where a run (a smoke run) has fewer: each curve shows what its run has
-    window = max(1, min([ch08.WINDOW] + [len(o) for outs in curves.values() for o in outs]))
+    window = display_window(ch08.WINDOW, min(len(o) for outs in curves.values() for o in outs))
+    drawn: list[tuple[str, np.ndarray]] = []
     for a, outs in curves.items():
         n = min(len(o) for o in outs)
         if n < 1:
@@ -51,7 +51,11 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
             ax.plot(x, mean, color=COLOURS[a], lw=1.5, label=label)
             ax.fill_between(x, np.clip(lo, 0, 1), np.clip(hi, 0, 1), color=COLOURS[a], alpha=0.18, lw=0)
         else:
-            ax.plot(x, arr.mean(axis=0), color=COLOURS[a], lw=1.5, label=label)
+            mean = arr.mean(axis=0)
+            same = identical_to(drawn, mean)
+            ax.plot(x, mean, color=COLOURS[a], lw=1.5, ls="--" if same else "-",
+                    label=label + (f", identical to {same}" if same else ""))
+            drawn.append((ch08.LABELS[a], mean))
             for row in arr if n_seeds > 1 else []:
                 ax.plot(x, row, color=COLOURS[a], lw=0.6, alpha=0.45)
     ax.axhline(ch08.COLLISION_BAR, color="black", ls=":", lw=1, label=f"claim's bar ({ch08.COLLISION_BAR})")
@@ -59,7 +63,7 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
     ax.set(xlabel="training episode (all robots; each curve ends at its agent's fewest episodes over the seeds)",
            ylabel=f"collision ratio ({window}-episode window)", ylim=(-0.02, 1.02),
            title="Fig. 8.6: collision ratio over training in Env-1")
-    ax.legend(fontsize=8, loc="upper right", title=what, title_fontsize=8)
+    ax.legend(fontsize=8, loc="best", title=what, title_fontsize=8)      # where it hides no curve
     savefig(fig, path)
     return fig
 

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch09
-from priorlib.plotting import savefig, smooth, use_house_style
+from priorlib.plotting import identical_to, savefig, smooth, use_house_style
 from priorlib.report.store import UnitKey
 
 SHORT = {"sparse": "Sparse", "oracle": "Oracle", "infogain": "Info-gain", "curiosity": "Curiosity",
@@ -39,8 +39,7 @@ def fig9_4(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
                 arr = np.array([smooth(y[:n], ch09.WINDOW) for y in ys])
                 x = np.arange(1, n + 1)
                 mean = arr.mean(axis=0)
-                # a curve equal to one already drawn (agents that have not started learning) is dashed and says so
-                same = next((lab for lab, m in drawn if m.shape == mean.shape and np.array_equal(m, mean)), None)
+                same = identical_to(drawn, mean)
                 ax.plot(x, mean, color=ch09.COLOURS[r], lw=1.5, ls="--" if same else "-",
                         label=ch09.LABELS[r] + (f" (identical to {same})" if same else ""))
                 drawn.append((ch09.LABELS[r], mean))
@@ -54,11 +53,13 @@ def fig9_4(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
                 ax.set_ylim(0, 1.02)
             else:
                 ax.set_ylim(0, prof.max_steps * 1.05)
-            what = f"{ch09.WINDOW}-episode trailing mean, {n_seeds} seed{'s' if n_seeds > 1 else ''}"
             ax.set(xlabel="training episode (all robots, in the order they ended)", ylabel=ylabel,
-                   title=f"{s} start: {'completeness' if key == 'completeness' else 'actions'} ({what})")
-        row[0].legend(fontsize=7, loc="lower right", ncols=2, framealpha=0.9)
-    fig.suptitle("Fig. 9.4: training in Env-1 (the thesis: 400 episodes per agent)")
+                   title=f"{s} start: {'map completeness' if key == 'completeness' else 'actions'}")
+        row[1].legend(*row[0].get_legend_handles_labels(), fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5),
+                      framealpha=0.9)
+    what = f"{ch09.WINDOW}-episode trailing mean, {n_seeds} seed{'s' if n_seeds > 1 else ''}" + \
+        (" (thin: each seed)" if n_seeds > 1 else "")
+    fig.suptitle(f"Fig. 9.4: training in Env-1, {what} (the thesis: 400 episodes per agent)")
     savefig(fig, path)
     return fig
 

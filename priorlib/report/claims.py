@@ -223,7 +223,8 @@ def _check_line(c: dict[str, Any]) -> str:
     if c["outcome"] == "undetermined":
         tail = f" — {Check.from_dict({k: v for k, v in c.items() if k != 'role'}).needs()}"
     role = "" if c.get("role", "check") == "check" else f"{c['role']}: "
-    return f"    {role}{c['key']}: {c['outcome']}{iv}{tail} · {c['text']}"
+    # what was measured (the rule's sentence with its numbers), then whether it held
+    return f"    {role}{c['key']} · {c['text']} → {c['outcome']}{iv}{tail}"
 
 
 def claims_text(claims: list[Claim], checks: bool = True) -> str:

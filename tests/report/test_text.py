@@ -54,9 +54,9 @@ def test_the_claims_list_renders_long_reasons_and_checks_as_lists():
              "role": "check"}
     long = "; ".join(f"part {i} of the setup, said at length" for i in range(8))
     text = claims_text([_claim("8.setup", long, [check]), _claim("8.x", "short", [])])
-    assert text.splitlines()[0].startswith("8.setup") and "a.b: holds 0.3 [0.1, 0.5] · x 0.5 vs y 0.2" in text
+    assert text.splitlines()[0].startswith("8.setup") and "a.b · x 0.5 vs y 0.2 → holds 0.3 [0.1, 0.5]" in text
     h = text._repr_html_()
-    assert h.count("<tr>") == 3 and h.count("<li>part ") == 8 and "<li>a.b: holds" in h
+    assert h.count("<tr>") == 3 and h.count("<li>part ") == 8 and "<li>a.b · x 0.5 vs y 0.2 → holds" in h
     assert "<td style=\"text-align: left\">short</td>" in h
 
 
