@@ -45,6 +45,7 @@ import torch as th
 import priorlib.envs  # noqa: F401  (registers the ids)
 from priorlib.agents.deep import AgentConfig, make_agent
 from priorlib.agents.throughput import time_split
+from priorlib.agents.training import train_logged
 from priorlib.envs.wrappers import FlattenObs
 
 STEPS = 4000
@@ -72,8 +73,8 @@ def measure_ch04(condition: str, n_envs: int, replay_ratio: float, steps: int = 
     from priorlib.experiments import ch04
 
     prof = replace(ch04.PROFILES["default"], n_envs=n_envs, replay_ratio=replay_ratio)
-    model, env, _ = ch04.build_learner(prof, ch04.CONDITION_SPECS[condition], seed=0)
-    model.learn(1200)
+    config, env, callbacks = ch04.build_learner(prof, ch04.CONDITION_SPECS[condition], seed=0)
+    model, _ = train_logged(config, env, 1200, 0, callbacks)
     split = time_split(model, steps)
     env.close()
     return {"steps_per_s": round(split["env_steps_per_s"], 1), "env_share": round(split["env_share"], 4),

@@ -7,7 +7,7 @@ default run): ``python benchmarks/ch04_learning.py srl_fusion 700`` (standardise
 0.66 per 100 episodes from episode 200) and ``python benchmarks/ch04_learning.py true_pose 600``.
 
     python benchmarks/ch04_learning.py CONDITION EPISODES [--seed S] [--set '{"srl_update_episodes": [50, 100]}']
-        [--map ch4_env4]
+        [--map ch4_env4] [--agent '{"learning_rate": 2.5e-4}']
 
 ``--map`` runs the condition on another map's task (its start, its target 1). Env-4, after the default run's
 transfer policy learned nothing: ``python benchmarks/ch04_learning.py true_pose 800 --map ch4_env4`` (seeds 0 and 1,
@@ -19,13 +19,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from dataclasses import replace
 
 import numpy as np
 import torch as th
 
-from priorlib.agents.training import EpisodeLogger, StopAfterEpisodes
+from priorlib.agents.training import train_logged
 from priorlib.experiments import ch04
 
 
@@ -36,6 +35,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--set", default="{}", help="profile fields to override, as JSON")
     ap.add_argument("--map", default=None, help="run the condition on this map's task instead of its own")
+    ap.add_argument("--agent", default="{}", help="DQN settings to override (AgentConfig fields), as JSON")
     args = ap.parse_args()
     overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in json.loads(args.set).items()}
     prof = replace(ch04.PROFILES["default"], **overrides)
@@ -46,16 +46,16 @@ def main() -> None:
         if args.map not in available_maps():
             ap.error(f"unknown map {args.map!r}; available: {', '.join(available_maps())}")
         cond = replace(cond, map=args.map)
-    model, env, callbacks = ch04.build_learner(prof, cond, args.seed)
-    log = EpisodeLogger()
-    t0 = time.perf_counter()
-    model.learn(args.episodes * prof.max_steps + prof.n_envs,
-                callback=[log, *callbacks, StopAfterEpisodes(args.episodes)])
-    wall = time.perf_counter() - t0
+    config, env, callbacks = ch04.build_learner(prof, cond, args.seed)
+    agent = json.loads(args.agent)
+    config = replace(config, **agent)
+    model, log = train_logged(config, env, args.episodes * prof.max_steps + prof.n_envs, args.seed, callbacks,
+                              episodes=args.episodes)       # as ch04.rl_run trains
+    wall = log.train_s
     o = log.arrays()["outcomes"]
     buf = model.replay_buffer
     out = {"benchmark": "ch04_learning", "condition": args.condition, "map": cond.map, "seed": args.seed,
-           "overrides": overrides,
+           "overrides": overrides, "agent": agent,
            "wall_s": round(wall, 1), "env_steps": int(model.num_timesteps), "episodes": int(len(o)),
            "success_per_100": [round(float(np.mean(o[k:k + 100] == 0)), 2) for k in range(0, len(o), 100)],
            "crash_per_100": [round(float(np.mean(o[k:k + 100] == 1)), 2) for k in range(0, len(o), 100)],

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -81,3 +82,12 @@ def display_window(window: int, shortest: int) -> int:
     episodes than that (a smoke run) — a third of the shortest run's episodes, so that the curve shows what the run
     has instead of nothing."""
     return window if shortest >= window else max(1, shortest // 3)
+
+
+def not_run_figure(fig: plt.Figure, axes: Any, path: str | Path, why: str) -> plt.Figure:
+    """A figure whose experiment the profile skips: blank panels, the first titled with ``why``; saved."""
+    for ax in np.atleast_1d(axes):
+        ax.set_axis_off()
+    np.atleast_1d(axes)[0].set_title(why)
+    savefig(fig, path)
+    return fig

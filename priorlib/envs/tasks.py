@@ -42,9 +42,13 @@ OBS_KEYS = ("lidar", "target_rel", "prev_action")
 TEST_SEED = 20261215          # the seed every fixed test set is drawn from
 TEST_PAIRS = 50
 
-#: Eq. 4.6 with the spec's constants; Eq. 4.7's variant for Fig. 4.9.
-CH4_REWARD_DISTANCE = dict(name="distance_exp", eta=0.18, r_reached=50.0, r_crashed=-50.0)
-CH4_REWARD_ORIENTATION = dict(name="orientation_exp", eta=0.5, r_reached=50.0, r_crashed=-50.0)
+#: Eq. 4.6 (η1 = 0.18, the public code's distance multiplier) and Eq. 4.7's variant for Fig. 4.9. The thesis gives no
+#: r_reached / r_crashed; ±200 (not the public code's 50) so that in every chapter-4 map reaching along the straight
+#: line beats staying to the step limit, and staying beats crashing, by a clear margin in DQN's discounted return
+#: (``ch04.reward_incentives``; with ±50 crashing at once was the optimal policy in Env-4 and paid better than
+#: searching to the limit in Env-1).
+CH4_REWARD_DISTANCE = dict(name="distance_exp", eta=0.18, r_reached=200.0, r_crashed=-200.0)
+CH4_REWARD_ORIENTATION = dict(name="orientation_exp", eta=0.5, r_reached=200.0, r_crashed=-200.0)
 CH4_TARGET_ID = 1
 #: Eq. 5.6 with the public ch5 code's constants (ζ = 10, ±10, a timeout paid as a crash).
 CH5_REWARD = dict(name="distance_difference", zeta=10.0, r_reached=10.0, r_crashed=-10.0, r_timeout=-10.0)

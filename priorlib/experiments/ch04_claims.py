@@ -24,7 +24,7 @@ from priorlib.experiments.ch04 import (ANALYSIS_MAPS, COLLAPSE, CONDITION_SPECS,
                                        THRESHOLD_SHARE, _common, _dims, _outcomes, crash_ratios, dim_seeds,
                                        dqn_config, episodes_to, final_success, reward_incentives, srl_config, table_4_2,
                                        task_kwargs, windowed)
-from priorlib.experiments.ch04_profile import Ch04Profile, deviations
+from priorlib.experiments.ch04_profile import FIG4_7_BUDGET, Ch04Profile, deviations
 from priorlib.experiments.contract import ClaimInputs
 from priorlib.report.checks import (Check, LearnedRule, compare_check, count_check, point_check,
                                     threshold_check)
@@ -262,7 +262,7 @@ def judge_fig4_7(inp: ClaimInputs) -> Claim:
     inter = {d: c for d, c in dims.items() if 3 < d < 100}
     if len(untested) == 3:
         return rule.judge("not run", [], evidence, prof.name, seeds,
-                          not_run="none of the state sizes 2, 3, 100 ran at this profile")
+                          not_run=f"none of the state sizes 2, 3, 100 ran at this profile: {FIG4_7_BUDGET}")
     n = _common(prof, dims.values())
     crash = {d: crash_ratios(rl, c, seeds, n) for d, c in dims.items()}
     fin = {d: final_success(rl, c, seeds, n) for d, c in dims.items()}

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch04
-from priorlib.plotting import PALETTE, plot_band, savefig, smooth, use_house_style
+from priorlib.plotting import PALETTE, not_run_figure, plot_band, savefig, smooth, use_house_style
 from priorlib.report.store import UnitKey, condition
 from priorlib.stats import band_label
 
@@ -107,8 +107,11 @@ def fig4_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
     """Fig. 4.7: crash ratio over training against the state dimension (each seed a dot, the IQM a bar)."""
     use_house_style()
     dims = ch04._dims(prof)
-    n = ch04._common(prof, dims.values())
     fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
+    if set(dims) <= {10}:
+        return not_run_figure(fig, ax, path, f"Fig. 4.7 (state sizes 2, 3, 100) is not run at the {prof.name} "
+                                             "profile:\nthe sweep runs in full only (see the 4.fig4.7 row)")
+    n = ch04._common(prof, dims.values())
     seeds = ch04.dim_seeds(prof)
     for k, (d, c) in enumerate(dims.items()):
         cr = ch04.crash_ratios(rl, c, seeds, n)

@@ -92,17 +92,25 @@ PROFILES = {
                          episodes=6, n_envs=2, replay_ratio=0.5, srl_update_episodes=(2, 4), srl_epochs=1,
                          srl_memory=2000, srl_batch=32, analysis_steps=600, analysis_epochs=1, tsne_points=200, twin_runs=1,
                          random_episodes=4, max_steps=40),
-    "default": Ch04Profile("default", seeds=(0, 1, 2),
-                           conditions=("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "srl_dim2",
-                                       "srl_dim3", "srl_dim100", "true_pose", "end_to_end", "transfer_env4"),
+    # the confirmation run's seeds, never used before (the first default run, at f9e472d, used 0, 1, 2); Fig. 4.7's
+    # sweep (state sizes 2, 3, 100) runs in full only: the first run's spread put its precondition at ~160 seeds
+    # per condition, beyond any 45-minute default (FIG4_7_BUDGET)
+    "default": Ch04Profile("default", seeds=(100, 101, 102),
+                           conditions=("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "true_pose",
+                                       "end_to_end", "transfer_env4"),
                            episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=600,
-                           short_conditions=("srl_camera", "srl_lidar", "srl_original", "srl_dim2", "srl_dim3",
-                                             "srl_dim100", "transfer_env4"),
-                           two_seeds=("srl_dim2", "srl_dim3", "srl_dim100"), analysis_steps=8000, analysis_epochs=15),
+                           short_conditions=("srl_camera", "srl_lidar", "srl_original", "transfer_env4"),
+                           analysis_steps=8000, analysis_epochs=15),
     "full": Ch04Profile("full", seeds=(0, 1, 2, 3, 4), conditions=CONDITIONS, episodes=1200, n_envs=1,
                         replay_ratio=1.0, single_seed=(), analysis_steps=30_000, tsne_points=4000),
 }
 
+
+#: Why Fig. 4.7's sweep is not at default, and what would decide it (the 4.fig4.7 row says so when it does not run)
+FIG4_7_BUDGET = ("Fig. 4.7's state-size sweep (n = 2, 3, 100) runs in full only: the first default run (seeds 0-2) "
+                 "left its precondition undetermined at ~160 seeds per condition; full runs 5 seeds x 1200 episodes "
+                 "per size, one robot, one update per step: ~5 core-hours for the sweep (estimated: 8x the updates of "
+                 "the first run's 600-episode units, ~150 s each)")
 
 #: The thesis's budgets the deviations are measured against: 1200 training episodes (Fig. 4.8), one robot and one
 #: gradient step per env step (l. 5796-5798: "we normally train the Q-net at each training step"), ten runs with

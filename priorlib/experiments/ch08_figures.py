@@ -12,22 +12,13 @@ import numpy as np
 
 from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch08
-from priorlib.plotting import PALETTE, display_window, identical_to, savefig, use_house_style
+from priorlib.plotting import PALETTE, display_window, identical_to, not_run_figure, savefig, use_house_style
 from priorlib.report.store import UnitKey
 from priorlib.stats import band_label, curve_band
 
 COLOURS = {"td": PALETTE[1], "oa_td": PALETTE[4], "entropy": PALETTE[0], "random": "grey"}
 MIN_BAND_SEEDS = 3
 SHORT = {"td": "TD", "oa_td": "OA+TD", "entropy": "Entropy\n+OA+TD", "random": "random"}
-
-
-def _not_run(fig: plt.Figure, axes: Any, path: Path, why: str) -> plt.Figure:
-    """A figure whose experiment the profile skips: blank panels saying so."""
-    for ax in np.atleast_1d(axes):
-        ax.set_axis_off()
-    np.atleast_1d(axes)[0].set_title(why)
-    savefig(fig, path)
-    return fig
 
 
 def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
@@ -151,7 +142,7 @@ def fig8_9(path: Path, rl: Any, prof: Any) -> plt.Figure:
     seed = prof.seeds[0]
     key = UnitKey("entropy", seed)
     if not prof.transfer_episodes:
-        return _not_run(fig, axes, path, f"the transfer is not run at the {prof.name} profile")
+        return not_run_figure(fig, axes, path, f"the transfer is not run at the {prof.name} profile")
     tr = rl.metrics(key)["transfer"]
     pairs = ch08.test_pairs(prof, ch08.TASK, n=prof.transfer_episodes)
     for ax, backend in zip(axes, ("2d", "pybullet")):
@@ -179,7 +170,7 @@ def fig_replay(path: Path, rl: Any, prof: Any) -> plt.Figure:
     fig, axes = plt.subplots(1, 3, figsize=(13.5, 3.9), layout="constrained", width_ratios=(2, 1, 1))
     key = UnitKey("entropy", prof.seeds[0])
     if not prof.replay_episodes:
-        return _not_run(fig, axes, path, f"the replay check is not run at the {prof.name} profile")
+        return not_run_figure(fig, axes, path, f"the replay check is not run at the {prof.name} profile")
     rep = rl.metrics(key)["replay"]
     quantities = rep.get("quantities", {"r3_int": rep})
     names = rl.curve_names(key)

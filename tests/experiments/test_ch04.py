@@ -25,8 +25,9 @@ def test_profiles_refuse_unknown_conditions_and_need_the_main_run():
         ch04.make_profile("smoke", episodes=0)
     d = ch04.PROFILES["default"]
     assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 600
-    assert d.seeds_of("end_to_end") == (0,) and d.seeds_of("srl_fusion") == (0, 1, 2)
-    assert d.seeds_of("srl_dim100") == (0, 1) and ch04.dim_seeds(d) == (0, 1)
+    assert d.seeds_of("end_to_end") == (100,) and d.seeds_of("srl_fusion") == (100, 101, 102)
+    assert not any(c.startswith("srl_dim") for c in d.conditions)        # Fig. 4.7's sweep: full only
+    assert ch04.dim_seeds(ch04.PROFILES["full"]) == (0, 1, 2, 3, 4)
     assert ch04.make_profile("default", episodes=500).episodes_of("srl_camera") == 500   # never above the main
 
 
@@ -44,7 +45,7 @@ def test_deviations_are_declared_once_and_follow_the_profile():
     d, full = deviations(ch04.PROFILES["default"]), deviations(ch04.PROFILES["full"])
     assert d[:len(DEVIATIONS)] == DEVIATIONS == full[:len(DEVIATIONS)]
     assert any("0.25 gradient steps per env step" in x for x in d) and not any("gradient steps" in x for x in full)
-    assert any("train 600 episodes" in x for x in d) and any("state sizes [2, 3, 10, 100]" in x for x in d)
+    assert any("train 600 episodes" in x for x in d) and any("state sizes [10] of the sweep" in x for x in d)
     assert deviations_text(ch04.PROFILES["default"]).count("\n* ") == len(d) - 1
 
 
@@ -59,10 +60,11 @@ def test_what_eq_4_6_pays_for_each_ending():
     d0 = inc["start distance (m)"]
     assert d0 == pytest.approx(2.6, abs=0.01)               # (0.7, 0.7) to (3.3, 0.7)
     assert inc["stay until the 400-step limit"] == pytest.approx(400 * (1 - np.exp(0.18 * d0)), abs=0.1)
-    assert inc["crash at once"] == -50.0
+    assert inc["crash at once"] == -200.0
     # 45° of turning at 1.82 rad/s x 0.1 s (5 steps), then 2.3 m at 2.6 cm per step (89 steps)
     assert inc["steps to reach"] == 94
     assert inc["reach along the straight line"] > 0 > inc["crash at once"] > inc["stay until the 400-step limit"]
+    assert inc["reach, discounted (γ 0.99)"] > inc["stay, discounted (γ 0.99)"] > inc["crash at once"]
     # with γ = 1 the discounted returns are the undiscounted ones
     flat = ch04.reward_incentives(ch04.PROFILES["default"], gamma=1.0)
     assert flat["reach, discounted (γ 1.0)"] == pytest.approx(inc["reach along the straight line"], abs=0.1)
@@ -72,11 +74,11 @@ def test_what_eq_4_6_pays_for_each_ending():
     assert inc["stay, discounted (γ 0.99)"] == pytest.approx(c * (1 - 0.99 ** 400) / 0.01, abs=0.1)
 
 
-def test_env4s_constants_make_crashing_at_once_beat_even_the_straight_line_reach():
+def test_in_env4_reaching_now_beats_crashing_at_once():
     inc = ch04.reward_incentives(ch04.PROFILES["default"], "ch4_env4")
     assert inc["start distance (m)"] == pytest.approx(4.6, abs=0.01)  # (0.7, 0.7) to (5.3, 0.7), facing it
     assert inc["steps to reach"] == 166                                 # 4.3 m at 2.6 cm per step, no turn
-    assert inc["stay, discounted (γ 0.99)"] < inc["reach, discounted (γ 0.99)"] < inc["crash at once"]
+    assert inc["crash at once"] < inc["stay, discounted (γ 0.99)"] < inc["reach, discounted (γ 0.99)"]
 
 
 def _prof(**kw) -> Ch04Profile:
@@ -97,3 +99,20 @@ def test_full_estimate_scales_measured_episode_lengths_by_the_one_robot_rates(tm
     want = 2 * 1200 * (200 / r["srl"] + 100 / r["pose"] + 150 / r["end_to_end"]) / 3600
     assert est["core_hours"] == pytest.approx(want)
     assert est["mean_episode_steps"] == {"srl": 200, "pose": 100, "end_to_end": 150}
+
+
+@pytest.mark.parametrize("profile", ["default", "full"])
+def test_reaching_pays_more_than_staying_and_staying_more_than_crashing_in_every_map(profile):
+    prof = ch04.PROFILES[profile]
+    assert ch04.incentive_problems(prof) == []
+    for m in ch04.ANALYSIS_MAPS:
+        r = ch04.reward_incentives(prof, m)
+        assert r["reach, discounted (γ 0.99)"] > r["stay, discounted (γ 0.99)"] > r["crash at once"]
+
+
+def test_the_incentive_check_catches_constants_under_which_crashing_pays(monkeypatch):
+    monkeypatch.setitem(ch04.REWARD_DISTANCE, "r_reached", 50.0)       # the spec's ±50: crashing is optimal in Env-4
+    monkeypatch.setitem(ch04.REWARD_DISTANCE, "r_crashed", -50.0)
+    problems = ch04.incentive_problems(ch04.PROFILES["default"])
+    assert "ch4_env4: reaching (-51.6) does not beat crashing at once (-50.0) by 20.0" in problems
+    assert any(p.startswith("ch4_env1: staying") for p in problems)
