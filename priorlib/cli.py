@@ -356,11 +356,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def execute_figures_only(plans: list[PlannedRun], args: argparse.Namespace) -> tuple[dict[str, float], dict[str, str]]:
+    """:func:`execute` in the figures-only mode, locally (nothing is computed, so no backend is asked for)."""
+    return execute(plans, argparse.Namespace(**{**vars(args), "backend": None, "address": None}), figures_only=True)
+
+
 def cmd_figures(args: argparse.Namespace) -> int:
     """Redraw the published figures and the report from the published results; computes nothing."""
     plans = plan_runs(resolve_chapters(args.chapters or ["all"]), PUBLISHED_PROFILE, [])
-    times, failures = execute(plans, argparse.Namespace(**{**vars(args), "profile": PUBLISHED_PROFILE,
-                                                           "backend": None, "address": None}), figures_only=True)
+    times, failures = execute_figures_only(plans, argparse.Namespace(**{**vars(args), "profile": PUBLISHED_PROFILE}))
     print(json.dumps({"profile": PUBLISHED_PROFILE, "figures_only": True, "wall_time_s": times,
                       "failed": sorted(failures)}))
     return 1 if failures else 0
@@ -373,8 +377,7 @@ def cmd_book(args: argparse.Namespace) -> int:
 
     plans = plan_runs(resolve_chapters(args.chapters or ["all"]), args.profile, [])
     os.environ.pop("MPLBACKEND", None)     # the kernels' own inline backend: a figure must land in its cell's output
-    times, failures = execute(plans, argparse.Namespace(**{**vars(args), "backend": None, "address": None}),
-                              figures_only=True)
+    times, failures = execute_figures_only(plans, args)
     if failures:
         print(f"book: not built; {', '.join(sorted(failures))} failed", file=sys.stderr)
         return 1

@@ -91,3 +91,12 @@ def not_run_figure(fig: plt.Figure, axes: Any, path: str | Path, why: str) -> pl
     np.atleast_1d(axes)[0].set_title(why)
     savefig(fig, path)
     return fig
+
+
+def plot_distinct(ax: plt.Axes, drawn: list[tuple[str, np.ndarray]], x: np.ndarray, y: np.ndarray, name: str,
+                  label: str, color: str, lw: float = 1.5) -> None:
+    """Plot the curve ``y`` named ``name`` (legend ``label``) and add it to ``drawn``; a curve equal to one already
+    drawn there (:func:`identical_to`) is dashed and its label says ", identical to …"."""
+    same = identical_to(drawn, y)
+    ax.plot(x, y, color=color, lw=lw, ls="--" if same else "-", label=label + (f", identical to {same}" if same else ""))
+    drawn.append((name, np.asarray(y)))

@@ -11,7 +11,7 @@ import numpy as np
 
 from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch05
-from priorlib.plotting import PALETTE, display_window, identical_to, plot_band, savefig, use_house_style
+from priorlib.plotting import PALETTE, display_window, plot_band, plot_distinct, savefig, use_house_style
 from priorlib.report.store import UnitKey, condition
 from priorlib.stats import band_label
 
@@ -82,12 +82,8 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
             if len(arr) >= MIN_BAND_SEEDS:
                 plot_band(ax, grid[keep] / 1000, arr[:, keep], f"{label} ({len(arr)} seeds)", colour)
             else:
-                mean = arr[:, keep].mean(axis=0)
-                same = identical_to(drawn, mean)
-                ax.plot(grid[keep] / 1000, mean, color=colour, lw=1.6, ls="--" if same else "-",
-                        label=f"{label} ({len(arr)} seed{'s' if len(arr) > 1 else ''})"
-                        + (f", identical to {same}" if same else ""))
-                drawn.append((label, mean))
+                plot_distinct(ax, drawn, grid[keep] / 1000, arr[:, keep].mean(axis=0), label,
+                              f"{label} ({len(arr)} seed{'s' if len(arr) > 1 else ''})", colour, lw=1.6)
                 if len(arr) > 1:
                     for row in arr:
                         ok = ~np.isnan(row)

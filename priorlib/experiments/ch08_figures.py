@@ -12,7 +12,7 @@ import numpy as np
 
 from priorlib.agents.outcomes import sliding_share
 from priorlib.experiments import ch08
-from priorlib.plotting import PALETTE, display_window, identical_to, not_run_figure, savefig, use_house_style
+from priorlib.plotting import PALETTE, display_window, not_run_figure, plot_distinct, savefig, use_house_style
 from priorlib.report.store import UnitKey
 from priorlib.stats import band_label, curve_band
 
@@ -42,11 +42,7 @@ def fig8_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
             ax.plot(x, mean, color=COLOURS[a], lw=1.5, label=label)
             ax.fill_between(x, np.clip(lo, 0, 1), np.clip(hi, 0, 1), color=COLOURS[a], alpha=0.18, lw=0)
         else:
-            mean = arr.mean(axis=0)
-            same = identical_to(drawn, mean)
-            ax.plot(x, mean, color=COLOURS[a], lw=1.5, ls="--" if same else "-",
-                    label=label + (f", identical to {same}" if same else ""))
-            drawn.append((ch08.LABELS[a], mean))
+            plot_distinct(ax, drawn, x, arr.mean(axis=0), ch08.LABELS[a], label, COLOURS[a])
             for row in arr if n_seeds > 1 else []:
                 ax.plot(x, row, color=COLOURS[a], lw=0.6, alpha=0.45)
     ax.axhline(ch08.COLLISION_BAR, color="black", ls=":", lw=1, label=f"claim's bar ({ch08.COLLISION_BAR})")

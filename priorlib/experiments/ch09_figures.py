@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from priorlib.experiments import ch09
-from priorlib.plotting import identical_to, savefig, smooth, use_house_style
+from priorlib.plotting import plot_distinct, savefig, smooth, use_house_style
 from priorlib.report.store import UnitKey
 
 SHORT = {"sparse": "Sparse", "oracle": "Oracle", "infogain": "Info-gain", "curiosity": "Curiosity",
@@ -38,11 +38,7 @@ def fig9_4(path: Path, rl: Any, base: Any, prof: Any) -> plt.Figure:
                     continue
                 arr = np.array([smooth(y[:n], ch09.WINDOW) for y in ys])
                 x = np.arange(1, n + 1)
-                mean = arr.mean(axis=0)
-                same = identical_to(drawn, mean)
-                ax.plot(x, mean, color=ch09.COLOURS[r], lw=1.5, ls="--" if same else "-",
-                        label=ch09.LABELS[r] + (f" (identical to {same})" if same else ""))
-                drawn.append((ch09.LABELS[r], mean))
+                plot_distinct(ax, drawn, x, arr.mean(axis=0), ch09.LABELS[r], ch09.LABELS[r], ch09.COLOURS[r])
                 for one in arr if n_seeds > 1 else []:
                     ax.plot(x, one, color=ch09.COLOURS[r], lw=0.5, alpha=0.4)
             if key == "completeness":
