@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch04_profile import (CONDITIONS, Ch04Profile, PROFILES, deviations,  # noqa: F401
+from priorlib.experiments.ch04_profile import (CONDITIONS, TRANSFER_BUDGET, Ch04Profile, PROFILES, deviations,  # noqa: F401
                                               deviations_text, make_profile)
 from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
 from priorlib.envs.tasks import CH4_REWARD_DISTANCE, CH4_REWARD_ORIENTATION, CH4_TARGET_ID, TASKS
@@ -399,7 +399,7 @@ def _rl_params(prof: Ch04Profile) -> dict[str, Any]:
 def rl_units(prof: Ch04Profile) -> list[RLUnit]:
     """Every (condition, seed) DQN run of the profile, the costliest first (so two workers end together)."""
     units = [RLUnit(c, s, prof.episodes_of(c), prof) for c in prof.conditions for s in prof.seeds_of(c)]
-    cost = {"end_to_end": 3, "transfer_env4": 2}
+    cost = {"end_to_end": 3, "transfer_env4": 2, "true_pose": 0.25}   # per episode, measured
     return sorted(units, key=lambda u: -cost.get(u.condition, 1) * u.episodes)
 
 
@@ -572,7 +572,9 @@ def table_4_2_text(rep: Any, prof: Ch04Profile) -> str:
 
 def transfer_text(rl: Any, prof: Ch04Profile) -> str:
     """The Env-4 policy's runs in the 2-D world and the twin, per light mode."""
-    from priorlib.report.text import text_table
+    from priorlib.report.text import RichText, text_table
+    if "transfer_env4" not in prof.conditions:
+        return RichText.of(f"Fig. 4.11 is not run at the {prof.name} profile: {TRANSFER_BUDGET}")
     m = rl.metrics(UnitKey("transfer_env4", prof.seeds_of("transfer_env4")[0]))
     rows = []
     for backend in ("2d", "pybullet"):

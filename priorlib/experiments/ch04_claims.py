@@ -24,7 +24,7 @@ from priorlib.experiments.ch04 import (ANALYSIS_MAPS, COLLAPSE, CONDITION_SPECS,
                                        THRESHOLD_SHARE, _common, _dims, _outcomes, crash_ratios, dim_seeds,
                                        dqn_config, episodes_to, final_success, reward_incentives, srl_config, table_4_2,
                                        task_kwargs, windowed)
-from priorlib.experiments.ch04_profile import FIG4_7_BUDGET, Ch04Profile, deviations
+from priorlib.experiments.ch04_profile import FIG4_7_BUDGET, TRANSFER_BUDGET, Ch04Profile, deviations
 from priorlib.experiments.contract import ClaimInputs
 from priorlib.report.checks import (Check, LearnedRule, compare_check, count_check, point_check,
                                     threshold_check)
@@ -420,7 +420,7 @@ def judge_transfer(inp: ClaimInputs) -> Claim:
     evidence = inp.evidence["fig4.11"]
     if "transfer_env4" not in prof.conditions:
         return rule.judge("not run", [], evidence, prof.name, [],
-                          not_run="the Env-4 transfer policy (transfer_env4) did not run at this profile")
+                          not_run=f"not run at this profile: {TRANSFER_BUDGET}")
     seed = prof.seeds_of("transfer_env4")[0]
     m = rl.metrics(UnitKey("transfer_env4", seed))
     flat, twin = m["transfer_2d"], m["transfer_pybullet"]

@@ -194,6 +194,10 @@ def fig4_11(path: Path, rl: Any, prof: Any) -> plt.Figure:
     from priorlib.envs.render import draw_map
 
     use_house_style()
+    if "transfer_env4" not in prof.conditions:
+        fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
+        return not_run_figure(fig, ax, path, f"Fig. 4.11 (the Env-4 policy in the twin) is not run at the {prof.name} "
+                                             "profile:\nit runs in full only (see the 4.transfer row)")
     seed = prof.seeds_of("transfer_env4")[0]
     key = UnitKey("transfer_env4", seed)
     spec = load_map("ch4_env4")

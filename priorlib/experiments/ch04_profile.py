@@ -92,13 +92,18 @@ PROFILES = {
                          episodes=6, n_envs=2, replay_ratio=0.5, srl_update_episodes=(2, 4), srl_epochs=1,
                          srl_memory=2000, srl_batch=32, analysis_steps=600, analysis_epochs=1, tsne_points=200, twin_runs=1,
                          random_episodes=4, max_steps=40),
-    # the confirmation run's seeds, never used before (the first default run, at f9e472d, used 0, 1, 2); Fig. 4.7's
-    # sweep (state sizes 2, 3, 100) runs in full only: the first run's spread put its precondition at ~160 seeds
-    # per condition, beyond any 45-minute default (FIG4_7_BUDGET)
-    "default": Ch04Profile("default", seeds=(100, 101, 102),
+    # seeds 103-105, never used before: the first default run (f9e472d) used 0-2, the first confirmation run
+    # (36ae00e) 100-102 and took 55 min 37 s in a fresh clone, over the 45-minute budget. Cut after it, before this
+    # run (rules unchanged): the Env-4 transfer policy runs in full only (TRANSFER_BUDGET: at 600 episodes it never
+    # reached, 0.00 in every 100-episode window, so its twin runs tested nothing), and camera / LiDAR / original
+    # train 400 episodes, not 600 (fusion had not learned within 600 either: its first-600 precondition failed on
+    # every seed; their crash ratios separate from fusion's within the first 400). Fig. 4.7's sweep (state sizes 2,
+    # 3, 100) runs in full only: the first run's spread put its precondition at ~160 seeds per condition, beyond any
+    # 45-minute default (FIG4_7_BUDGET)
+    "default": Ch04Profile("default", seeds=(103, 104, 105),
                            conditions=("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "true_pose",
-                                       "end_to_end", "transfer_env4"),
-                           episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=600,
+                                       "end_to_end"),
+                           episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=400,
                            short_conditions=("srl_camera", "srl_lidar", "srl_original", "transfer_env4"),
                            analysis_steps=8000, analysis_epochs=15),
     "full": Ch04Profile("full", seeds=(0, 1, 2, 3, 4), conditions=CONDITIONS, episodes=1200, n_envs=1,
@@ -112,6 +117,13 @@ FIG4_7_BUDGET = ("Fig. 4.7's state-size sweep (n = 2, 3, 100) runs in full only:
                  "per size, one robot, one update per step: ~5 core-hours for the sweep (estimated: 8x the updates of "
                  "the first run's 600-episode units, ~150 s each)")
 
+#: Why the transfer (Fig. 4.11) is not at default, and what would decide it (the 4.transfer row says so when it does
+#: not run)
+TRANSFER_BUDGET = ("the Env-4 transfer policy (transfer_env4) runs in full only: in the first confirmation run (seeds "
+                   "100-102, 600 episodes, 4 robots) it never reached the target in Env-4 (0.00 in every 100-episode "
+                   "window; 0 of 10 greedy runs in the 2-D world), so its twin runs could not test the transfer; full "
+                   "trains it 1200 episodes on one robot with one update per env step (10-20 core-minutes: 230k-480k env "
+                   "steps at the measured 422.7 steps/s), not yet shown to learn Env-4 either")
 #: The thesis's budgets the deviations are measured against: 1200 training episodes (Fig. 4.8), one robot and one
 #: gradient step per env step (l. 5796-5798: "we normally train the Q-net at each training step"), ten runs with
 #: the lights on and ten off then on (Fig. 4.11, l. 6228).

@@ -24,11 +24,12 @@ def test_profiles_refuse_unknown_conditions_and_need_the_main_run():
     with pytest.raises(ValueError, match="episodes must be >= 1"):
         ch04.make_profile("smoke", episodes=0)
     d = ch04.PROFILES["default"]
-    assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 600
-    assert d.seeds_of("end_to_end") == (100,) and d.seeds_of("srl_fusion") == (100, 101, 102)
+    assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 400
+    assert d.seeds_of("end_to_end") == (103,) and d.seeds_of("srl_fusion") == (103, 104, 105)
+    assert "transfer_env4" not in d.conditions and "transfer_env4" in ch04.PROFILES["full"].conditions
     assert not any(c.startswith("srl_dim") for c in d.conditions)        # Fig. 4.7's sweep: full only
     assert ch04.dim_seeds(ch04.PROFILES["full"]) == (0, 1, 2, 3, 4)
-    assert ch04.make_profile("default", episodes=500).episodes_of("srl_camera") == 500   # never above the main
+    assert ch04.make_profile("default", episodes=300).episodes_of("srl_camera") == 300   # never above the main
 
 
 def test_windowed_ratios_and_episodes_to_a_threshold():
@@ -45,7 +46,8 @@ def test_deviations_are_declared_once_and_follow_the_profile():
     d, full = deviations(ch04.PROFILES["default"]), deviations(ch04.PROFILES["full"])
     assert d[:len(DEVIATIONS)] == DEVIATIONS == full[:len(DEVIATIONS)]
     assert any("0.25 gradient steps per env step" in x for x in d) and not any("gradient steps" in x for x in full)
-    assert any("train 600 episodes" in x for x in d) and any("state sizes [10] of the sweep" in x for x in d)
+    assert any("train 400 episodes" in x for x in d) and any("state sizes [10] of the sweep" in x for x in d)
+    assert any("not run: transfer_env4" in x for x in d) and not any("not run: transfer" in x for x in full)
     assert deviations_text(ch04.PROFILES["default"]).count("\n* ") == len(d) - 1
 
 
@@ -116,3 +118,17 @@ def test_the_incentive_check_catches_constants_under_which_crashing_pays(monkeyp
     problems = ch04.incentive_problems(ch04.PROFILES["default"])
     assert "ch4_env4: reaching (-51.6) does not beat crashing at once (-50.0) by 20.0" in problems
     assert any(p.startswith("ch4_env1: staying") for p in problems)
+
+
+def test_a_profile_without_the_transfer_policy_says_so_in_its_text_and_figure(tmp_path):
+    from dataclasses import replace
+
+    import matplotlib.pyplot as plt
+
+    from priorlib.experiments import ch04_figures as figs
+    from priorlib.experiments.ch04_profile import TRANSFER_BUDGET
+    prof = replace(ch04.PROFILES["smoke"], conditions=("srl_fusion",))
+    assert str(ch04.transfer_text(None, prof)).endswith(TRANSFER_BUDGET)     # reads no record
+    fig = figs.fig4_11(tmp_path / "f.png", None, prof)
+    assert (tmp_path / "f.png").exists() and "not run" in fig.axes[0].get_title()
+    plt.close(fig)
