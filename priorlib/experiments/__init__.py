@@ -68,7 +68,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
     "ch05": ChapterSpec("ch05", "Robotics priors for continuous actions: DDPG on a learned camera + LiDAR state",
                         "notebooks/ch05_continuous_priors.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(51 / 60, 0.5), "default": Cost(25, 2.3),
-                         "full": Cost(8040, 15, measured=False)}),
+                         "full": Cost(11200, 20, measured=False)}),
     "ch06": ChapterSpec("ch06", "MDP-homomorphism state and action representations: latent TD3 vs DQN",
                         "notebooks/ch06_homomorphism.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(41 / 60, 1.8), "default": Cost(23, 3.6),

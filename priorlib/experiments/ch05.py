@@ -39,8 +39,8 @@ import torch as th
 
 from priorlib.agents.outcomes import final_share, share
 from priorlib.envs.tasks import CH5_REWARD, TASKS
-from priorlib.experiments.ch05_profile import (METHODS, PROFILES, RL_AGENTS, RL_MAPS, SEQUENCE_MAPS,  # noqa: F401
-                                               Ch05Profile, deviations, deviations_text, make_profile,
+from priorlib.experiments.ch05_profile import (BESIDE_AGENTS, METHODS, PROFILES, RL_AGENTS, RL_MAPS,  # noqa: F401
+                                               SEQUENCE_MAPS, THESIS_SEQUENCE_MAPS, Ch05Profile, deviations, deviations_text, make_profile,
                                                sequence_maps)
 from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
@@ -62,9 +62,15 @@ OU_THETA, OU_SIGMA = 0.15, 0.3
 
 #: The SRL methods as the trainer runs them; ``weights`` are Eq. 5.5's ω1..ω4 (ω5 is the weight decay).
 ALPHA, BETA = 2.0, 10.0
+#: The scale the kernels read the actions at: the public code of the thesis's chapter-5 paper (Botteghi et al., IROS
+#: 2021) applies α and β to the robot's commands in m/s and rad/s, clipped to v ∈ [0, 0.5] and ω ∈ [−0.5, 0.5], half
+#: our fractions of the limits (v ∈ [0, 1], ω ∈ [−1, 1]); read at our scale β‖Δa‖² was 4× theirs and weighed most
+#: random pairs by less than 0.1 (:func:`kernel_weight_table`). Fixed before the confirmation run (rules version 3).
+KERNEL_ACTION_SCALE = 0.5
+KERNEL_BAR = 0.1           # the kernel-weight table's "acts on the pair": a weight above this
 SRL_LR, SRL_L2 = 5e-4, 1e-3
 METHOD_SPECS: dict[str, dict[str, Any]] = {
-    "ours": dict(method="action_priors", alpha=ALPHA, beta=BETA, l2=SRL_L2),
+    "ours": dict(method="action_priors", alpha=ALPHA, beta=BETA, kernel_action_scale=KERNEL_ACTION_SCALE, l2=SRL_L2),
     "priors63": dict(method="priors", weights=dict(SRL_PRESETS["jonschkowski"]), pairing="action_distance",
                      action_similarity=0.05, reward_difference=0.5, l2=SRL_L2),
     "priors12": dict(method="reward_priors", reward_change_tolerance=0.05, reward_difference=0.5, l2=3e-3),
@@ -174,6 +180,35 @@ def crash_transitions(data: Any) -> np.ndarray:
     return np.asarray(data.dones, bool) & (np.asarray(data.rewards) <= REWARD["r_crashed"]) & near
 
 
+def kernel_weights(actions: np.ndarray, scale: float, pairs: int, seed: int) -> dict[str, np.ndarray]:
+    """Eq. 5.1's weight e^{−α‖a_t‖} of every transition and Eqs 5.2–5.4's e^{−β‖a_t1 − a_t2‖²} of ``pairs`` random
+    pairs (seeded), the actions read at ``scale``."""
+    from priorlib.srl import losses as L
+
+    a = th.as_tensor(np.asarray(actions, np.float32) * scale)
+    idx = th.as_tensor(np.random.default_rng(seed).integers(0, len(a), (pairs, 2)))
+    return {"temporal": th.exp(-ALPHA * a.norm(dim=1)).numpy(), "pair": L.action_kernel(a, idx, BETA).numpy()}
+
+
+def kernel_weight_table(actions: np.ndarray, seed: int = 0, pairs: int = 256 * 20) -> Any:
+    """How many transitions and random pairs the kernels act on, at our action scale (1, the first runs) and at the
+    public code's (:data:`KERNEL_ACTION_SCALE`): the share of weights above :data:`KERNEL_BAR` and the median."""
+    from priorlib.report.text import text_table
+
+    rows = []
+    for scale, what in ((1.0, "fractions of the limits (the first runs)"),
+                        (KERNEL_ACTION_SCALE, "m/s and rad/s (the public code; now)")):
+        w = kernel_weights(actions, scale, pairs, seed)
+        rows.append((f"{scale:g} · a, {what}", float((w["temporal"] > KERNEL_BAR).mean()),
+                     float(np.median(w["temporal"])), float((w["pair"] > KERNEL_BAR).mean()),
+                     float(np.median(w["pair"]))))
+    return text_table(("actions read as", f"Eq. 5.1: share > {KERNEL_BAR:g}", "median",
+                       f"Eqs 5.2–5.4: share of pairs > {KERNEL_BAR:g}", "median"), rows,
+                      ("", ".3f", ".3f", ".3f", ".3f")) + \
+        f"\n{len(actions)} transitions of Table 5.1's random trajectories, {pairs} random pairs (seed {seed}); " \
+        f"α = {ALPHA:g}, β = {BETA:g}"
+
+
 def _table_params(prof: Ch05Profile) -> dict[str, Any]:
     return {"task": TASK, "target": BOTTOM_LEFT, "ou": {"theta": OU_THETA, "sigma": OU_SIGMA}, "steps": prof.srl_steps,
             "epochs": prof.srl_epochs, "ae": {"epochs": prof.ae_epochs, "dim": prof.ae_dim}, "batch": prof.srl_batch,
@@ -263,8 +298,10 @@ def eval_pairs(prof: Ch05Profile, map_name: str, n: int | None = None) -> list[d
 
 
 #: Fig. 5.7's labelled target sequences (ours; the thesis's are only in its figure): from the map's start, around
-#: Env-2's dividing wall and Env-3's central box; the robot is not reset between targets.
+#: Env-2's dividing wall and Env-3's central box, and Env-1's four corners and centre (the default's, Env-1 being the
+#: map it trains); the robot is not reset between targets.
 SEQUENCES: dict[str, tuple[tuple[float, float, float], tuple[tuple[float, float], ...]]] = {
+    "ch4_env1": ((0.7, 0.7, np.pi / 4), ((3.3, 3.3), (3.3, 0.7), (0.7, 3.3), (2.0, 2.0), (0.7, 0.7))),
     "ch4_env2": ((1.2, 1.0, np.pi / 2), ((1.2, 3.2), (3.7, 3.3), (4.0, 1.0), (1.5, 3.0), (1.2, 1.2))),
     "ch4_env3": ((0.7, 2.0, 0.0), ((3.3, 3.3), (3.3, 0.7), (0.7, 0.7), (0.7, 3.3), (3.3, 2.0))),
 }
@@ -452,6 +489,28 @@ def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     return rec
 
 
+def beside_profile(prof: Ch05Profile, ddpg: str) -> Ch05Profile:
+    """``prof`` with ``ddpg`` as its DDPG, ours and the true pose on rl_maps only, no transfer."""
+    return replace(prof, ddpg=ddpg, ddpg_beside=(), rl_agents=tuple(a for a in BESIDE_AGENTS if a in prof.rl_agents),
+                   sequence_maps=(), transfer=False)
+
+
+def beside_name(ddpg: str) -> str:
+    """The record of the agents trained beside the primary DDPG under ``ddpg``."""
+    return f"rl_beside_{ddpg.replace('.', '')}"
+
+
+def run_beside(store: ResultStore, prof: Ch05Profile, ddpg: str) -> ExperimentRecord:
+    """Ours and the true pose under the DDPG settings ``ddpg``, beside the primary ones: same maps, seeds, budgets."""
+    sub = beside_profile(prof, ddpg)
+    rec = store.experiment(beside_name(ddpg), _rl_params(sub), seeds=list(sub.rl_seeds))
+    run_units_parallel(store, rec, [RLUnit(a, m, s, sub) for a, m in agent_maps(sub) for s in sub.rl_seeds], rl_run)
+    rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
+                                  for k in ("final_success_ratio", "test_success", "crash_ratio")}
+                for a, m in agent_maps(sub)})
+    return rec
+
+
 @dataclass(frozen=True)
 class RandomUnit(Unit):
     """The random policy on one map's fixed test pairs."""
@@ -482,6 +541,28 @@ def run_random(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
     store.run_units(rec, [RandomUnit(m, s, prof) for m in maps for s in seeds_on(prof, m)], random_run)
     rec.finish({m: {"test_success": rec.mean_over_seeds(m, "test_success")} for m in maps})
     return rec
+
+
+def beside_text(rl: Any, beside: list[Any], prof: Ch05Profile) -> Any:
+    """Ours and the true pose under the primary DDPG settings and under each of ``ddpg_beside`` (``beside``: their
+    records, in that order): greedy test success and final training success per seed."""
+    from priorlib.report.text import RichText, text_table
+
+    if not prof.ddpg_beside:
+        return RichText.of(f"No other DDPG settings train beside the primary ({prof.ddpg}) at the {prof.name} "
+                           "profile (full: the learning presets' settings beside Table 8.1's).")
+    rows = []
+    for ddpg, rec, sub in [(prof.ddpg, rl, prof)] + [(d, r, beside_profile(prof, d))
+                                                    for d, r in zip(prof.ddpg_beside, beside)]:
+        for a, m in agent_maps(sub):
+            if a not in BESIDE_AGENTS or m not in prof.rl_maps:
+                continue
+            ms = [rec.metrics(UnitKey(condition(a, m), s)) for s in prof.rl_seeds]
+            rows.append((m, a, ddpg, ", ".join(f"{x['test_success']:.2f}" for x in ms),
+                         float(np.mean([x["test_success"] for x in ms])),
+                         float(np.mean([x["final_success_ratio"] for x in ms]))))
+    return text_table(("map", "agent", "DDPG settings", "test success per seed", "mean", "final training success"),
+                      sorted(rows), ("", "", "", "", ".3f", ".3f"))
 
 
 def per_seed(rec: Any, method: str, key: str, seeds: Any) -> np.ndarray:

@@ -6,6 +6,13 @@ comparison of per-seed values (:func:`priorlib.report.checks.compare_check`) ins
 "learned" precondition is one declared rule (:data:`LEARNED`) over every compared learner; Fig. 5.7 reads ``not_run``
 where its maps did not run; the transfer also judges the crashes under each disturbance; the untested parts come from
 the chapter's declared departures (:func:`priorlib.experiments.ch05_profile.deviations`).
+
+Rules version 3 (issue 34) was committed before the confirmation run on fresh seeds (Table 5.1: 100-104; Fig. 5.6:
+100-102), so none of its rows is post hoc. What changed against version 2: Fig. 5.6 is judged on the greedy test
+over the map's fixed (start, target) pairs, per seed (version 2: the final training success, which counts
+exploration noise); Fig. 5.7 pools the attempts of every RL seed's policy in a map and is judged in every map that has
+a sequence (Env-1 at default, a stated departure: the thesis's Env-2 and Env-3 are then untested parts); the
+setup row checks the kernels' action scale (the public code's, :data:`priorlib.experiments.ch05.KERNEL_ACTION_SCALE`).
 """
 
 from __future__ import annotations
@@ -16,7 +23,8 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch05 import (EXTRAS, PROFILES, REWARD, SEQUENCE_ATTEMPTS, STATE_DIM, TABLE_METRICS,
+from priorlib.experiments.ch05 import (EXTRAS, KERNEL_ACTION_SCALE, PROFILES, REWARD, SEQUENCE_ATTEMPTS,
+                                       STATE_DIM, TABLE_METRICS, THESIS_SEQUENCE_MAPS,
                                        TASK, THESIS_TABLE_5_1, Ch05Profile, ddpg_config, per_seed,
                                        seeds_on, sequence_maps, srl_config)
 from priorlib.experiments.ch05_profile import deviations_for
@@ -25,7 +33,7 @@ from priorlib.report.checks import Check, LearnedRule, compare_check, count_chec
 from priorlib.report.claims import Claim, ClaimRule
 from priorlib.report.store import UnitKey, condition
 
-RULES_VERSION = 2
+RULES_VERSION = 3
 COLLAPSE = 1e-8         # a representation "collapsed" when its held-out states vary less than this (total variance)
 LEARN_MARGIN = 0.2      # an agent "learned" when its greedy test success beats the random policy's by this
 CLOSE_TO_POSE = 0.1     # "close to the true pose": ours' final success at most this below the true-pose agent's
@@ -67,8 +75,8 @@ CLAIM_RULES = {r.id: r for r in (
               "above) the true-pose agent (Fig. 5.6)", "ours above every baseline; about the true pose",
               "thesis l. 6986–6992 ('the agent trained with the proposed method ... outperforms the other baselines') "
               "and footnote l. 7020–7023 (learned states 'may achieve performance slightly superior to the ground "
-              "truth'): per map run, on the final training success ratio (last 20 % of each seed's episodes), two "
-              "graded checks, (a) ours above every learned-state baseline ([63] adapted, [12], AE; failing when one "
+              "truth'): per map run, on each seed's greedy test success over the map's fixed (start, target) pairs "
+              "(the policy without exploration noise), two graded checks, (a) ours above every learned-state baseline ([63] adapted, [12], AE; failing when one "
               "is separated above ours, holding when every one is separated below) and (b) ours not more than "
               f"{CLOSE_TO_POSE} below the true-pose agent; reproduced if all hold, partial if some hold and some fail; "
               "maps and agents not run are untested parts",
@@ -77,11 +85,13 @@ CLAIM_RULES = {r.id: r for r in (
     ClaimRule("5.fig5.7", "result", "the trained agent reaches a labelled sequence of targets in Env-2 and Env-3 "
               "without collisions (Fig. 5.7)", "every target of the sequence reached, no collision",
               "thesis l. 6996–7002 ('the agent can successfully reach a sequence of different targets without "
-              "collision'): ours' policy (first RL seed) trained in each map follows that map's fixed sequence from "
-              f"{SEQUENCE_ATTEMPTS} seeded starts (no reset of the robot between targets; a crash ends the attempt); "
-              f"per map a count check, the share of attempts that reach every target above {SEQUENCE_BAR} (Wilson "
-              f"interval); reproduced if it holds in both maps; not_run where no sequence map was trained",
-              precondition="the map's sequence policy learned the map: " + LEARNED.text,
+              "collision'): ours' policy of every RL seed trained in a map follows that map's fixed sequence from "
+              f"{SEQUENCE_ATTEMPTS} seeded starts each (no reset of the robot between targets; a crash ends the "
+              f"attempt); per map a count check on the attempts pooled over seeds, the share that reach every target "
+              f"above {SEQUENCE_BAR} (Wilson interval); reproduced if it holds in Env-2 and Env-3; a map of ours "
+              "(Env-1 at default) is judged the same, the thesis's maps not run being untested parts (partial at "
+              "best); not_run where no sequence map was trained",
+              precondition="the map's sequence policies learned the map: " + LEARNED.text,
               thesis_lines=(6996, 6998, 7000, 7002)),
     ClaimRule("5.transfer", "result", "transfer to the 'real' robot works with lighting changes and a suddenly "
               "appearing moving obstacle", "robust transfer (video only)",
@@ -189,6 +199,8 @@ def setup_checks(prof: Ch05Profile) -> list[Check]:
             PROFILES["full"].srl_epochs, PROFILES["full"].ae_dim, PROFILES["full"].ae_epochs) == (20, 20, 200)),
         ("rl_state", "RL state = [learned state, target (x, y), previous action] (9-D)", STATE_DIM + 2 + 2 == 9
          and EXTRAS == ("target", "prev_action")),
+        ("kernel_scale", f"the kernels read the actions at the public code's scale ({KERNEL_ACTION_SCALE:g} × our "
+         "fractions of the limits: m/s and rad/s)", ours.kernel_action_scale == KERNEL_ACTION_SCALE == 0.5),
         ("networks", "actor / critic 3 × 512 in full, the action at the critic's second layer",
          full.net_arch == (512, 512, 512) and full.critic_action_layer == ddpg.critic_action_layer == 1),
     ]
@@ -244,26 +256,27 @@ def judge_fig5_6(inp: ClaimInputs) -> Claim:
     pre = [learned_check(rl, rnd, prof, a, m, seeds) for m in prof.rl_maps for a in prof.rl_agents]
     checks, each = [], []
     base = [a for a in prof.rl_agents if a not in ("ours", "true_pose")]
+    metric = "test_success"
     for m in prof.rl_maps:
         if "ours" not in prof.rl_agents:
             continue
-        o = values("ours", m, "final_success_ratio")
-        per = [compare_check(f"{m}.ours_gt_{b}", f"final success ours {o.mean():.2f} vs {b} "
-                             f"{values(b, m, 'final_success_ratio').mean():.2f}", o,
-                             values(b, m, "final_success_ratio"), better="higher") for b in base]
+        o = values("ours", m, metric)
+        per = [compare_check(f"{m}.ours_gt_{b}", f"greedy test success ours {o.mean():.2f} vs {b} "
+                             f"{values(b, m, metric).mean():.2f}", o, values(b, m, metric), better="higher")
+               for b in base]
         each += per
         if per:
             checks.append(every_baseline(f"{m}.ours_above_baselines", f"{m}: ours above every learned-state baseline "
                                          f"(per seed, {len(seeds)} seeds)", per))
         if "true_pose" in prof.rl_agents:
-            y = values("true_pose", m, "final_success_ratio")
-            checks.append(compare_check(f"{m}.ours_near_true_pose", f"{m}: final success ours {o.mean():.2f} vs the "
+            y = values("true_pose", m, metric)
+            checks.append(compare_check(f"{m}.ours_near_true_pose", f"{m}: greedy test success ours {o.mean():.2f} vs the "
                                         f"true pose {y.mean():.2f} − {CLOSE_TO_POSE} (mean over {len(seeds)} seeds)",
                                         o, y, better="higher", margin=-CLOSE_TO_POSE))
     ours = {key: {a: {m: values(a, m, metric).tolist() for m in prof.rl_maps} for a in prof.rl_agents}
             for key, metric in (("final success ratio per seed", "final_success_ratio"),
                                 ("greedy test success per seed", "test_success"))}
-    ours["final success ratio (mean over seeds)"] = {a: {m: float(values(a, m, "final_success_ratio").mean())
+    ours["greedy test success (mean over seeds)"] = {a: {m: float(values(a, m, metric).mean())
                                                          for m in prof.rl_maps} for a in prof.rl_agents}
     ours["comparisons"] = comparisons(each)
     ours["random policy test success (mean over seeds)"] = {
@@ -275,21 +288,25 @@ def judge_fig5_6(inp: ClaimInputs) -> Claim:
 # ---- 5.fig5.7 -----------------------------------------------------------------------------------------------
 def judge_fig5_7(inp: ClaimInputs) -> Claim:
     rl, rnd, prof, rule = inp.rl, inp.rnd, inp.prof, CLAIM_RULES["5.fig5.7"]
-    seed = prof.rl_seeds[0]
     maps = sequence_maps(prof)
     untested = deviations_for(prof, "5.fig5.7")
     if not maps:
         return rule.judge({}, [], inp.evidence["fig5.7"], prof.name, [], not_run="; ".join(untested))
-    pre = [learned_check(rl, rnd, prof, "ours", m, (seed,)) for m in maps]
+    pre = [learned_check(rl, rnd, prof, "ours", m, seeds_on(prof, m)) for m in maps]
     checks, ours = [], {}
     for m in maps:
-        seq = rl.metrics(UnitKey(condition("ours", m), seed))["sequence"]
-        whole, n = int(sum(seq["completed"])), len(seq["completed"])
+        seeds = seeds_on(prof, m)
+        seqs = [rl.metrics(UnitKey(condition("ours", m), s))["sequence"] for s in seeds]
+        done = [bool(c) for q in seqs for c in q["completed"]]
+        whole, n = int(sum(done)), len(done)
+        per = ", ".join(f"{int(sum(q['completed']))}/{len(q['completed'])}" for q in seqs)
         checks.append(count_check(f"{m}.sequence_completed", f"{m}: {whole} of {n} attempts reach all "
-                                  f"{seq['targets']} targets without a collision (seed {seed})", whole, n,
-                                  SEQUENCE_BAR, "above", unit="attempts"))
-        ours[m] = seq
-    return rule.judge(ours, checks, inp.evidence["fig5.7"], prof.name, [seed], preconditions=pre, untested=untested)
+                                  f"{seqs[0]['targets']} targets without a collision (seeds {', '.join(map(str, seeds))}: "
+                                  f"{per})", whole, n, SEQUENCE_BAR, "above", unit="attempts"))
+        ours[m] = {"per seed": {s: q for s, q in zip(seeds, seqs)}, "completed": whole, "attempts": n,
+                   "thesis map": m in THESIS_SEQUENCE_MAPS}
+    seeds = sorted({s for m in maps for s in seeds_on(prof, m)})
+    return rule.judge(ours, checks, inp.evidence["fig5.7"], prof.name, seeds, preconditions=pre, untested=untested)
 
 
 # ---- 5.transfer ---------------------------------------------------------------------------------------------

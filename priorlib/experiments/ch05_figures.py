@@ -88,6 +88,12 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
                     for row in arr:
                         ok = ~np.isnan(row)
                         ax.plot(grid[ok] / 1000, row[ok], color=colour, lw=0.6, alpha=0.45)
+            test = [rl.metrics(UnitKey(condition(a, m), s))["test_success"] for s in prof.rl_seeds]
+            x = prof.rl_steps / 1000 * (1.04 + 0.025 * k)             # right of the curves, one column per agent
+            ax.plot([x] * len(test), test, "D", color=colour, ms=4, mec="white", mew=0.5)
+        ax.axvline(prof.rl_steps / 1000 * 1.02, color="lightgrey", lw=0.8)
+        ax.plot([], [], "D", color="grey", ms=4, label="greedy test on the fixed pairs after training, each seed "
+                "(the agent's colour; what 5.fig5.6 judges)")
         n = len(prof.rl_seeds)
         what = band_label(n) if n >= MIN_BAND_SEEDS else \
             f"thick: mean of {n} seeds, thin: each seed" if n > 1 else "1 seed, no band"
@@ -101,8 +107,9 @@ def fig5_6(path: Path, rl: Any, prof: Any) -> plt.Figure:
 
 
 def fig5_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
-    """Fig. 5.7: ours' trajectories through the labelled target sequence of Env-2 and Env-3 (every attempt; the
-    targets numbered in order)."""
+    """Fig. 5.7: ours' trajectories through each trained map's labelled target sequence (Env-2 and Env-3 in full,
+    Env-1 at default; every attempt of the first RL seed, the title counting every seed's; the targets numbered in
+    order)."""
     from priorlib.envs.maps import load_map
     from priorlib.envs.render import draw_map
 
@@ -112,8 +119,8 @@ def fig5_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
                              squeeze=False)
     seed = prof.rl_seeds[0]
     if not maps:
-        axes[0, 0].text(0.5, 0.5, f"Fig. 5.7 is not run at the {prof.name} profile:\nno target-sequence map "
-                        "(Env-2, Env-3) is trained", ha="center", va="center", fontsize=11)
+        axes[0, 0].text(0.5, 0.5, f"Fig. 5.7 is not run at the {prof.name} profile:\nours trains in no map with "
+                        "a target sequence", ha="center", va="center", fontsize=11)
         axes[0, 0].set_axis_off()
     for ax, m in zip(axes[0], maps):
         key = UnitKey(condition("ours", m), seed)
@@ -128,8 +135,12 @@ def fig5_7(path: Path, rl: Any, prof: Any) -> plt.Figure:
             ax.plot(*t, "o", color="red", ms=9, mfc="none")
             ax.annotate(str(j + 1), t, xytext=(6, 6), textcoords="offset points", color="red", fontsize=9)
         ax.plot(*start[:2], "s", color="black", ms=6, label="start")
+        seeds = ch05.seeds_on(prof, m)
+        done = [c for s in seeds for c in rl.metrics(UnitKey(condition("ours", m), s))["sequence"]["completed"]]
         ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
-               title=f"Fig. 5.7, {m.replace('ch4_env', 'Env-')}: targets in order 1–{len(targets)}, seed {seed}")
+               title=f"Fig. 5.7, {m.replace('ch4_env', 'Env-')}: targets in order 1–{len(targets)}, seed {seed} drawn\n"
+                     f"whole sequence in {sum(map(bool, done))} of {len(done)} attempts ({len(seeds)} "
+                     f"seed{'s' if len(seeds) > 1 else ''})")
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     savefig(fig, path)
     return fig

@@ -18,10 +18,16 @@ METHODS = ("ours", "priors63", "priors12", "ae")
 #: The DDPG agents of Fig. 5.6: one on each learned state, and one on the true pose.
 RL_AGENTS = METHODS + ("true_pose",)
 RL_MAPS = ("ch4_env1", "ch4_env2", "ch4_env3")
-#: The maps of Fig. 5.7's target sequences.
-SEQUENCE_MAPS = ("ch4_env2", "ch4_env3")
+#: The maps with a labelled target sequence (Fig. 5.7): the thesis's Env-2 and Env-3, and Env-1 (ours: default
+#: follows a sequence with the policy Fig. 5.6 trained there).
+SEQUENCE_MAPS = ("ch4_env1", "ch4_env2", "ch4_env3")
+THESIS_SEQUENCE_MAPS = ("ch4_env2", "ch4_env3")
 #: The maps a transfer policy may train in: the thesis's Env-4 (the lab-like room), or one of Fig. 5.6's.
 TRANSFER_MAPS = ("ch4_env4",) + RL_MAPS
+#: The DDPG settings a run can train with: Table 8.1's, or the learning presets' (nav_presets).
+DDPG_SETTINGS = ("table8.1", "learner")
+#: The agents trained beside the primary DDPG under each of ``ddpg_beside``.
+BESIDE_AGENTS = ("ours", "true_pose")
 
 
 @dataclass(frozen=True)
@@ -38,7 +44,10 @@ class Ch05Profile:
     stepped together, replay_ratio gradient steps per env step, net_arch the actor's and the critic's hidden
     layers (the thesis: 3 × 512); rl_srl_steps: the random trajectories each map's representations are trained on;
     eval_pairs: fixed (start, target) pairs of the final greedy test. sequence_maps: Fig. 5.7's maps (of
-    :data:`SEQUENCE_MAPS`) where ours alone trains on the first RL seed when rl_maps does not run them. transfer: also run ours' policy trained in
+    :data:`SEQUENCE_MAPS`) where ours alone trains on the first RL seed when rl_maps does not run them (ours follows
+    the sequence of every map of rl_maps that has one, on every RL seed). ddpg_beside: further DDPG settings that
+    train ours and the true pose beside the primary ``ddpg`` on the same maps and seeds (full: the learning preset
+    beside Table 8.1's), a record of their own. transfer: also run ours' policy trained in
     transfer_map (first RL seed; the Fig. 5.6 unit itself when transfer_map is one of rl_maps) unchanged in the 2-D
     world and the pybullet twin, nominal, with the lights dimmed mid-episode and with a box appearing across its
     path, transfer_episodes fixed pairs each.
@@ -62,6 +71,7 @@ class Ch05Profile:
     net_arch: tuple[int, ...] = (256, 256)
     ddpg: str = "table8.1"        # "table8.1": the thesis's DDPG; "learner": nav_presets' learning settings (τ 0.005,
     #                               batch 256, Gaussian noise σ 0.2, one learning rate 1e-3, no critic L2)
+    ddpg_beside: tuple[str, ...] = ()
     rl_srl_steps: int = 10_000
     eval_pairs: int = 50
     sequence_maps: tuple[str, ...] = SEQUENCE_MAPS
@@ -89,8 +99,11 @@ class Ch05Profile:
         if self.transfer_map not in TRANSFER_MAPS:
             raise ValueError(f"unknown chapter-5 transfer map {self.transfer_map!r}; available: "
                              f"{', '.join(TRANSFER_MAPS)}")
-        if self.ddpg not in ("table8.1", "learner"):
-            raise ValueError(f"unknown ddpg settings {self.ddpg!r}; available: table8.1, learner")
+        bad = [d for d in (self.ddpg,) + tuple(self.ddpg_beside) if d not in DDPG_SETTINGS]
+        if bad:
+            raise ValueError(f"unknown ddpg settings {bad}; available: {', '.join(DDPG_SETTINGS)}")
+        if self.ddpg in self.ddpg_beside:
+            raise ValueError(f"ddpg_beside repeats the primary ddpg settings {self.ddpg!r}")
         if not self.replay_ratio > 0:
             raise ValueError(f"replay_ratio must be > 0, got {self.replay_ratio}")
         if len(self.net_arch) < 2 or min(self.net_arch) < 1:
@@ -116,13 +129,19 @@ PROFILES = {
     # * the transfer: ours at 40k did not learn Env-4 (6 × 5 m, tables and columns; test 0.06, twin nominal 1/20):
     #   default transfers ours' Env-1 policy (seed 0, the Fig. 5.6 unit) to the Env-1 twin, a stated deviation;
     # * the AE's 200 epochs cost ~340 s a unit; default trains it 100 (Table 5.1 and Fig. 5.6 alike).
-    "default": Ch05Profile("default", seeds=(0, 1, 2), ae_epochs=100, rl_seeds=(0, 1), rl_steps=40_000,
-                           net_arch=(128, 128), ddpg="learner", sequence_maps=(), transfer_map="ch4_env1"),
-    # full: the thesis's networks and DDPG; 3 × 512 trains at 14.3 env steps/s on one AMD EPYC core
-    # (benchmarks/agents.py --part ch05), so its 46 runs of 300k steps are ~268 core-hours
+    # the confirmation run (rules version 3 committed first): fresh seeds never used by chapter 5 (the first default
+    # run used 0-2 and 0-1), five data sets for Table 5.1 and three seeds for Fig. 5.6 (graded checks need >= 3);
+    # ours follows Env-1's target sequence on each (Fig. 5.7 at default, Env-2 / Env-3 in full)
+    "default": Ch05Profile("default", seeds=(100, 101, 102, 103, 104), ae_epochs=100, rl_seeds=(100, 101, 102),
+                           rl_steps=40_000, net_arch=(128, 128), ddpg="learner", sequence_maps=(),
+                           transfer_map="ch4_env1"),
+    # full: the thesis's networks and DDPG (Table 8.1) as the primary agents, ours and the true pose with the learning
+    # presets' settings beside them; 3 × 512 trains at 14.3 env steps/s on one AMD EPYC core (benchmarks/agents.py
+    # --part ch05), so its 46 primary runs and 18 beside of 300k steps are ~373 core-hours: ~7.8 days on 2 cores, and
+    # about one run's ~5.8 h with --backend ray on >= 64 CPUs (one CPU per unit)
     "full": Ch05Profile("full", seeds=(0, 1, 2, 3, 4), srl_steps=30_000, rl_maps=RL_MAPS, rl_seeds=(0, 1, 2),
                         rl_steps=300_000, n_envs=1, replay_ratio=1.0, net_arch=(512, 512, 512), rl_srl_steps=30_000,
-                        eval_pairs=100),
+                        eval_pairs=100, ddpg_beside=("learner",)),
 }
 
 
@@ -189,12 +208,16 @@ def deviations(prof: Ch05Profile) -> tuple[Deviation, ...]:
             for a in RL_AGENTS if a not in prof.rl_agents]
     seq = sequence_maps(prof)
     if not seq:
-        out.append(Deviation("Fig. 5.7 is not run: no target-sequence map (Env-2, Env-3) is trained at this profile "
-                             "(default: ours at 40k steps did not learn Env-2, test 0.04, and barely Env-3, 0.26, so a "
-                             "sequence run would test nothing)", ("5.fig5.7",)))
-    elif len(seq) < len(SEQUENCE_MAPS):
+        out.append(Deviation("Fig. 5.7 is not run: no map with a target sequence is trained at this profile",
+                             ("5.fig5.7",)))
+    elif not set(seq) & set(THESIS_SEQUENCE_MAPS):
+        out.append(Deviation(f"Fig. 5.7 in {', '.join(_ENV[m] for m in seq)} (ours' sequence there, 5 targets around "
+                             "the room), not the thesis's Env-2 and Env-3: they are not trained at this profile "
+                             "(default: ours at 40k steps did not learn Env-2, test 0.04, and barely Env-3, 0.26)",
+                             ("5.fig5.7",)))
+    else:
         out += [Deviation(f"Fig. 5.7 in {_ENV[m]}: not run at this profile", ("5.fig5.7",))
-                for m in SEQUENCE_MAPS if m not in seq]
+                for m in THESIS_SEQUENCE_MAPS if m not in seq]
     if not prof.transfer:
         out.append(Deviation("the transfer is not run at this profile", ("5.transfer",)))
     elif prof.transfer_map != "ch4_env4":

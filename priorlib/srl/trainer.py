@@ -66,6 +66,8 @@ class SRLConfig:
     action_similarity: float = 0.05    # action_distance pairing: ‖a_t1 − a_t2‖ below this counts as the same action
     alpha: float = 2.0                 # kernel pairing: temporal coherence weighted by e^{−α‖a_t‖} (Eq. 5.1)
     beta: float = 10.0                 # kernel pairing: pair terms weighted by e^{−β‖a_t1 − a_t2‖²} (Eqs 5.2–5.4)
+    kernel_action_scale: float = 1.0   # kernel pairing: the kernels read the actions times this (α, β keep their
+    #                                    meaning on the scale the method's constants were set for)
     seed: int = 0
 
     def __post_init__(self):
@@ -89,6 +91,8 @@ class SRLConfig:
             raise ValueError(f"action_similarity must be > 0, got {self.action_similarity}")
         if not (self.alpha >= 0 and self.beta >= 0):
             raise ValueError(f"alpha and beta must be >= 0, got {self.alpha}, {self.beta}")
+        if not self.kernel_action_scale > 0:
+            raise ValueError(f"kernel_action_scale must be > 0, got {self.kernel_action_scale}")
 
     @property
     def pairs_by(self) -> str:
@@ -171,6 +175,7 @@ class SRLModel(nn.Module):
             out["reward"] = L.reward_model(r, self.reward_model(th.cat([s, ai], dim=1)))
         if self.cfg.pairs_by == "kernel":              # chapter 5: random pairs weighted by action kernels
             alpha, beta = self.cfg.alpha, self.cfg.beta
+            ai = ai * self.cfg.kernel_action_scale
             if "temporal" in w:
                 out["temporal"] = L.kernel_temporal_coherence(s, s2, ai, alpha)
             if "causality" in w:

@@ -218,15 +218,17 @@ def test_a_smoke_transfer_unit_runs_in_both_worlds_and_every_mode():
 
 
 def test_ours_alone_runs_the_sequence_maps_on_the_first_seed():
-    prof = replace(ch05.PROFILES["default"], rl_seeds=(3, 4), sequence_maps=ch05.SEQUENCE_MAPS)
+    prof = replace(ch05.PROFILES["default"], rl_seeds=(3, 4), sequence_maps=ch05.THESIS_SEQUENCE_MAPS)
     units = ch05.rl_units(prof)
-    seq = sorted((u.agent, u.map, u.seed) for u in units if u.map in ch05.SEQUENCE_MAPS)
+    seq = sorted((u.agent, u.map, u.seed) for u in units if u.map in ch05.THESIS_SEQUENCE_MAPS)
     assert seq == [("ours", "ch4_env2", 3), ("ours", "ch4_env3", 3)]
     assert sum(u.map == "ch4_env1" for u in units) == len(prof.rl_agents) * 2
     assert ch05.seeds_on(prof, "ch4_env1") == (3, 4) and ch05.seeds_on(prof, "ch4_env2") == (3,)
     full = ch05.PROFILES["full"]                   # full runs every agent there: no extra ours-only unit
     assert len(ch05.rl_units(full)) == len(full.rl_agents) * len(full.rl_maps) * len(full.rl_seeds) + 1
-    assert ch05.sequence_maps(replace(prof, sequence_maps=())) == []
+    # Env-1's sequence runs wherever ours trains there (the default's Fig. 5.7), on every seed
+    assert ch05.sequence_maps(replace(prof, sequence_maps=())) == ["ch4_env1"] == ch05.sequence_maps(ch05.PROFILES["default"])
+    assert ch05.sequence_maps(replace(prof, sequence_maps=(), rl_agents=("true_pose",))) == []
     # the default transfers its Fig. 5.6 policy (ours, Env-1, first seed): no extra unit, only that one transfers
     d = ch05.PROFILES["default"]
     assert d.transfer_map in d.rl_maps and len(ch05.rl_units(d)) == len(d.rl_agents) * len(d.rl_seeds)
@@ -234,7 +236,7 @@ def test_ours_alone_runs_the_sequence_maps_on_the_first_seed():
     with pytest.raises(ValueError, match="unknown chapter-5 transfer map"):
         replace(prof, transfer_map="ch4_env5")
     with pytest.raises(ValueError, match="unknown chapter-5 sequence map"):
-        replace(prof, sequence_maps=("ch4_env1",))
+        replace(prof, sequence_maps=("ch4_env4",))
 
 
 def test_the_random_policy_also_runs_in_the_transfer_room():
@@ -264,7 +266,7 @@ def test_the_sequence_and_transfer_figures_draw_from_smoke_units(tmp_path):
         met, curves = ch05.rl_run(unit)
         rl.add(unit.key, met, curves)
     figs.fig5_7(tmp_path / "f7.png", rl, prof)
-    f = figs.fig5_7(tmp_path / "f7_none.png", rl, replace(prof, rl_maps=("ch4_env1",)))   # no sequence map ran
+    f = figs.fig5_7(tmp_path / "f7_none.png", rl, replace(prof, rl_agents=("true_pose",)))   # ours trained nowhere
     assert "not run" in f.axes[0].texts[0].get_text()
     figs.fig_transfer(tmp_path / "ft.png", rl, prof)
     assert (tmp_path / "f7.png").stat().st_size > 10_000 and (tmp_path / "ft.png").stat().st_size > 10_000
@@ -278,3 +280,17 @@ def test_the_learner_ddpg_swaps_table_8_1_for_the_learning_presets_settings():
     assert cfg.net_arch == ch05.PROFILES["default"].net_arch and cfg.learning_starts == 1280
     with pytest.raises(ValueError, match="unknown ddpg settings"):
         replace(SMOKE, ddpg="td3")
+
+
+def test_ours_reads_the_actions_at_the_public_codes_scale_and_the_kernel_table_shows_the_change():
+    assert ch05.srl_config("ours", SMOKE, 0).kernel_action_scale == ch05.KERNEL_ACTION_SCALE == 0.5
+    assert all(ch05.srl_config(m, SMOKE, 0).kernel_action_scale == 1.0 for m in ("priors63", "priors12", "ae"))
+    rng = np.random.default_rng(0)
+    a = np.column_stack([rng.uniform(0, 1, 400), rng.uniform(-1, 1, 400)])
+    w1, w5 = ch05.kernel_weights(a, 1.0, 300, 0), ch05.kernel_weights(a, 0.5, 300, 0)
+    np.testing.assert_allclose(w5["pair"], w1["pair"] ** 0.25, rtol=1e-5)          # β c² with c = 1/2
+    np.testing.assert_allclose(w5["temporal"], w1["temporal"] ** 0.5, rtol=1e-5)    # α c
+    text = str(ch05.kernel_weight_table(a, pairs=300))
+    rows = [line.split() for line in text.splitlines()[1:3]]
+    old, new = float(rows[0][-2]), float(rows[1][-2])          # share of pairs above the bar, old and new scale
+    assert 0 <= old < new <= 1 and "0.5 · a" in text and "400 transitions" in text

@@ -1,4 +1,4 @@
-"""Chapter 5's claim rules (rules version 2) on stand-in records: each judge gives the verdict its rule text
+"""Chapter 5's claim rules (rules version 3) on stand-in records: each judge gives the verdict its rule text
 promises, a precondition not established gives inconclusive, a condition not run gives not_run, and every check is
 graded."""
 
@@ -17,7 +17,9 @@ from priorlib.report.claims import UNGRADED
 from priorlib.report.store import UnitKey, condition
 from tests.experiments.stored_records import StoredRecord
 
-DEFAULT, FULL = ch05.PROFILES["default"], ch05.PROFILES["full"]
+#: the default profile on the seeds the stand-in records use
+DEFAULT = replace(ch05.PROFILES["default"], seeds=(0, 1, 2), rl_seeds=(0, 1))
+FULL = ch05.PROFILES["full"]
 EVIDENCE = {k: k for k in ("table5.1", "fig5.6", "fig5.7", "transfer")}
 NOISE = (-0.01, 0.0, 0.01)
 
@@ -88,15 +90,17 @@ def test_every_baseline_fails_on_one_failure_and_holds_only_when_all_hold():
 
 # ---- 5.fig5.6 ----------------------------------------------------------------------------------------------
 def _rl(final, test, random_success=0.0, maps=("ch4_env1",), seeds=(0, 1)):
+    whole = {"completed": [True] * 5, "targets": 5, "reached": [5] * 5, "outcomes": []}     # Env-1's sequence
     rl = StoredRecord({(condition(a, m), s): {"final_success_ratio": final[a] + 0.02 * i,
-                                               "test_success": test[a] + 0.02 * i}
+                                               "test_success": test[a] + 0.02 * i, "sequence": whole}
                        for a in final for m in maps for i, s in enumerate(seeds)})
     rnd = StoredRecord({(m, s): {"test_success": random_success} for m in maps for s in seeds})
     return rl, rnd
 
 
-FINAL = {"ours": 0.8, "priors63": 0.5, "priors12": 0.6, "ae": 0.4, "true_pose": 0.82}
-TEST = {"ours": 0.7, "priors63": 0.6, "priors12": 0.6, "ae": 0.6, "true_pose": 0.8}
+# rules version 3 judges the greedy test; the final training success (exploration noise included) is reported only
+TEST = {"ours": 0.8, "priors63": 0.5, "priors12": 0.6, "ae": 0.4, "true_pose": 0.82}
+FINAL = {"ours": 0.7, "priors63": 0.9, "priors12": 0.9, "ae": 0.9, "true_pose": 0.8}
 
 
 def _fig56(final, test, **kw):
@@ -113,10 +117,11 @@ def test_fig_5_6_ours_above_every_baseline_and_near_the_pose_is_partial_with_env
 
 
 def test_fig_5_6_one_baseline_above_ours_fails_the_map():
-    c = _fig56(dict(FINAL, priors12=0.9), TEST)
+    c = _fig56(FINAL, dict(TEST, priors12=0.9))
     assert c.verdict == "partial" and "failed: ch4_env1.ours_above_baselines" in c.reason   # the pose part holds
-    c = _fig56(dict(FINAL, priors12=0.9, true_pose=0.95), TEST)
+    c = _fig56(FINAL, dict(TEST, priors12=0.9, true_pose=0.95))
     assert c.verdict == "not_reproduced"
+    assert "greedy test success ours 0.81" in c.checks[-1]["text"]
 
 
 def test_fig_5_6_is_inconclusive_unless_every_compared_agent_learned():
@@ -127,26 +132,43 @@ def test_fig_5_6_is_inconclusive_unless_every_compared_agent_learned():
 
 
 # ---- 5.fig5.7 ----------------------------------------------------------------------------------------------
-def _seq(completed, test_success=0.7, maps=ch05.SEQUENCE_MAPS):
-    rl = StoredRecord({(condition("ours", m), 0): {
+def _seq(completed, test_success=0.7, maps=ch05.SEQUENCE_MAPS, seeds=(0,)):
+    """``completed``: map -> whole sequences of 5 attempts (per seed: a list), 5 where not given."""
+    def done(m, i):
+        c = completed.get(m, 5)
+        return c[i] if isinstance(c, list) else c
+    rl = StoredRecord({(condition("ours", m), s): {
         "test_success": test_success,
-        "sequence": {"completed": [True] * completed[m] + [False] * (5 - completed[m]), "targets": 5,
-                     "reached": [5] * completed[m] + [1] * (5 - completed[m]), "outcomes": []}} for m in maps})
-    rnd = StoredRecord({(m, 0): {"test_success": 0.0} for m in maps})
+        "sequence": {"completed": [True] * done(m, i) + [False] * (5 - done(m, i)), "targets": 5,
+                     "reached": [5] * done(m, i) + [1] * (5 - done(m, i)), "outcomes": []}}
+        for m in maps for i, s in enumerate(seeds)})
+    rnd = StoredRecord({(m, s): {"test_success": 0.0} for m in maps for s in seeds})
     return rl, rnd
 
 
-SEQ_PROF = replace(DEFAULT, rl_seeds=(0,), sequence_maps=ch05.SEQUENCE_MAPS)
+SEQ_PROF = replace(DEFAULT, rl_seeds=(0,), sequence_maps=ch05.THESIS_SEQUENCE_MAPS)
 
 
 def _fig57(completed, prof=SEQ_PROF, **kw):
-    rl, rnd = _seq(completed, **kw)
+    rl, rnd = _seq(completed, seeds=prof.rl_seeds, **kw)
     return _graded(ch05_claims.judge_fig5_7(_inputs(prof, rl=rl, rnd=rnd)))
 
 
 def test_fig_5_7_reads_not_run_where_no_sequence_map_was_trained():
-    c = _fig57({"ch4_env2": 5, "ch4_env3": 5}, prof=DEFAULT)        # the default: Fig. 5.7 not run
+    c = _fig57({}, prof=replace(DEFAULT, rl_seeds=(0,), rl_agents=("true_pose",)))    # ours trains nowhere
     assert c.verdict == "not_run" and "Fig. 5.7 is not run" in c.reason and c.checks == []
+
+
+def test_fig_5_7_at_default_is_judged_in_env_1_and_at_best_partial():
+    prof = replace(DEFAULT, rl_seeds=(0, 1, 2))
+    c = _fig57({"ch4_env1": 5}, prof=prof, maps=("ch4_env1",))      # 15 of 15 attempts over three seeds
+    assert c.verdict == "partial" and "not the thesis's Env-2 and Env-3" in c.reason
+    main = [k for k in c.checks if k["role"] == "check"]
+    assert [k["key"] for k in main] == ["ch4_env1.sequence_completed"] and main[0]["outcome"] == "holds"
+    assert "15 of 15" in main[0]["text"]
+    c = _fig57({"ch4_env1": [2, 0, 0]}, prof=prof, maps=("ch4_env1",))   # pooled: 2 of 15 fails against 0.5
+    main = [k for k in c.checks if k["role"] == "check"]
+    assert main[0]["outcome"] == "fails" and "2/5, 0/5, 0/5" in main[0]["text"]
 
 
 def test_fig_5_7_graded_on_the_share_of_whole_sequences():
@@ -155,7 +177,7 @@ def test_fig_5_7_graded_on_the_share_of_whole_sequences():
     assert c.verdict == "inconclusive" and "undetermined: ch4_env3.sequence_completed" in c.reason
     assert "attempts" in c.reason
     assert _fig57({"ch4_env2": 5, "ch4_env3": 0}).verdict == "partial"
-    assert _fig57({"ch4_env2": 0, "ch4_env3": 0}).verdict == "not_reproduced"
+    assert _fig57({"ch4_env1": 0, "ch4_env2": 0, "ch4_env3": 0}).verdict == "not_reproduced"
 
 
 def test_fig_5_7_is_inconclusive_when_the_sequence_policy_did_not_learn_its_map():
@@ -163,9 +185,9 @@ def test_fig_5_7_is_inconclusive_when_the_sequence_policy_did_not_learn_its_map(
     assert c.verdict == "inconclusive" and "learned.ours.ch4_env2" in c.reason
 
 
-def test_fig_5_7_with_one_map_run_is_at_best_partial():
+def test_fig_5_7_with_one_thesis_map_run_is_at_best_partial():
     prof = replace(SEQ_PROF, sequence_maps=("ch4_env2",))
-    c = _fig57({"ch4_env2": 5}, prof=prof, maps=("ch4_env2",))
+    c = _fig57({"ch4_env2": 5}, prof=prof, maps=("ch4_env1", "ch4_env2"))
     assert c.verdict == "partial" and "Env-3: not run" in c.reason
 
 
@@ -263,9 +285,9 @@ def test_evaluate_writes_every_claim_through_the_store(tmp_path):
     prof = replace(DEFAULT, rl_seeds=(0, 1), transfer=False)
     claims = evaluate(ch05_claims, store, prof, EVIDENCE, table=_table(BEST), rl=rl, rnd=rnd)
     assert [c.id for c in claims] == list(ch05_claims.CLAIM_RULES)
-    assert {c.id: c.verdict for c in claims}["5.fig5.7"] == "not_run"
+    assert {c.id: c.verdict for c in claims}["5.fig5.7"] == "partial"        # Env-1's sequence; Env-2 / 3 untested
     doc = json.loads((tmp_path / "ch05" / "smoke" / "claims.json").read_text())
-    assert all(c["rules_version"] == ch05_claims.RULES_VERSION == 2 for c in doc["claims"])
+    assert all(c["rules_version"] == ch05_claims.RULES_VERSION == 3 for c in doc["claims"])
 
 
 @pytest.mark.parametrize("key", ["5.table5.1", "5.fig5.6", "5.transfer"])

@@ -127,6 +127,26 @@ def test_the_model_uses_the_kernel_losses_with_kernel_pairing():
         assert float(got[k].detach()) == pytest.approx(float(want[k]), rel=1e-5)
 
 
+def test_the_kernels_read_the_actions_at_the_configured_scale():
+    # scale c: e^{−α c‖a‖} and e^{−β c²‖Δa‖²}, i.e. the same losses as on the actions c · a (the public code's units)
+    data = _data(8)
+    o = {"lidar": th.as_tensor(data.obs["lidar"])}
+    o2 = {"lidar": th.as_tensor(data.next_obs["lidar"])}
+    a, r = th.as_tensor(data.actions), th.as_tensor(data.rewards, dtype=th.float32)
+    scaled = SRLConfig(method="action_priors", state_dim=2, alpha=2.0, beta=10.0, kernel_action_scale=0.5)
+    model = SRLModel(SPACE, BOX, scaled)
+    pairs = prior_pairs(scaled, np.zeros(8, int), data.rewards, None, np.random.default_rng(0), actions=data.actions)
+    got = model.losses(o, o2, a, r, pairs)
+    model.cfg = SRLConfig(method="action_priors", state_dim=2, alpha=2.0, beta=10.0)
+    same = model.losses(o, o2, a * 0.5, r, pairs)
+    unscaled = model.losses(o, o2, a, r, pairs)
+    for k in ("temporal", "proportionality", "repeatability", "causality"):
+        assert float(got[k].detach()) == pytest.approx(float(same[k].detach()), rel=1e-6)
+    assert float(got["causality"].detach()) > float(unscaled["causality"].detach())    # larger weights at 0.5
+    with pytest.raises(ValueError, match="kernel_action_scale must be > 0"):
+        SRLConfig(method="action_priors", kernel_action_scale=0.0)
+
+
 def test_action_priors_train_and_refuse_discrete_actions():
     cfg = SRLConfig(method="action_priors", state_dim=2, epochs=3, batch_size=32, pairs_per_batch=32, seed=1)
     model, hist = train_srl(_data(256), SPACE, BOX, cfg)
