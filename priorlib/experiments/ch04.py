@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch04_profile import (CONDITIONS, TRANSFER_BUDGET, Ch04Profile, PROFILES, deviations,  # noqa: F401
+from priorlib.experiments.ch04_profile import (BESIDE_CONDITIONS, CONDITIONS, TRANSFER_BUDGET, Ch04Profile, PROFILES,
+                                              deviations,  # noqa: F401
                                               deviations_text, make_profile)
 from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
 from priorlib.envs.tasks import CH4_REWARD_DISTANCE, CH4_REWARD_ORIENTATION, CH4_TARGET_ID, TASKS
@@ -103,17 +104,21 @@ def chapter_env(prof: Ch04Profile, map_name: str = "ch4_env1", backend: str = "2
     return make_env("ch4_srl", backend, flatten=False, map=map_name, max_steps=prof.max_steps, **overrides)
 
 
-#: The learning preset the chapter's DQN starts from (spec §1.5 item 10: the thesis leaves DQN unspecified).
-DQN_PRESET = "ch4_env1/dqn-thesis"
+#: The learning presets the chapter's DQN starts from, per ``Ch04Profile.dqn``: the thesis's (spec §1.5 item 10: the
+#: thesis leaves DQN unspecified; every profile's primary learner) and the learning presets' (full trains it beside).
+DQN_PRESETS = {"thesis": "ch4_env1/dqn-thesis", "learner": "ch4_env1/dqn"}
+DQN_PRESET = DQN_PRESETS["thesis"]
 #: Env steps between copies of the target network (the preset's 1000 let the SRL learner collapse late: module doc)
 DQN_TARGET_UPDATE = 4000
 
 
 def dqn_overrides(prof: Ch04Profile, condition: Condition) -> dict[str, Any]:
-    """What the chapter changes in :data:`DQN_PRESET`: the profile's replay ratio, the target network copied every
-    :data:`DQN_TARGET_UPDATE` env steps, and end to end the State-Net as the feature extractor."""
-    kw: dict[str, Any] = {"gamma": DQN_GAMMA, "replay_ratio": prof.replay_ratio,
-                          "target_update_interval": DQN_TARGET_UPDATE}
+    """What the chapter changes in the profile's preset (:data:`DQN_PRESETS`): the profile's replay ratio, the
+    thesis's target network copied every :data:`DQN_TARGET_UPDATE` env steps (the learning preset keeps its soft
+    updates), and end to end the State-Net as the feature extractor."""
+    kw: dict[str, Any] = {"gamma": DQN_GAMMA, "replay_ratio": prof.replay_ratio}
+    if prof.dqn == "thesis":
+        kw["target_update_interval"] = DQN_TARGET_UPDATE
     if condition.kind == "end_to_end":
         kw.update(features_extractor="state_net", features_kwargs={"state_dim": condition.state_dim,
                                                                     "obs_keys": condition.sensors})
@@ -121,12 +126,12 @@ def dqn_overrides(prof: Ch04Profile, condition: Condition) -> dict[str, Any]:
 
 
 def dqn_config(prof: Ch04Profile, condition: Condition):
-    """The chapter's DQN: :data:`DQN_PRESET` with :func:`dqn_overrides`."""
+    """The chapter's DQN: the profile's preset (:data:`DQN_PRESETS`) with :func:`dqn_overrides`."""
     from dataclasses import replace
 
     from priorlib.agents.nav_presets import preset
 
-    return replace(preset(DQN_PRESET).agent, **dqn_overrides(prof, condition))
+    return replace(preset(DQN_PRESETS[prof.dqn]).agent, **dqn_overrides(prof, condition))
 
 
 def srl_config(condition: Condition, epochs: int, seed: int, reward_keys: tuple[str, ...] = (), batch: int = 256):
@@ -148,8 +153,8 @@ class RLUnit(Unit):
     episodes: int
     settings: RunSettings
     condition_fields = ("condition",)
-    reads = ("max_steps", "n_envs", "replay_ratio", "srl_batch", "srl_epochs", "srl_memory", "srl_update_episodes",
-             "twin_runs")
+    reads = ("dqn", "max_steps", "n_envs", "replay_ratio", "srl_batch", "srl_epochs", "srl_memory",
+             "srl_update_episodes", "twin_runs")
 
 
 def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[Any, Any, list[Any]]:
@@ -414,6 +419,51 @@ def run_rl(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     return rec
 
 
+def beside_profile(prof: Ch04Profile, dqn: str) -> Ch04Profile:
+    """``prof`` with ``dqn`` as its DQN settings and only :data:`BESIDE_CONDITIONS` (those it runs), every seed."""
+    from dataclasses import replace
+
+    return replace(prof, dqn=dqn, dqn_beside=(), conditions=tuple(c for c in BESIDE_CONDITIONS if c in prof.conditions),
+                   single_seed=(), two_seeds=())
+
+
+def beside_name(dqn: str) -> str:
+    """The record of the conditions trained beside the primary DQN under ``dqn``."""
+    return f"rl_beside_{dqn}"
+
+
+def run_beside(store: ResultStore, prof: Ch04Profile, dqn: str) -> ExperimentRecord:
+    """Fusion and the true pose under the DQN settings ``dqn``, beside the primary ones: same seeds and episodes."""
+    sub = beside_profile(prof, dqn)
+    rec = store.experiment(beside_name(dqn), _rl_params(sub), seeds=list(sub.seeds))
+    run_units_parallel(store, rec, rl_units(sub), rl_run)
+    rec.finish({c: {"final_success_ratio": float(np.mean([rec.metrics(UnitKey(c, s))["final_success_ratio"]
+                                                          for s in sub.seeds]))} for c in sub.conditions})
+    return rec
+
+
+def beside_text(rl: Any, beside: list[Any], prof: Ch04Profile) -> Any:
+    """Fusion and the true pose under the primary DQN settings and under each of ``dqn_beside`` (``beside``: their
+    records, in that order): the final success ratio (last :data:`LAST` episodes) and the crash ratio per seed."""
+    from priorlib.report.text import RichText, text_table
+
+    if not prof.dqn_beside:
+        return RichText.of(f"No other DQN settings train beside the primary ({prof.dqn}) at the {prof.name} profile "
+                           "(full: the learning presets' settings beside the thesis's).")
+    rows = []
+    for dqn, rec, sub in [(prof.dqn, rl, prof)] + [(d, r, beside_profile(prof, d))
+                                                  for d, r in zip(prof.dqn_beside, beside)]:
+        for c in BESIDE_CONDITIONS:
+            if c not in prof.conditions:
+                continue
+            ms = [rec.metrics(UnitKey(c, s)) for s in sub.seeds_of(c)]
+            rows.append((c, dqn, ", ".join(f"{m['final_success_ratio']:.2f}" for m in ms),
+                         float(np.mean([m["final_success_ratio"] for m in ms])),
+                         float(np.mean([m["crash_ratio"] for m in ms]))))
+    return text_table(("condition", "DQN settings", f"final success per seed (last {LAST})", "mean", "crash ratio"),
+                      sorted(rows), ("", "", "", ".3f", ".3f"))
+
+
 def run_random(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
     """The random policy on Env-1 and Env-4's tasks, every seed."""
     rec = store.experiment("random_policy", {"task": TASK, "max_steps": prof.max_steps, "n_envs": prof.n_envs,
@@ -593,8 +643,10 @@ FULL_RATES = {"srl": 422.7, "pose": 750.1, "end_to_end": 83.1}
 
 
 def full_estimate(rl: ExperimentRecord, prof: Ch04Profile, full: Ch04Profile | None = None) -> dict[str, Any]:
-    """Core-hours of ``full``'s DQN runs: its episodes × the mean episode length measured in this run (per kind of
-    learner) ÷ the one-robot rates of :data:`FULL_RATES`."""
+    """Core-hours of ``full``'s DQN runs (its conditions, and :data:`BESIDE_CONDITIONS` under each of its
+    ``dqn_beside``): their episodes × the mean episode length measured in this run (per kind of learner) ÷ the
+    one-robot rates of :data:`FULL_RATES` (measured with the thesis's DQN; the learning preset's 256-256 networks are
+    costlier per step, so the beside runs' share is a lower bound)."""
     full = full or PROFILES["full"]
     steps = {}
     for c in prof.conditions:
@@ -603,7 +655,8 @@ def full_estimate(rl: ExperimentRecord, prof: Ch04Profile, full: Ch04Profile | N
         steps.setdefault(kind, []).extend(m["env_steps"] / max(1, m["episodes"]) for m in ms)
     length = {k: float(np.mean(v)) for k, v in steps.items()}
     seconds = 0.0
-    for c in full.conditions:
+    runs = [c for c in full.conditions] + [c for d in full.dqn_beside for c in beside_profile(full, d).conditions]
+    for c in runs:
         kind = CONDITION_SPECS[c].kind
         rate = FULL_RATES[kind]
         if not rate > 0:

@@ -16,6 +16,13 @@ CONDITIONS = ("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "srl_dim2
               "srl_dim20", "srl_dim100", "true_pose", "end_to_end", "transfer_env4")
 
 
+#: The DQN settings a run can train with: the thesis's (``ch4_env1/dqn-thesis``, the chapter's primary learner) or the
+#: learning presets' (``ch4_env1/dqn``).
+DQN_SETTINGS = ("thesis", "learner")
+#: The conditions trained beside the primary DQN under each of ``dqn_beside``.
+BESIDE_CONDITIONS = ("srl_fusion", "true_pose")
+
+
 @dataclass(frozen=True)
 class Ch04Profile:
     """Budgets of one chapter-4 run.
@@ -32,7 +39,9 @@ class Ch04Profile:
     analysis_steps / analysis_epochs: random-exploration transitions and epochs of the State-Nets that Tables
     4.1 / 4.2 and Figs 4.9 / 4.10 analyse; tsne_points: points per t-SNE map. twin_runs: trajectories in the
     pybullet twin, lights on and lights off-then-on (Fig. 4.11: ten each); random_episodes: episodes of the random
-    policy that every learning precondition compares with.
+    policy that every learning precondition compares with. dqn: the DQN settings of every condition (names in
+    :data:`DQN_SETTINGS`); dqn_beside: further settings that train fusion and the true pose beside them on the same
+    seeds and episodes (full: the learning presets' beside the thesis's), a record of their own.
     """
 
     name: str
@@ -55,6 +64,8 @@ class Ch04Profile:
     twin_runs: int = 10
     random_episodes: int = 100
     max_steps: int = 400
+    dqn: str = "thesis"
+    dqn_beside: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
@@ -72,6 +83,11 @@ class Ch04Profile:
                 any(e < 1 for e in self.srl_update_episodes):
             raise ValueError(f"srl_update_episodes must be increasing positive episode counts, "
                              f"got {self.srl_update_episodes}")
+        bad = [d for d in (self.dqn,) + tuple(self.dqn_beside) if d not in DQN_SETTINGS]
+        if bad:
+            raise ValueError(f"unknown DQN settings {bad}; available: {', '.join(DQN_SETTINGS)}")
+        if self.dqn in self.dqn_beside:
+            raise ValueError(f"dqn_beside repeats the primary DQN settings {self.dqn!r}")
         if self.short_conditions and self.short_episodes < 1:
             raise ValueError(f"short_episodes must be >= 1 when short_conditions are given, got {self.short_episodes}")
 
@@ -107,7 +123,8 @@ PROFILES = {
                            short_conditions=("srl_camera", "srl_lidar", "srl_original", "transfer_env4"),
                            analysis_steps=8000, analysis_epochs=15),
     "full": Ch04Profile("full", seeds=(0, 1, 2, 3, 4), conditions=CONDITIONS, episodes=1200, n_envs=1,
-                        replay_ratio=1.0, single_seed=(), analysis_steps=30_000, tsne_points=4000),
+                        replay_ratio=1.0, single_seed=(), analysis_steps=30_000, tsne_points=4000,
+                        dqn_beside=("learner",)),
 }
 
 

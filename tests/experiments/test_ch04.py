@@ -99,7 +99,9 @@ def test_full_estimate_scales_measured_episode_lengths_by_the_one_robot_rates(tm
     est = ch04.full_estimate(rl, prof, full)
     r = ch04.FULL_RATES
     want = 2 * 1200 * (200 / r["srl"] + 100 / r["pose"] + 150 / r["end_to_end"]) / 3600
-    assert est["core_hours"] == pytest.approx(want)
+    beside = 2 * 1200 * (200 / r["srl"] + 100 / r["pose"]) / 3600          # fusion and the pose, learning preset
+    assert est["core_hours"] == pytest.approx(want + beside)
+    assert ch04.full_estimate(rl, prof, replace(full, dqn_beside=()))["core_hours"] == pytest.approx(want)
     assert est["mean_episode_steps"] == {"srl": 200, "pose": 100, "end_to_end": 150}
 
 
@@ -132,3 +134,32 @@ def test_a_profile_without_the_transfer_policy_says_so_in_its_text_and_figure(tm
     fig = figs.fig4_11(tmp_path / "f.png", None, prof)
     assert (tmp_path / "f.png").exists() and "not run" in fig.axes[0].get_title()
     plt.close(fig)
+
+
+def test_full_trains_fusion_and_the_pose_under_the_learning_preset_beside_the_thesis_dqn(tmp_path):
+    from dataclasses import replace
+
+    from priorlib.report.store import ResultStore
+    full = ch04.PROFILES["full"]
+    assert full.dqn == "thesis" and full.dqn_beside == ("learner",) and ch04.PROFILES["default"].dqn_beside == ()
+    sub = ch04.beside_profile(full, "learner")
+    assert sub.conditions == ("srl_fusion", "true_pose") and sub.seeds_of("srl_fusion") == full.seeds
+    thesis = ch04.dqn_config(full, ch04.CONDITION_SPECS["srl_fusion"])
+    learner = ch04.dqn_config(sub, ch04.CONDITION_SPECS["srl_fusion"])
+    assert thesis.target_update_interval == ch04.DQN_TARGET_UPDATE and thesis.net_arch == (64, 64)
+    assert learner.net_arch != thesis.net_arch and learner.target_update_interval != ch04.DQN_TARGET_UPDATE
+    with pytest.raises(ValueError, match="unknown DQN settings"):
+        replace(full, dqn_beside=("adam",))
+    with pytest.raises(ValueError, match="repeats the primary"):
+        replace(full, dqn_beside=("thesis",))
+    prof = replace(SMOKE, conditions=("srl_fusion", "true_pose"), dqn_beside=("learner",), episodes=3)
+    store = ResultStore("ch04", "smoke", root=tmp_path)
+    rec = ch04.run_beside(store, prof, "learner")
+    assert rec.path.name == "rl_beside_learner.json" and rec.done(UnitKey("true_pose", 0))
+    assert 1 <= rec.metrics(UnitKey("srl_fusion", 0))["episodes"] <= 3          # the step cap may end it first
+    rl = store.experiment("rl", {}, seeds=[0])
+    for c in ("srl_fusion", "true_pose"):
+        rl.add(UnitKey(c, 0), rec.metrics(UnitKey(c, 0)))
+    text = str(ch04.beside_text(rl, [rec], prof))
+    assert "learner" in text and "thesis" in text and text.count("true_pose") == 2
+    assert "No other DQN settings" in str(ch04.beside_text(rl, [], SMOKE))
