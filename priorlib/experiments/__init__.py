@@ -67,7 +67,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                         {"smoke": Cost(21 / 60, 0.5), "default": Cost(35, 2.5), "full": Cost(500, 16, measured=False)}),
     "ch05": ChapterSpec("ch05", "Robotics priors for continuous actions: DDPG on a learned camera + LiDAR state",
                         "notebooks/ch05_continuous_priors.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(51 / 60, 0.5), "default": Cost(25, 2.3),
+                        {"smoke": Cost(51 / 60, 0.5), "default": Cost(32, 3.6),
                          "full": Cost(11200, 20, measured=False)}),
     "ch06": ChapterSpec("ch06", "MDP-homomorphism state and action representations: latent TD3 vs DQN",
                         "notebooks/ch06_homomorphism.ipynb", {"smoke": 600, "default": 3600, "full": 172800},

@@ -205,8 +205,8 @@ def kernel_weight_table(actions: np.ndarray, seed: int = 0, pairs: int = 256 * 2
     return text_table(("actions read as", f"Eq. 5.1: share > {KERNEL_BAR:g}", "median",
                        f"Eqs 5.2–5.4: share of pairs > {KERNEL_BAR:g}", "median"), rows,
                       ("", ".3f", ".3f", ".3f", ".3f")) + \
-        f"\n{len(actions)} transitions of Table 5.1's random trajectories, {pairs} random pairs (seed {seed}); " \
-        f"α = {ALPHA:g}, β = {BETA:g}"
+        f"\n{len(actions)} transitions of random trajectories, {pairs} random pairs of them (pairs drawn with seed " \
+        f"{seed}); α = {ALPHA:g}, β = {BETA:g}"
 
 
 def _table_params(prof: Ch05Profile) -> dict[str, Any]:

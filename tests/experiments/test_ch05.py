@@ -293,4 +293,4 @@ def test_ours_reads_the_actions_at_the_public_codes_scale_and_the_kernel_table_s
     text = str(ch05.kernel_weight_table(a, pairs=300))
     rows = [line.split() for line in text.splitlines()[1:3]]
     old, new = float(rows[0][-2]), float(rows[1][-2])          # share of pairs above the bar, old and new scale
-    assert 0 <= old < new <= 1 and "0.5 · a" in text and "400 transitions" in text
+    assert 0 <= old < new <= 1 and "0.5 · a" in text and "400 transitions" in text and "seed 0" in text
