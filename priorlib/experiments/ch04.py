@@ -154,7 +154,7 @@ class RLUnit(Unit):
     settings: RunSettings
     condition_fields = ("condition",)
     reads = ("dqn", "max_steps", "n_envs", "replay_ratio", "srl_batch", "srl_epochs", "srl_memory",
-             "srl_update_episodes", "twin_runs")
+             "srl_update_episodes", "transfer_from", "twin_runs")
 
 
 def build_learner(prof: Ch04Profile, condition: Condition, seed: int) -> tuple[Any, Any, list[Any]]:
@@ -202,9 +202,9 @@ def rl_run(spec: RLUnit) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     curves = {"episode_return": arr["returns"][: spec.episodes], "episode_outcome": outcomes,
               "episode_length": arr["lengths"][: spec.episodes],
               "episode_end_step": arr["end_steps"][: spec.episodes]}
-    if cond.map == "ch4_env4":                  # the transfer policy: the same runs in the 2-D world and the twin
+    if spec.condition == prof.transfer_from:   # the transfer policy: the same runs in the 2-D world and the twin
         for backend in ("2d", "pybullet"):
-            runs = transfer_runs(model, env, prof, spec.seed, backend)
+            runs = transfer_runs(model, env, prof, spec.seed, backend, cond.map)
             metrics[f"transfer_{backend}"] = transfer_summary(runs)
             for mode, rs in runs.items():
                 curves[f"path_{backend}_{mode}"] = padded_paths(rs)
@@ -314,19 +314,20 @@ TRANSFER_MODES = ("lights_on", "lights_off_on")
 START_JITTER = (0.05, np.deg2rad(5.0))     # seeded start perturbation of each run (m, rad): the lab's runs differ
 
 
-def transfer_runs(model: Any, wrapper: Any, prof: Ch04Profile, seed: int, backend: str) -> dict[str, Any]:
+def transfer_runs(model: Any, wrapper: Any, prof: Ch04Profile, seed: int, backend: str,
+                  map_name: str = "ch4_env4") -> dict[str, Any]:
     """Run the trained policy unchanged (greedy; the training wrapper's frozen encoder and state scaling) from the
-    Env-4 start, ``prof.twin_runs`` times per light mode, in the 2-D world or the pybullet twin; outcome, steps,
+    map's start, ``prof.twin_runs`` times per light mode, in the 2-D world or the pybullet twin; outcome, steps,
     crash step and trajectory of each run."""
     from priorlib.envs.maps import load_map
 
-    start0 = np.asarray(load_map("ch4_env4").starts[0], dtype=float)
+    start0 = np.asarray(load_map(map_name).starts[0], dtype=float)
     rng = np.random.default_rng(seed + 7919)
     jitter = rng.uniform(-1, 1, (prof.twin_runs, 3)) * np.array([START_JITTER[0], START_JITTER[0], START_JITTER[1]])
     out: dict[str, Any] = {}
     for mode in TRANSFER_MODES:
         sched = LIGHTS_OFF if mode == "lights_off_on" else ()
-        env = wrapper.single_env(chapter_env(prof, "ch4_env4", backend, light_schedule=sched))
+        env = wrapper.single_env(chapter_env(prof, map_name, backend, light_schedule=sched))
         runs = []
         for k in range(prof.twin_runs):
             obs, _ = env.reset(seed=seed * 1000 + k, options={"start": tuple(start0 + jitter[k])})
@@ -620,20 +621,32 @@ def table_4_2_text(rep: Any, prof: Ch04Profile) -> str:
     return text_table(("PC (thesis / ours)",) + props, rows)
 
 
+def transfer_seeds(prof: Ch04Profile) -> tuple[int, ...]:
+    """The seeds whose policies drive in the twin: every seed of ``prof.transfer_from`` ((), where it does not run)."""
+    return prof.seeds_of(prof.transfer_from) if prof.transfer_from in prof.conditions else ()
+
+
+def transfer_map(prof: Ch04Profile) -> str:
+    """The room of the transfer: the map ``prof.transfer_from`` trains in."""
+    return CONDITION_SPECS[prof.transfer_from].map
+
+
 def transfer_text(rl: Any, prof: Ch04Profile) -> str:
-    """The Env-4 policy's runs in the 2-D world and the twin, per light mode."""
+    """The transfer policies' runs in the 2-D world and the twin, per seed and light mode."""
     from priorlib.report.text import RichText, text_table
-    if "transfer_env4" not in prof.conditions:
+    if not transfer_seeds(prof):
         return RichText.of(f"Fig. 4.11 is not run at the {prof.name} profile: {TRANSFER_BUDGET}")
-    m = rl.metrics(UnitKey("transfer_env4", prof.seeds_of("transfer_env4")[0]))
     rows = []
-    for backend in ("2d", "pybullet"):
-        for mode in TRANSFER_MODES:
-            s = m[f"transfer_{backend}"][mode]
-            rows.append((backend, mode, s["runs"], s["reached"], s["crashed"], s["crashed_in_dark"], s["timeout"],
-                         float(np.median(s["steps"]))))
-    return text_table(("world", "lights", "runs", "reached", "crashed", "crashed in the dark", "timeout",
-                       "median steps"), rows, ("", "", "d", "d", "d", "d", "d", ".0f"))
+    for seed in transfer_seeds(prof):
+        m = rl.metrics(UnitKey(prof.transfer_from, seed))
+        for backend in ("2d", "pybullet"):
+            for mode in TRANSFER_MODES:
+                s = m[f"transfer_{backend}"][mode]
+                rows.append((seed, backend, mode, s["runs"], s["reached"], s["crashed"], s["crashed_in_dark"],
+                             s["timeout"], float(np.median(s["steps"]))))
+    return text_table(("seed", "world", "lights", "runs", "reached", "crashed", "crashed in the dark", "timeout",
+                       "median steps"), rows, ("d", "", "", "d", "d", "d", "d", "d", ".0f")) + \
+        f"\n{prof.transfer_from} policies in {transfer_map(prof)}, run unchanged from its start (jittered)"
 
 
 # ---- what full costs -----------------------------------------------------------------------------------

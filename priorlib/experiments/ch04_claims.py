@@ -7,8 +7,11 @@ orders beats the uniform random policy of the same run by :data:`LEARN_MARGIN` i
 :data:`~priorlib.experiments.ch04.LAST` training episodes. A representation claim's precondition is that no
 State-Net collapsed. Conditions a profile did not run make a claim ``not_run`` (or a part of it untested).
 
-Rules version 2 (issue 31) was written after the published default run's results were seen: every row is marked
-post hoc until a run on fresh seeds confirms it.
+Rules version 2 (issue 31) was written after the first default run's results were seen; versions 3 and 4 (issue 34:
+the ±200 terminals, the budget) were committed before the confirmation runs that judged them. Version 5 (issue 34)
+judges the transfer on every seed of the profile's transfer condition (default: fusion's Env-1 policies, since no
+Env-4 policy reached here), pooling the twin runs of the seeds whose policy reaches in the 2-D world; committed before
+the run on seeds 106-108 that judges it.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from priorlib.report.checks import (Check, LearnedRule, compare_check, count_che
 from priorlib.report.claims import Claim, ClaimRule
 from priorlib.report.store import UnitKey, condition
 
-RULES_VERSION = 4
+RULES_VERSION = 5
 
 LEARN_MARGIN = 0.2          # a learner "learned" when its last-200-episode success ratio beats random's by this
 #: The chapter's "learned" precondition, declared once.
@@ -134,12 +137,15 @@ CLAIM_RULES = {r.id: r for r in (
     ClaimRule("4.transfer", "result", "policy and representation trained in simulation drive the robot to the target; "
               "with the lights off it searches without crashing and reaches the target once they are back (Fig. 4.11)",
               "10 real-robot runs reach the target; lights off: searching without crashing, then reaching",
-              "thesis l. 6228, 6244, 6249: the Env-4 policy run unchanged in the pybullet twin from jittered starts, "
-              f"each share graded on its Wilson interval: lights on, the share reaching the target above {REACH_SHARE}; "
-              f"lights off for 4 s then on, the share not crashing while dark above {SAFE_SHARE} and the share "
-              f"reaching above {REACH_SHARE}; reproduced if all three hold",
-              precondition=f"the policy reaches the target in a share above {REACH_SHARE} of the same runs in the 2-D "
-                           "world it was trained in (Wilson interval; otherwise there is nothing to transfer)",
+              "thesis l. 6228, 6244, 6249: the transfer condition's policy of each seed (the thesis's: the Env-4 "
+              "policy; default: fusion's Env-1 policies, a stated departure, so partial at best) run unchanged in the "
+              "pybullet twin of its room from jittered starts, the twin runs of every seed whose policy reaches in "
+              f"the 2-D world pooled, each share graded on its Wilson interval: lights on, the share reaching the "
+              f"target above {REACH_SHARE}; lights off for 4 s then on, the share not crashing while dark above "
+              f"{SAFE_SHARE} and the share reaching above {REACH_SHARE}; reproduced if all three hold",
+              precondition=f"a seed's policy reaches the target in a share above {REACH_SHARE} of the same runs in the "
+                           "2-D world it was trained in (Wilson interval; only such seeds are transferred: a policy "
+                           "that does not reach has nothing to transfer)",
               thesis_lines=(6228, 6244, 6249)),
 )}
 
@@ -416,29 +422,49 @@ def judge_fig4_10(inp: ClaimInputs) -> Claim:
 
 
 def judge_transfer(inp: ClaimInputs) -> Claim:
+    from priorlib.experiments.ch04 import transfer_map, transfer_seeds
+    from priorlib.experiments.ch04_profile import transfer_deviation
+
     rule, rl, prof = CLAIM_RULES["4.transfer"], inp.rl, inp.prof
     evidence = inp.evidence["fig4.11"]
-    if "transfer_env4" not in prof.conditions:
+    seeds = transfer_seeds(prof)
+    if not seeds:
         return rule.judge("not run", [], evidence, prof.name, [],
                           not_run=f"not run at this profile: {TRANSFER_BUDGET}")
-    seed = prof.seeds_of("transfer_env4")[0]
-    m = rl.metrics(UnitKey("transfer_env4", seed))
-    flat, twin = m["transfer_2d"], m["transfer_pybullet"]
-    on, off = twin["lights_on"], twin["lights_off_on"]
-    n = on["runs"]
-    pre = count_check("transfer.flat_lights_on_reach", f"2-D world, lights on: {flat['lights_on']['reached']} of "
-                      f"{flat['lights_on']['runs']} runs reach", flat["lights_on"]["reached"], flat["lights_on"]["runs"],
-                      REACH_SHARE)
-    safe = off["runs"] - off["crashed_in_dark"]
-    checks = [count_check("transfer.twin_lights_on_reach", f"twin, lights on: {on['reached']} of {n} runs reach",
-                          on["reached"], n, REACH_SHARE),
-              count_check("transfer.twin_dark_no_crash", f"twin, lights off then on: {safe} of {off['runs']} runs do "
-                          "not crash in the dark", safe, off["runs"], SAFE_SHARE),
-              count_check("transfer.twin_lights_off_on_reach", f"twin, lights off then on: {off['reached']} of "
-                          f"{off['runs']} runs reach", off["reached"], off["runs"], REACH_SHARE)]
-    ours = {"2-D world": flat, "pybullet twin": twin, "seed": seed, "training final success": m["final_success_ratio"],
-            "Env-4 incentives (Eq. 4.6)": reward_incentives(prof, "ch4_env4")}
-    return rule.judge(ours, checks, evidence, prof.name, [seed], preconditions=[pre])
+    m = {s: rl.metrics(UnitKey(prof.transfer_from, s)) for s in seeds}
+    flat = {s: m[s]["transfer_2d"]["lights_on"] for s in seeds}
+    per_seed = {s: count_check(f"transfer.flat_lights_on_reach.seed{s}", f"seed {s}, 2-D world, lights on: "
+                               f"{flat[s]['reached']} of {flat[s]['runs']} runs reach", flat[s]["reached"],
+                               flat[s]["runs"], REACH_SHARE) for s in seeds}
+    passed = [s for s in seeds if per_seed[s].outcome == "holds"]
+    best = max(seeds, key=lambda s: (per_seed[s].outcome == "holds", flat[s]["reached"]))
+    others = ", ".join(f"seed {s} {per_seed[s].outcome}" for s in seeds)
+    pre = replace(per_seed[best], key="transfer.flat_lights_on_reach",
+                  text=f"a policy reaches in the 2-D world it trained in (lights on): deciding {per_seed[best].text}; "
+                       f"every seed: {others}")
+
+    def pooled(mode: str, what: str) -> tuple[int, int]:
+        rs = [m[s]["transfer_pybullet"][mode] for s in passed]
+        return sum(r[what] for r in rs), sum(r["runs"] for r in rs)
+
+    checks = []
+    if passed:
+        on, n_on = pooled("lights_on", "reached")
+        dark, n_off = pooled("lights_off_on", "crashed_in_dark")
+        off, _ = pooled("lights_off_on", "reached")
+        who = f"seed{'s' if len(passed) > 1 else ''} {', '.join(map(str, passed))}"
+        checks = [count_check("transfer.twin_lights_on_reach", f"twin, lights on ({who}): {on} of {n_on} runs reach",
+                              on, n_on, REACH_SHARE),
+                  count_check("transfer.twin_dark_no_crash", f"twin, lights off then on ({who}): {n_off - dark} of "
+                              f"{n_off} runs do not crash in the dark", n_off - dark, n_off, SAFE_SHARE),
+                  count_check("transfer.twin_lights_off_on_reach", f"twin, lights off then on ({who}): {off} of "
+                              f"{n_off} runs reach", off, n_off, REACH_SHARE)]
+    ours = {"map": transfer_map(prof), "condition": prof.transfer_from, "seeds judged": passed,
+            "per seed": {s: {"2-D world": m[s]["transfer_2d"], "pybullet twin": m[s]["transfer_pybullet"],
+                             "training final success": m[s]["final_success_ratio"]} for s in seeds},
+            "incentives (Eq. 4.6)": reward_incentives(prof, transfer_map(prof))}
+    untested = [transfer_deviation(prof)] if prof.transfer_from != "transfer_env4" else None
+    return rule.judge(ours, checks, evidence, prof.name, list(seeds), preconditions=[pre], untested=untested)
 
 
 # ----------------------------------------------------------------------------- 4.setup

@@ -188,22 +188,25 @@ MODE_LABELS = {"lights_on": "lights on", "lights_off_on": "lights off (2-6 s), t
 
 
 def fig4_11(path: Path, rl: Any, prof: Any) -> plt.Figure:
-    """Fig. 4.11: the Env-4 policy's trajectories in the 2-D world and the pybullet twin, lights on (left) and
-    lights off then on (right; the dark part of each path in purple)."""
+    """Fig. 4.11: the transfer policy's trajectories in the 2-D world and the pybullet twin, lights on (left) and
+    lights off then on (right; the dark part of each path in purple): the seed whose policy reaches most often in the
+    2-D world, the titles counting every seed's twin runs."""
     from priorlib.envs.maps import load_map
     from priorlib.envs.render import draw_map
 
     use_house_style()
-    if "transfer_env4" not in prof.conditions:
+    seeds = ch04.transfer_seeds(prof)
+    if not seeds:
         fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
         return not_run_figure(fig, ax, path, f"Fig. 4.11 (the Env-4 policy in the twin) is not run at the {prof.name} "
                                              "profile:\nit runs in full only (see the 4.transfer row)")
-    seed = prof.seeds_of("transfer_env4")[0]
-    key = UnitKey("transfer_env4", seed)
-    spec = load_map("ch4_env4")
+    ms = {s: rl.metrics(UnitKey(prof.transfer_from, s)) for s in seeds}
+    seed = max(seeds, key=lambda s: ms[s]["transfer_2d"]["lights_on"]["reached"])
+    key = UnitKey(prof.transfer_from, seed)
+    room = ch04.transfer_map(prof)
+    spec = load_map(room)
     t0, t1 = ch04.LIGHTS_OFF[0][:2]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
-    m = rl.metrics(key)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), layout="constrained")
     for ax, mode in zip(axes, ch04.TRANSFER_MODES):
         draw_map(ax, spec, starts=True, targets=False)
         target = spec.targets[ch04.TARGET_ID]
@@ -218,13 +221,18 @@ def fig4_11(path: Path, rl: Any, prof: Any) -> plt.Figure:
                     dark = p[t0:t1 + 1]
                     ax.plot(dark[:, 0], dark[:, 1], "-", color="purple", lw=2.2,
                             label="lights off (twin)" if i == 0 else None)
-        s = m["transfer_pybullet"][mode]
-        ax.set_title(f"{MODE_LABELS[mode]}: twin reached {s['reached']}/{s['runs']}, crashed {s['crashed']}"
-                     f" (in the dark {s['crashed_in_dark']})", fontsize=9)
+        s = ms[seed]["transfer_pybullet"][mode]
+        every = "; ".join(f"{k}: {ms[k]['transfer_pybullet'][mode]['reached']}/{ms[k]['transfer_pybullet'][mode]['runs']}"
+                          for k in seeds)
+        ax.set_title(f"{MODE_LABELS[mode]}, seed {seed} drawn: twin reached {s['reached']}/{s['runs']}, crashed "
+                     f"{s['crashed']} (in the dark {s['crashed_in_dark']})\ntwin reached, every seed: {every}",
+                     fontsize=9)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_aspect("equal")
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(f"Fig. 4.11: {prof.transfer_from} policies trained in {room.replace('ch4_env', 'Env-')} of the 2-D "
+                 "world, run unchanged in the same room", fontsize=10)
     savefig(fig, path)
     return fig
 

@@ -19,6 +19,8 @@ CONDITIONS = ("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "srl_dim2
 #: The DQN settings a run can train with: the thesis's (``ch4_env1/dqn-thesis``, the chapter's primary learner) or the
 #: learning presets' (``ch4_env1/dqn``).
 DQN_SETTINGS = ("thesis", "learner")
+#: The conditions whose policies Fig. 4.11 may transfer: the thesis's Env-4 policy, or fusion's Env-1 ones.
+TRANSFER_FROM = ("transfer_env4", "srl_fusion")
 #: The conditions trained beside the primary DQN under each of ``dqn_beside``.
 BESIDE_CONDITIONS = ("srl_fusion", "true_pose")
 
@@ -39,7 +41,9 @@ class Ch04Profile:
     analysis_steps / analysis_epochs: random-exploration transitions and epochs of the State-Nets that Tables
     4.1 / 4.2 and Figs 4.9 / 4.10 analyse; tsne_points: points per t-SNE map. twin_runs: trajectories in the
     pybullet twin, lights on and lights off-then-on (Fig. 4.11: ten each); random_episodes: episodes of the random
-    policy that every learning precondition compares with. dqn: the DQN settings of every condition (names in
+    policy that every learning precondition compares with. transfer_from: the condition whose policies (every seed
+    it runs) drive in the 2-D world and the pybullet twin of its map for Fig. 4.11 (the thesis: the Env-4 policy,
+    ``transfer_env4``). dqn: the DQN settings of every condition (names in
     :data:`DQN_SETTINGS`); dqn_beside: further settings that train fusion and the true pose beside them on the same
     seeds and episodes (full: the learning presets' beside the thesis's), a record of their own.
     """
@@ -66,6 +70,7 @@ class Ch04Profile:
     max_steps: int = 400
     dqn: str = "thesis"
     dqn_beside: tuple[str, ...] = ()
+    transfer_from: str = "transfer_env4"
 
     def __post_init__(self) -> None:
         check_seeds(self.seeds)
@@ -83,6 +88,9 @@ class Ch04Profile:
                 any(e < 1 for e in self.srl_update_episodes):
             raise ValueError(f"srl_update_episodes must be increasing positive episode counts, "
                              f"got {self.srl_update_episodes}")
+        if self.transfer_from not in TRANSFER_FROM:
+            raise ValueError(f"transfer_from must be srl_fusion or transfer_env4 (a State-Net policy with both "
+                             f"sensors), got {self.transfer_from!r}")
         bad = [d for d in (self.dqn,) + tuple(self.dqn_beside) if d not in DQN_SETTINGS]
         if bad:
             raise ValueError(f"unknown DQN settings {bad}; available: {', '.join(DQN_SETTINGS)}")
@@ -108,20 +116,20 @@ PROFILES = {
                          episodes=6, n_envs=2, replay_ratio=0.5, srl_update_episodes=(2, 4), srl_epochs=1,
                          srl_memory=2000, srl_batch=32, analysis_steps=600, analysis_epochs=1, tsne_points=200, twin_runs=1,
                          random_episodes=4, max_steps=40),
-    # seeds 103-105, never used before: the first default run (f9e472d) used 0-2, the first confirmation run
-    # (36ae00e) 100-102 and took 55 min 37 s in a fresh clone, over the 45-minute budget. Cut after it, before this
-    # run (rules unchanged): the Env-4 transfer policy runs in full only (TRANSFER_BUDGET: at 600 episodes it never
-    # reached, 0.00 in every 100-episode window, so its twin runs tested nothing), and camera / LiDAR / original
-    # train 400 episodes, not 600 (fusion had not learned within 600 either: its first-600 precondition failed on
-    # every seed; their crash ratios separate from fusion's within the first 400). Fig. 4.7's sweep (state sizes 2,
-    # 3, 100) runs in full only: the first run's spread put its precondition at ~160 seeds per condition, beyond any
-    # 45-minute default (FIG4_7_BUDGET)
-    "default": Ch04Profile("default", seeds=(103, 104, 105),
+    # seeds 106-108, never used before: the first default run (f9e472d) used 0-2, the confirmation runs 100-102
+    # (36ae00e, 55 min 37 s) and 103-105 (a1e57ed, 34 min 40 s). Fig. 4.11 at default transfers the Env-1 fusion
+    # policies (every seed) to the Env-1 twin, a stated deviation: no Env-4 policy has reached its target here
+    # (TRANSFER_BUDGET: 0.00 at 600 episodes; even the true pose reaches 0.39 of its last 100 of 1200 episodes in
+    # Env-4, benchmarks/ch04_learning.py, seed 103), while fusion reached 0.83-0.97 late in Env-1 on two of three seeds.
+    # Camera / LiDAR / original train 400 episodes (fusion had not learned within 600 in the first confirmation run).
+    # Fig. 4.7's sweep (state sizes 2, 3, 100) runs in full only: the first run's spread put its precondition at ~160
+    # seeds per condition, beyond any 45-minute default (FIG4_7_BUDGET)
+    "default": Ch04Profile("default", seeds=(106, 107, 108),
                            conditions=("srl_fusion", "srl_camera", "srl_lidar", "srl_original", "true_pose",
                                        "end_to_end"),
                            episodes=1200, n_envs=4, replay_ratio=0.25, short_episodes=400,
                            short_conditions=("srl_camera", "srl_lidar", "srl_original", "transfer_env4"),
-                           analysis_steps=8000, analysis_epochs=15),
+                           analysis_steps=8000, analysis_epochs=15, transfer_from="srl_fusion"),
     "full": Ch04Profile("full", seeds=(0, 1, 2, 3, 4), conditions=CONDITIONS, episodes=1200, n_envs=1,
                         replay_ratio=1.0, single_seed=(), analysis_steps=30_000, tsne_points=4000,
                         dqn_beside=("learner",)),
@@ -150,7 +158,8 @@ THESIS_EPISODES, THESIS_TWIN_RUNS = 1200, 10
 DEVIATIONS = (
     "the robot drives in this project's 2-D world (a ray-cast 32 × 24 camera, a 40-beam LiDAR, 10 Hz control), not "
     "ROS/Gazebo, in rooms reconstructed from the thesis's pictures: absolute crash ratios and episode counts differ",
-    "the \"real robot\" of Fig. 4.11 is the pybullet twin of Env-4 (its own physics with wheel slip, its own camera), "
+    "the \"real robot\" of Fig. 4.11 is the pybullet twin of the room the policy trained in (its own physics with "
+    "wheel slip, its own camera), "
     "not the lab's TurtleBot3; lights off is 5 % light from 2 s to 6 s into the episode",
 )
 
@@ -182,9 +191,18 @@ def deviations(prof: Ch04Profile) -> tuple[str, ...]:
     missing = [c for c in CONDITIONS if c not in prof.conditions and not c.startswith("srl_dim")]
     if missing:
         out.append(f"not run: {', '.join(missing)}")
+    if prof.transfer_from != "transfer_env4":
+        out.append(transfer_deviation(prof))
     if prof.twin_runs != THESIS_TWIN_RUNS:
         out.append(f"{prof.twin_runs} twin run(s) per light mode (the thesis: {THESIS_TWIN_RUNS})")
     return tuple(out)
+
+
+def transfer_deviation(prof: Ch04Profile) -> str:
+    """The departure of a profile that transfers another condition's policies than the thesis's Env-4 one."""
+    return (f"Fig. 4.11 transfers the {prof.transfer_from} policies of Env-1 (every seed) to the Env-1 twin, not the "
+            "Env-4 policy to the Env-4 twin: no Env-4 policy has reached its target here (the first confirmation "
+            "run's: 0.00 at 600 episodes)")
 
 
 def deviations_text(prof: Ch04Profile) -> str:

@@ -25,7 +25,11 @@ def test_profiles_refuse_unknown_conditions_and_need_the_main_run():
         ch04.make_profile("smoke", episodes=0)
     d = ch04.PROFILES["default"]
     assert d.episodes_of("srl_fusion") == 1200 and d.episodes_of("srl_camera") == 400
-    assert d.seeds_of("end_to_end") == (103,) and d.seeds_of("srl_fusion") == (103, 104, 105)
+    assert d.seeds_of("end_to_end") == (106,) and d.seeds_of("srl_fusion") == (106, 107, 108)
+    assert d.transfer_from == "srl_fusion" and ch04.transfer_seeds(d) == d.seeds and ch04.transfer_map(d) == "ch4_env1"
+    assert ch04.PROFILES["full"].transfer_from == "transfer_env4" and ch04.transfer_map(ch04.PROFILES["full"]) == "ch4_env4"
+    with pytest.raises(ValueError, match="transfer_from"):
+        replace(SMOKE, transfer_from="srl_camera")
     assert "transfer_env4" not in d.conditions and "transfer_env4" in ch04.PROFILES["full"].conditions
     assert not any(c.startswith("srl_dim") for c in d.conditions)        # Fig. 4.7's sweep: full only
     assert ch04.dim_seeds(ch04.PROFILES["full"]) == (0, 1, 2, 3, 4)
@@ -163,3 +167,24 @@ def test_full_trains_fusion_and_the_pose_under_the_learning_preset_beside_the_th
     text = str(ch04.beside_text(rl, [rec], prof))
     assert "learner" in text and "thesis" in text and text.count("true_pose") == 2
     assert "No other DQN settings" in str(ch04.beside_text(rl, [], SMOKE))
+
+
+def test_the_fusion_policy_drives_in_its_own_rooms_twin_when_the_profile_transfers_it(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from priorlib.experiments import ch04_figures as figs
+    prof = replace(SMOKE, conditions=("srl_fusion",), transfer_from="srl_fusion", twin_runs=1)
+    spec = ch04.RLUnit("srl_fusion", 0, 2, prof)
+    metrics, curves = ch04.rl_run(spec)
+    for backend in ("2d", "pybullet"):
+        assert {m: metrics[f"transfer_{backend}"][m]["runs"] for m in ch04.TRANSFER_MODES} == \
+            {"lights_on": 1, "lights_off_on": 1}
+    start = np.asarray(curves["path_pybullet_lights_on"])[0, 0]
+    assert np.hypot(*(start - (0.7, 0.7))) < 0.1                         # Env-1's start, not Env-4's
+    store = ResultStore("ch04", "smoke", root=tmp_path)
+    rl = store.experiment("rl", {}, seeds=[0])
+    rl.add(spec.key, metrics, curves)
+    assert "srl_fusion policies in ch4_env1" in str(ch04.transfer_text(rl, prof))
+    fig = figs.fig4_11(tmp_path / "f.png", rl, prof)
+    assert "seed 0 drawn" in fig.axes[0].get_title()
+    plt.close(fig)

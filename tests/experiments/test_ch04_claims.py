@@ -209,7 +209,7 @@ def test_transfer_not_run_without_the_env4_policy(tmp_path):
 
 
 def test_transfer_inconclusive_when_the_policy_fails_where_it_trained(tmp_path):
-    prof = _prof(conditions=("srl_fusion", "transfer_env4"))
+    prof = replace(_prof(conditions=("srl_fusion", "transfer_env4")), single_seed=("transfer_env4",))
     inp = _inputs(tmp_path, {"srl_fusion": 20}, prof=prof)
     runs = lambda reached, dark: {"runs": 10, "reached": reached, "crashed": dark, "crashed_in_dark": dark,  # noqa: E731
                                   "timeout": 10 - reached - dark, "steps": [400] * 10}
@@ -224,6 +224,32 @@ def test_transfer_inconclusive_when_the_policy_fails_where_it_trained(tmp_path):
     inp.rl.add(UnitKey("transfer_env4", 0), {"transfer_2d": twin, "transfer_pybullet": nine, "final_success_ratio": 1})
     out = {c["key"]: c["outcome"] for c in _judge("4.transfer", inp).checks}
     assert out["transfer.twin_lights_on_reach"] == "holds" and out["transfer.twin_dark_no_crash"] == "undetermined"
+
+
+def _transfer_runs(reached, dark=0, n=10):
+    return {"runs": n, "reached": reached, "crashed": dark, "crashed_in_dark": dark, "timeout": n - reached - dark,
+            "steps": [400] * n}
+
+
+def test_transfer_from_fusion_pools_the_seeds_that_reach_in_the_2d_world_and_is_at_best_partial(tmp_path):
+    prof = _prof(conditions=("srl_fusion",), transfer_from="srl_fusion")
+    inp = _inputs(tmp_path, {"srl_fusion": 20}, prof=prof)
+    both = lambda k: {"lights_on": _transfer_runs(k), "lights_off_on": _transfer_runs(k)}      # noqa: E731
+    for seed, flat, twin in ((0, 10, 9), (1, 0, 0), (2, 10, 10)):        # seed 1's policy does not reach at all
+        inp.rl.add(UnitKey("srl_fusion", seed), {"transfer_2d": both(flat), "transfer_pybullet": both(twin),
+                                                 "final_success_ratio": 0.9}, {"episode_outcome": _outcomes(20)})
+    claim = _judge("4.transfer", inp)
+    checks = {c["key"]: c for c in claim.checks}
+    assert checks["transfer.flat_lights_on_reach"]["outcome"] == "holds"
+    assert "seed 1 fails" in checks["transfer.flat_lights_on_reach"]["text"]
+    assert "19 of 20 runs reach" in checks["transfer.twin_lights_on_reach"]["text"]      # seeds 0 and 2 pooled
+    assert claim.ours["seeds judged"] == [0, 2] and claim.ours["map"] == "ch4_env1"
+    assert claim.verdict == "partial" and "not the Env-4 policy" in claim.reason          # a stated departure
+    for seed in (0, 2):                                                   # no seed reaches: nothing to transfer
+        inp.rl.add(UnitKey("srl_fusion", seed), {"transfer_2d": both(0), "transfer_pybullet": both(10),
+                                                 "final_success_ratio": 0.9}, {"episode_outcome": _outcomes(20)})
+    claim = _judge("4.transfer", inp)
+    assert claim.verdict == "inconclusive" and [c["role"] for c in claim.checks] == ["precondition"]
 
 
 def test_setup_checks_hold_and_notice_a_missed_update(tmp_path):
