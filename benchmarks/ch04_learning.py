@@ -12,7 +12,10 @@ default run): ``python benchmarks/ch04_learning.py srl_fusion 700`` (standardise
 ``--map`` runs the condition on another map's task (its start, its target 1). Env-4, after the default run's
 transfer policy learned nothing: ``python benchmarks/ch04_learning.py true_pose 800 --map ch4_env4`` (seeds 0 and 1,
 at 9a3e7ff: success 0.00 and at most 0.04 per 100 episodes, crash ratio 0.86-1.0: even DQN on the true pose does
-not learn that task; ``ch04.reward_incentives(prof, "ch4_env4")`` says why).
+not learn that task; ``ch04.reward_incentives(prof, "ch4_env4")`` says why). Under the ±200 terminals (c8d5be1),
+``python benchmarks/ch04_learning.py true_pose 1200 --seed 103 --map ch4_env4`` at a1e57ed: success 0.00, 0.00,
+0.00, 0.01, 0.07, 0.04, 0.11, 0.10, 0.12, 0.10, 0.21, 0.39 per 100 episodes (crash ratio 0.79-0.96, then 0.54), 176 s:
+it starts to learn Env-4 after ~1000 episodes, so no State-Net policy transfers from Env-4 at default.
 """
 
 from __future__ import annotations
