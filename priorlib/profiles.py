@@ -82,6 +82,16 @@ def check_counts(profile: Any, names: tuple[str, ...]) -> None:
             raise ValueError(f"{name} must be >= 1, got {value}")
 
 
+def check_beside(primary: str, beside: Any, allowed: tuple[str, ...], what: str) -> None:
+    """A learner's ``primary`` settings and the ``beside`` ones trained next to it: each a name of ``allowed``, none
+    repeating the primary; ValueError names ``what`` (e.g. "DQN") and the offending names."""
+    bad = [d for d in (primary,) + tuple(beside) if d not in allowed]
+    if bad:
+        raise ValueError(f"unknown {what} settings {bad}; available: {', '.join(allowed)}")
+    if primary in beside:
+        raise ValueError(f"the {what} settings beside repeat the primary ones {primary!r}")
+
+
 def seeds_override(seeds: Any) -> tuple[int, ...] | None:
     """A notebook's ``seeds`` parameter as a profile override (None keeps the profile's seeds)."""
     if seeds is None:

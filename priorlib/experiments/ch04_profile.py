@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
+from priorlib.profiles import check_beside, check_counts, check_seeds, override, seeds_override, select_profile
 
 #: Every RL condition of the chapter: the State-Net fed by both sensors, one sensor, the original priors, other
 #: state sizes, the true pose and the end-to-end DQN (Figs 4.5–4.8), and the Env-4 run the twin transfer uses.
@@ -91,11 +91,7 @@ class Ch04Profile:
         if self.transfer_from not in TRANSFER_FROM:
             raise ValueError(f"transfer_from must be srl_fusion or transfer_env4 (a State-Net policy with both "
                              f"sensors), got {self.transfer_from!r}")
-        bad = [d for d in (self.dqn,) + tuple(self.dqn_beside) if d not in DQN_SETTINGS]
-        if bad:
-            raise ValueError(f"unknown DQN settings {bad}; available: {', '.join(DQN_SETTINGS)}")
-        if self.dqn in self.dqn_beside:
-            raise ValueError(f"dqn_beside repeats the primary DQN settings {self.dqn!r}")
+        check_beside(self.dqn, self.dqn_beside, DQN_SETTINGS, "DQN")
         if self.short_conditions and self.short_episodes < 1:
             raise ValueError(f"short_episodes must be >= 1 when short_conditions are given, got {self.short_episodes}")
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from priorlib.profiles import check_counts, check_seeds, override, seeds_override, select_profile
+from priorlib.profiles import check_beside, check_counts, check_seeds, override, seeds_override, select_profile
 
 #: The state representation methods of Table 5.1: ours (Eqs 5.1–5.5), the adaptation of [63] with continuous-action
 #: similarity, the reward-shaped priors of [12] (chapter 4) and the auto-encoder. [83]'s prior set is not in the
@@ -99,11 +99,7 @@ class Ch05Profile:
         if self.transfer_map not in TRANSFER_MAPS:
             raise ValueError(f"unknown chapter-5 transfer map {self.transfer_map!r}; available: "
                              f"{', '.join(TRANSFER_MAPS)}")
-        bad = [d for d in (self.ddpg,) + tuple(self.ddpg_beside) if d not in DDPG_SETTINGS]
-        if bad:
-            raise ValueError(f"unknown ddpg settings {bad}; available: {', '.join(DDPG_SETTINGS)}")
-        if self.ddpg in self.ddpg_beside:
-            raise ValueError(f"ddpg_beside repeats the primary ddpg settings {self.ddpg!r}")
+        check_beside(self.ddpg, self.ddpg_beside, DDPG_SETTINGS, "ddpg")
         if not self.replay_ratio > 0:
             raise ValueError(f"replay_ratio must be > 0, got {self.replay_ratio}")
         if len(self.net_arch) < 2 or min(self.net_arch) < 1:

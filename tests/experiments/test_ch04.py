@@ -154,7 +154,7 @@ def test_full_trains_fusion_and_the_pose_under_the_learning_preset_beside_the_th
     assert learner.net_arch != thesis.net_arch and learner.target_update_interval != ch04.DQN_TARGET_UPDATE
     with pytest.raises(ValueError, match="unknown DQN settings"):
         replace(full, dqn_beside=("adam",))
-    with pytest.raises(ValueError, match="repeats the primary"):
+    with pytest.raises(ValueError, match="repeat the primary"):
         replace(full, dqn_beside=("thesis",))
     prof = replace(SMOKE, conditions=("srl_fusion", "true_pose"), dqn_beside=("learner",), episodes=3)
     store = ResultStore("ch04", "smoke", root=tmp_path)

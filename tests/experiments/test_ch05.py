@@ -294,3 +294,22 @@ def test_ours_reads_the_actions_at_the_public_codes_scale_and_the_kernel_table_s
     rows = [line.split() for line in text.splitlines()[1:3]]
     old, new = float(rows[0][-2]), float(rows[1][-2])          # share of pairs above the bar, old and new scale
     assert 0 <= old < new <= 1 and "0.5 · a" in text and "400 transitions" in text and "seed 0" in text
+
+
+def test_full_trains_ours_and_the_pose_under_the_learning_preset_beside_table_8_1(tmp_path):
+    full = ch05.PROFILES["full"]
+    assert full.ddpg == "table8.1" and full.ddpg_beside == ("learner",) and ch05.PROFILES["default"].ddpg_beside == ()
+    sub = ch05.beside_profile(full, "learner")
+    assert sub.rl_agents == ("ours", "true_pose") and not sub.transfer and sub.rl_maps == full.rl_maps
+    assert ch05.ddpg_preset(sub) == "ch5_env1/ddpg" and ch05.ddpg_preset(full) == "ch5_env1/ddpg-thesis"
+    with pytest.raises(ValueError, match="beside repeat the primary"):
+        replace(full, ddpg_beside=("table8.1",))
+    prof = replace(SMOKE, ddpg_beside=("learner",), rl_agents=("true_pose",), transfer=False)
+    store = ResultStore("ch05", "smoke", root=tmp_path)
+    rec = ch05.run_beside(store, prof, "learner")
+    assert rec.path.name == "rl_beside_learner.json" and rec.done(UnitKey("true_pose/ch4_env1", 0))
+    rl = store.experiment("rl", {}, seeds=[0])
+    rl.add(UnitKey("true_pose/ch4_env1", 0), rec.metrics(UnitKey("true_pose/ch4_env1", 0)))
+    text = str(ch05.beside_text(rl, [rec], prof))
+    assert "learner" in text and "table8.1" in text and text.count("true_pose") == 2
+    assert "No other DDPG settings" in str(ch05.beside_text(rl, [], SMOKE))
