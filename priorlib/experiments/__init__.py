@@ -64,7 +64,7 @@ CHAPTERS: dict[str, ChapterSpec] = {
                         {"smoke": Cost(35 / 60, 0.4), "default": Cost(13, 1.2), "full": Cost(70, 5, measured=False)}),
     "ch04": ChapterSpec("ch04", "Reward-shaped robotics priors: DQN on camera + LiDAR, the State-Net learned online",
                         "notebooks/ch04_reward_shaped_priors.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
-                        {"smoke": Cost(21 / 60, 0.5), "default": Cost(35, 2.5), "full": Cost(500, 16, measured=False)}),
+                        {"smoke": Cost(21 / 60, 0.5), "default": Cost(44, 2.9), "full": Cost(500, 16, measured=False)}),
     "ch05": ChapterSpec("ch05", "Robotics priors for continuous actions: DDPG on a learned camera + LiDAR state",
                         "notebooks/ch05_continuous_priors.ipynb", {"smoke": 600, "default": 3600, "full": 172800},
                         {"smoke": Cost(51 / 60, 0.5), "default": Cost(32, 3.6),
