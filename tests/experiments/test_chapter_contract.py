@@ -42,8 +42,9 @@ def test_chapter_leaves_claims_to_the_contract_and_keys_units_by_type(key):
             if name == "split" and node.args and isinstance(node.args[0], ast.Constant) and node.args[0].value == "/":
                 pytest.fail(f"{key}: unit keys parsed back with split('/') at line {node.lineno}")
         if isinstance(node, ast.JoinedStr):
+            # a key reads "<condition>/seed<n>" or "seed<n>"; "seed <n>, ..." (a space) is display text
             text = "".join(v.value for v in node.values if isinstance(v, ast.Constant))
-            assert "/seed" not in text and not text.startswith("seed"), \
+            assert "/seed" not in text and not (text.startswith("seed") and not text.startswith("seed ")), \
                 f"{key}: a unit key built as a string at line {node.lineno}; use UnitKey"
         if isinstance(node, ast.keyword) and node.arg == "workers":
             pytest.fail(f"{key}: workers fixed at line {node.lineno}; the store's default_workers() decides")
