@@ -38,9 +38,8 @@ from typing import Any
 import numpy as np
 import torch as th
 
-from priorlib.experiments.ch04_profile import (BESIDE_CONDITIONS, CONDITIONS, TRANSFER_BUDGET, Ch04Profile, PROFILES,
-                                              deviations,  # noqa: F401
-                                              deviations_text, make_profile)
+from priorlib.experiments.ch04_profile import (BESIDE_CONDITIONS, CONDITIONS, PROFILES, TRANSFER_BUDGET,  # noqa: F401
+                                              Ch04Profile, deviations, deviations_text, make_profile)
 from priorlib.agents.outcomes import final_share, first_reaching, share, trailing_share
 from priorlib.envs.tasks import CH4_REWARD_DISTANCE, CH4_REWARD_ORIENTATION, CH4_TARGET_ID, TASKS
 from priorlib.profiles import RunSettings
@@ -409,9 +408,9 @@ def rl_units(prof: Ch04Profile) -> list[RLUnit]:
     return sorted(units, key=lambda u: -cost.get(u.condition, 1) * u.episodes)
 
 
-def run_rl(store: ResultStore, prof: Ch04Profile) -> ExperimentRecord:
-    """All DQN runs of Figs 4.5–4.8 and the Env-4 transfer policy."""
-    rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.seeds))
+def run_rl(store: ResultStore, prof: Ch04Profile, name: str = "rl") -> ExperimentRecord:
+    """All DQN runs of Figs 4.5–4.8 and the transfer policies, in the record ``name``."""
+    rec = store.experiment(name, _rl_params(prof), seeds=list(prof.seeds))
     run_units_parallel(store, rec, rl_units(prof), rl_run)
     rec.finish({c: {"crash_ratio": float(np.mean([rec.metrics(UnitKey(c, s))["crash_ratio"] for s in prof.seeds_of(c)])),
                     "final_success_ratio": float(np.mean([rec.metrics(UnitKey(c, s))["final_success_ratio"]
@@ -435,12 +434,7 @@ def beside_name(dqn: str) -> str:
 
 def run_beside(store: ResultStore, prof: Ch04Profile, dqn: str) -> ExperimentRecord:
     """Fusion and the true pose under the DQN settings ``dqn``, beside the primary ones: same seeds and episodes."""
-    sub = beside_profile(prof, dqn)
-    rec = store.experiment(beside_name(dqn), _rl_params(sub), seeds=list(sub.seeds))
-    run_units_parallel(store, rec, rl_units(sub), rl_run)
-    rec.finish({c: {"final_success_ratio": float(np.mean([rec.metrics(UnitKey(c, s))["final_success_ratio"]
-                                                          for s in sub.seeds]))} for c in sub.conditions})
-    return rec
+    return run_rl(store, beside_profile(prof, dqn), beside_name(dqn))
 
 
 def beside_text(rl: Any, beside: list[Any], prof: Ch04Profile) -> Any:

@@ -40,8 +40,8 @@ import torch as th
 from priorlib.agents.outcomes import final_share, share
 from priorlib.envs.tasks import CH5_REWARD, TASKS
 from priorlib.experiments.ch05_profile import (BESIDE_AGENTS, METHODS, PROFILES, RL_AGENTS, RL_MAPS,  # noqa: F401
-                                               SEQUENCE_MAPS, THESIS_SEQUENCE_MAPS, Ch05Profile, deviations, deviations_text, make_profile,
-                                               sequence_maps)
+                                               SEQUENCE_MAPS, THESIS_SEQUENCE_MAPS, Ch05Profile, deviations,
+                                               deviations_text, make_profile, sequence_maps)
 from priorlib.profiles import RunSettings
 from priorlib.report.executors import run_units_parallel
 from priorlib.report.store import ExperimentRecord, ResultStore, Unit, UnitKey, condition
@@ -479,9 +479,9 @@ def rl_units(prof: Ch05Profile) -> list[RLUnit]:
     return sorted(units, key=lambda u: -cost.get(u.agent, 1.0))
 
 
-def run_rl(store: ResultStore, prof: Ch05Profile) -> ExperimentRecord:
-    """Fig. 5.6: every agent on every map and seed."""
-    rec = store.experiment("rl", _rl_params(prof), seeds=list(prof.rl_seeds))
+def run_rl(store: ResultStore, prof: Ch05Profile, name: str = "rl") -> ExperimentRecord:
+    """Fig. 5.6: every agent on every map and seed, in the record ``name``."""
+    rec = store.experiment(name, _rl_params(prof), seeds=list(prof.rl_seeds))
     run_units_parallel(store, rec, rl_units(prof), rl_run)
     rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
                                   for k in ("final_success_ratio", "test_success", "crash_ratio")}
@@ -502,13 +502,7 @@ def beside_name(ddpg: str) -> str:
 
 def run_beside(store: ResultStore, prof: Ch05Profile, ddpg: str) -> ExperimentRecord:
     """Ours and the true pose under the DDPG settings ``ddpg``, beside the primary ones: same maps, seeds, budgets."""
-    sub = beside_profile(prof, ddpg)
-    rec = store.experiment(beside_name(ddpg), _rl_params(sub), seeds=list(sub.rl_seeds))
-    run_units_parallel(store, rec, [RLUnit(a, m, s, sub) for a, m in agent_maps(sub) for s in sub.rl_seeds], rl_run)
-    rec.finish({condition(a, m): {k: rec.mean_over_seeds(condition(a, m), k)
-                                  for k in ("final_success_ratio", "test_success", "crash_ratio")}
-                for a, m in agent_maps(sub)})
-    return rec
+    return run_rl(store, beside_profile(prof, ddpg), beside_name(ddpg))
 
 
 @dataclass(frozen=True)
